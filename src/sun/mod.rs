@@ -1,0 +1,87 @@
+//! The sun: where it is, seen from a site at an instant, and when it rises and sets.
+//!
+//! Owns solar position ([`solar_position`], NREL SPA via `solar-positioning`, or the fast Grena3),
+//! ΔT, refraction, the equation of time, and the events of a local calendar day ([`day_events`]).
+//! Hands the sky stage a [`SunPosition`] whose `direction` is in Velum's world frame (+X east,
+//! +Y up, −Z north). Knows nothing of skies, images or meshes.
+
+pub mod delta_t;
+pub mod equation_of_time;
+pub mod events;
+pub mod nutation;
+pub mod position;
+pub mod refraction;
+
+pub use events::{DayEvents, DayType, EventOptions, STANDARD_ALTITUDE_DEG, day_events};
+pub use position::{Algorithm, SunOptions, SunPosition, solar_position, world_direction};
+pub use refraction::Refraction;
+
+use thiserror::Error;
+
+/// Where the sun is seen from.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Observer {
+    /// Geodetic latitude, degrees north, in [−90, 90].
+    pub latitude_deg: f64,
+    /// Longitude, degrees east, in [−180, 180].
+    pub longitude_deg: f64,
+    /// Height above sea level, metres (topocentric parallax).
+    pub elevation_m: f64,
+}
+
+impl Observer {
+    /// Checks ranges and finiteness, naming the offending value.
+    pub fn validate(&self) -> Result<(), SunError> {
+        if !(-90.0..=90.0).contains(&self.latitude_deg) {
+            return Err(SunError::Latitude(self.latitude_deg));
+        }
+        if !(-180.0..=180.0).contains(&self.longitude_deg) {
+            return Err(SunError::Longitude(self.longitude_deg));
+        }
+        if !self.elevation_m.is_finite()
+            || self.elevation_m < -1000.0
+            || self.elevation_m > 100_000.0
+        {
+            return Err(SunError::Elevation(self.elevation_m));
+        }
+        Ok(())
+    }
+}
+
+/// Why a sun computation was refused.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum SunError {
+    /// Latitude outside [−90, 90] or not a number.
+    #[error("latitude {0}° is outside [-90, 90]")]
+    Latitude(f64),
+    /// Longitude outside [−180, 180] or not a number.
+    #[error("longitude {0}° is outside [-180, 180]")]
+    Longitude(f64),
+    /// Elevation not finite or absurd.
+    #[error("site elevation {0} m is outside [-1000, 100000]")]
+    Elevation(f64),
+    /// The instant is outside the algorithm's years.
+    #[error("year {year} is outside {first}..={last}, the years {algorithm:?} is valid for")]
+    YearOutOfRange {
+        year: i32,
+        algorithm: Algorithm,
+        first: i32,
+        last: i32,
+    },
+    /// UT is in range but TT = UT + ΔT is not (ΔT is ~15 h at year 6000).
+    #[error(
+        "terrestrial time UT + ΔT ({delta_t_s:.0} s) falls outside {first}..={last}, the years {algorithm:?} is valid for; give an earlier instant or a smaller --delta-t-s"
+    )]
+    TerrestrialTimeOutOfRange {
+        delta_t_s: f64,
+        algorithm: Algorithm,
+        first: i32,
+        last: i32,
+    },
+    /// A non-finite numeric input.
+    #[error("{what} must be a finite number, got {value}")]
+    NonFinite { what: &'static str, value: f64 },
+    /// The solar-position engine refused the input.
+    #[error("solar position: {0}")]
+    Engine(String),
+}
