@@ -33,7 +33,7 @@ pub struct Cli {
 #[derive(Debug, Subcommand)]
 pub enum Command {
     /// Solar position (NREL SPA), batch positions from CSV, or the day's rise/transit/set.
-    Sun(SunArgs),
+    Sun(Box<SunArgs>),
     /// List the bundled site presets.
     Sites(SitesArgs),
 }
@@ -106,7 +106,7 @@ impl PlaceArgs {
 #[derive(Debug, Clone, Args, Default)]
 pub struct WhenArgs {
     /// UTC instant, ISO 8601 with astronomical years (e.g. 2025-06-21T06:00:00Z, -0500-03-21T09:00Z).
-    #[arg(long, conflicts_with_all = ["date", "time"])]
+    #[arg(long, conflicts_with_all = ["date", "time"], allow_hyphen_values = true)]
     pub utc: Option<String>,
     /// Local calendar date in the site's zone, YYYY-MM-DD.
     #[arg(long, allow_hyphen_values = true)]

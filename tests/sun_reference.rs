@@ -118,10 +118,13 @@ fn matches_pvlib_spa_on_447_inputs_across_the_whole_range() {
     );
 }
 
+/// (place, latitude, longitude, zone, sunrise (h, min), sunset (h, min)).
+type AlmanacDay = (&'static str, f64, f64, &'static str, (u32, u32), (u32, u32));
+
 /// Published sunrise/sunset (USNO / timeanddate, rounded to the minute) for the 2025 June solstice.
 #[test]
 fn almanac_sunrise_and_sunset() {
-    let cases: [(&str, f64, f64, &str, (u32, u32), (u32, u32)); 3] = [
+    let cases: [AlmanacDay; 3] = [
         (
             "London",
             51.5074,

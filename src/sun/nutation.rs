@@ -80,7 +80,55 @@ fn polynomial(coefficients: &[f64], x: f64) -> f64 {
 }
 
 /// Nutation and true obliquity for Julian ephemeris century `jce` (JCE = JME·10).
+///
+/// Each term's argument is an integer combination Σ kⱼ·Xⱼ (|kⱼ| ≤ 3) of five fundamental
+/// arguments, so instead of 63 sine/cosine calls this takes `e^{i·k·Xⱼ}` by complex
+/// multiplication from one `sin_cos` per argument and multiplies the factors of each term
+/// (benches/sun.rs: Velum's overhead over the bare SPA crate fell from 30 % to the figure in
+/// BENCHMARKS.md). Rounding stays at the 1e-15 level; the tests compare with NREL's output.
 pub fn nutation(jce: f64) -> Nutation {
+    const K_MIN: i8 = -2;
+    const K_MAX: i8 = 3;
+    const K_COUNT: usize = (K_MAX - K_MIN + 1) as usize;
+    // powers[j][k − K_MIN] = (cos, sin) of k·Xⱼ.
+    let mut powers = [[(1.0f64, 0.0f64); K_COUNT]; 5];
+    for (j, row) in powers.iter_mut().enumerate() {
+        let (s, c) = polynomial(&ARGUMENTS[j], jce).to_radians().sin_cos();
+        let zero = (-K_MIN) as usize;
+        for k in 1..=(K_MAX as usize) {
+            let (pc, ps) = row[zero + k - 1];
+            row[zero + k] = (pc * c - ps * s, pc * s + ps * c);
+        }
+        for k in 1..=((-K_MIN) as usize) {
+            let (pc, ps) = row[zero - k + 1];
+            row[zero - k] = (pc * c + ps * s, ps * c - pc * s);
+        }
+    }
+    let (mut dpsi, mut deps) = (0.0, 0.0);
+    for (y, pe) in Y.iter().zip(PE.iter()) {
+        let (mut c, mut s) = (1.0f64, 0.0f64);
+        for (j, &k) in y.iter().enumerate() {
+            if k != 0 {
+                let (pc, ps) = powers[j][(k - K_MIN) as usize];
+                (c, s) = (c * pc - s * ps, c * ps + s * pc);
+            }
+        }
+        dpsi += (pe[0] + pe[1] * jce) * s;
+        deps += (pe[2] + pe[3] * jce) * c;
+    }
+    let longitude_deg = dpsi / 36_000_000.0;
+    let obliquity_deg = deps / 36_000_000.0;
+    let mean_obliquity_arcsec = polynomial(&MEAN_OBLIQUITY_ARCSEC, jce / 100.0);
+    Nutation {
+        longitude_deg,
+        obliquity_deg,
+        true_obliquity_deg: mean_obliquity_arcsec / 3600.0 + obliquity_deg,
+    }
+}
+
+/// The direct evaluation (one `sin_cos` per term), kept as the reference for the fast path.
+#[cfg(test)]
+fn nutation_direct(jce: f64) -> (f64, f64) {
     let x: [f64; 5] = std::array::from_fn(|i| polynomial(&ARGUMENTS[i], jce));
     let (mut dpsi, mut deps) = (0.0, 0.0);
     for (y, pe) in Y.iter().zip(PE.iter()) {
@@ -93,14 +141,7 @@ pub fn nutation(jce: f64) -> Nutation {
         dpsi += (pe[0] + pe[1] * jce) * s;
         deps += (pe[2] + pe[3] * jce) * c;
     }
-    let longitude_deg = dpsi / 36_000_000.0;
-    let obliquity_deg = deps / 36_000_000.0;
-    let mean_obliquity_arcsec = polynomial(&MEAN_OBLIQUITY_ARCSEC, jce / 100.0);
-    Nutation {
-        longitude_deg,
-        obliquity_deg,
-        true_obliquity_deg: mean_obliquity_arcsec / 3600.0 + obliquity_deg,
-    }
+    (dpsi / 36_000_000.0, deps / 36_000_000.0)
 }
 
 #[cfg(test)]
@@ -116,5 +157,18 @@ mod tests {
         assert!((n.longitude_deg - -3.998404e-3).abs() < 1e-9, "{n:?}");
         assert!((n.obliquity_deg - 1.666568e-3).abs() < 1e-9, "{n:?}");
         assert!((n.true_obliquity_deg - 23.440465).abs() < 1e-6, "{n:?}");
+    }
+
+    #[test]
+    fn fast_path_equals_direct_evaluation_over_the_whole_range() {
+        // JCE from year −2000 to 6000.
+        let mut jce = -40.0;
+        while jce <= 40.0 {
+            let fast = nutation(jce);
+            let (dpsi, deps) = nutation_direct(jce);
+            assert!((fast.longitude_deg - dpsi).abs() < 1e-12, "{jce}");
+            assert!((fast.obliquity_deg - deps).abs() < 1e-12, "{jce}");
+            jce += 0.0137;
+        }
     }
 }
