@@ -5,8 +5,15 @@
 //! is a library module first; the `velum` binary and the studio call the same code.
 //! Conventions (world frame, panorama mapping, units, SH basis) are those of DESIGN.md.
 
+// Numeric kernels index several arrays with one channel or band index; iterator chains there
+// read worse than the formula they implement.
+#![allow(clippy::needless_range_loop)]
+
 pub mod cli;
+pub mod color;
+pub mod hdr;
 pub mod io;
+pub mod panorama;
 pub mod site;
 pub mod sun;
 pub mod time;

@@ -1,6 +1,10 @@
-//! Files in and out: atomic writes shared by every exporter, and the tabular formats.
+//! Files in and out: atomic writes shared by every exporter, image formats (EXR, Radiance .hdr,
+//! PNG/JPEG/TIFF), metadata, and the tabular formats.
 //!
-//! Nothing here knows what the bytes mean beyond the format; stages hand over finished data.
+//! Nothing here knows what the pixels mean beyond the format; stages hand over finished data.
 
 pub mod atomic;
+pub mod exr;
+pub mod ldr;
+pub mod metadata;
 pub mod sun_batch;

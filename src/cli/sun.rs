@@ -1,151 +1,23 @@
-//! Command-line interface: argument parsing and printing. Every subcommand calls library code;
-//! nothing is computed here.
+//! `velum sun`: one position, a CSV batch, or the events of a local day.
 
 use std::io::Write;
 use std::path::PathBuf;
 
 use anyhow::{Context, Result, anyhow, bail};
-use chrono::{DateTime, NaiveDate, Utc};
+use chrono::{DateTime, Utc};
 use chrono_tz::Tz;
-use clap::{Args, Parser, Subcommand, ValueEnum};
+use clap::{Args, ValueEnum};
 use serde_json::{Value, json};
 
+use super::{PlaceArgs, WhenArgs};
 use crate::io::atomic::write_atomically;
 use crate::io::sun_batch::{BatchRefraction, run_batch};
-use crate::site::{Site, bundled_sites, find_site, standard_pressure_hpa};
+use crate::site::Site;
 use crate::sun::{
     Algorithm, DayEvents, DayType, EventOptions, Refraction, SunOptions, SunPosition, day_events,
     solar_position,
 };
-use crate::time::{
-    Fold, format_utc_iso, local_to_utc, parse_date, parse_time_of_day, parse_utc_iso, parse_zone,
-};
-
-/// Velum: sky and virtual light-probe generation and lighting studio.
-#[derive(Debug, Parser)]
-#[command(name = "velum", version, about, long_about = None)]
-pub struct Cli {
-    #[command(subcommand)]
-    pub command: Command,
-}
-
-/// The subcommands.
-#[derive(Debug, Subcommand)]
-pub enum Command {
-    /// Solar position (NREL SPA), batch positions from CSV, or the day's rise/transit/set.
-    Sun(Box<SunArgs>),
-    /// List the bundled site presets.
-    Sites(SitesArgs),
-}
-
-/// Where: a preset site, optionally overridden, or a bare latitude/longitude.
-#[derive(Debug, Clone, Args, Default)]
-pub struct PlaceArgs {
-    /// Site preset name (see `velum sites`) or a path to a site .toml file.
-    #[arg(long)]
-    pub site: Option<String>,
-    /// Latitude in degrees north (overrides the site's).
-    #[arg(long, allow_negative_numbers = true)]
-    pub lat: Option<f64>,
-    /// Longitude in degrees east (overrides the site's).
-    #[arg(long, allow_negative_numbers = true)]
-    pub lon: Option<f64>,
-    /// Height above sea level in metres (overrides the site's).
-    #[arg(long = "elevation-m", allow_negative_numbers = true)]
-    pub elevation_m: Option<f64>,
-    /// IANA time zone for local dates and times (overrides the site's; default UTC).
-    #[arg(long)]
-    pub tz: Option<String>,
-}
-
-impl PlaceArgs {
-    /// Resolves the site: the preset with overrides, or a custom one from --lat/--lon.
-    pub fn resolve(&self) -> Result<Site> {
-        let mut site = match &self.site {
-            Some(name) => find_site(name)?,
-            None => {
-                let (Some(lat), Some(lon)) = (self.lat, self.lon) else {
-                    bail!("give --site NAME (see `velum sites`) or both --lat and --lon");
-                };
-                Site {
-                    name: "custom".into(),
-                    title: format!("{lat}°, {lon}°"),
-                    latitude_deg: lat,
-                    longitude_deg: lon,
-                    elevation_m: 0.0,
-                    time_zone: "UTC".into(),
-                    pressure_hpa: None,
-                    temperature_c: None,
-                    source: None,
-                }
-            }
-        };
-        if let Some(lat) = self.lat {
-            site.latitude_deg = lat;
-        }
-        if let Some(lon) = self.lon {
-            site.longitude_deg = lon;
-        }
-        if let Some(h) = self.elevation_m {
-            site.elevation_m = h;
-            if self.site.is_some() && site.pressure_hpa.is_some() {
-                // A site's own pressure belongs to its own height.
-                site.pressure_hpa = Some(standard_pressure_hpa(h));
-            }
-        }
-        if let Some(tz) = &self.tz {
-            parse_zone(tz)?;
-            site.time_zone = tz.clone();
-        }
-        site.observer().validate()?;
-        Ok(site)
-    }
-}
-
-/// When: a UTC instant, or a local date and time in the site's zone.
-#[derive(Debug, Clone, Args, Default)]
-pub struct WhenArgs {
-    /// UTC instant, ISO 8601 with astronomical years (e.g. 2025-06-21T06:00:00Z, -0500-03-21T09:00Z).
-    #[arg(long, conflicts_with_all = ["date", "time"], allow_hyphen_values = true)]
-    pub utc: Option<String>,
-    /// Local calendar date in the site's zone, YYYY-MM-DD.
-    #[arg(long, allow_hyphen_values = true)]
-    pub date: Option<String>,
-    /// Local time of day in the site's zone, HH:MM[:SS] (default 12:00).
-    #[arg(long)]
-    pub time: Option<String>,
-    /// Which instant a repeated local time (DST fold) means.
-    #[arg(long, value_enum, default_value_t = Fold::Earlier)]
-    pub fold: Fold,
-}
-
-impl WhenArgs {
-    /// The instant named, if any.
-    pub fn instant(&self, zone: &Tz) -> Result<Option<DateTime<Utc>>> {
-        if let Some(utc) = &self.utc {
-            return Ok(Some(parse_utc_iso(utc)?));
-        }
-        let Some(date) = &self.date else {
-            if self.time.is_some() {
-                bail!("--time needs --date");
-            }
-            return Ok(None);
-        };
-        let date = parse_date(date)?;
-        let time = parse_time_of_day(self.time.as_deref().unwrap_or("12:00"))?;
-        Ok(Some(local_to_utc(date, time, zone, self.fold)?))
-    }
-
-    /// The local calendar date named (from --date, or --utc's date in `zone`).
-    pub fn local_date(&self, zone: &Tz) -> Result<Option<NaiveDate>> {
-        if let Some(date) = &self.date {
-            return Ok(Some(parse_date(date)?));
-        }
-        Ok(self
-            .instant(zone)?
-            .map(|t| t.with_timezone(zone).date_naive()))
-    }
-}
+use crate::time::format_utc_iso;
 
 /// Refraction model names on the command line.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -204,56 +76,6 @@ pub struct SunArgs {
     pub output: Option<PathBuf>,
 }
 
-/// `velum sites`.
-#[derive(Debug, Args)]
-pub struct SitesArgs {
-    /// Print JSON instead of a table.
-    #[arg(long)]
-    pub json: bool,
-}
-
-/// Parses the process arguments and runs the command.
-pub fn run() -> Result<()> {
-    let cli = Cli::parse();
-    match cli.command {
-        Command::Sun(args) => sun(&args),
-        Command::Sites(args) => sites(&args),
-    }
-}
-
-fn sites(args: &SitesArgs) -> Result<()> {
-    let all = bundled_sites();
-    let mut out = std::io::stdout().lock();
-    if args.json {
-        let list: Vec<Value> = all
-            .iter()
-            .map(|s| {
-                json!({
-                    "name": s.name, "title": s.title, "latitude_deg": s.latitude_deg,
-                    "longitude_deg": s.longitude_deg, "elevation_m": s.elevation_m,
-                    "time_zone": s.time_zone, "pressure_hpa": s.pressure_hpa(),
-                    "temperature_c": s.temperature_c(),
-                })
-            })
-            .collect();
-        writeln!(out, "{}", serde_json::to_string_pretty(&list)?)?;
-        return Ok(());
-    }
-    writeln!(
-        out,
-        "{:<14} {:>10} {:>11} {:>7}  {:<20} title",
-        "name", "lat °", "lon °", "elev m", "time zone"
-    )?;
-    for s in &all {
-        writeln!(
-            out,
-            "{:<14} {:>10.4} {:>11.4} {:>7.0}  {:<20} {}",
-            s.name, s.latitude_deg, s.longitude_deg, s.elevation_m, s.time_zone, s.title
-        )?;
-    }
-    Ok(())
-}
-
 fn refraction_for(args: &SunArgs, site: &Site) -> Refraction {
     let pressure_hpa = args.pressure_hpa.unwrap_or_else(|| site.pressure_hpa());
     let temperature_c = args.temperature_c.unwrap_or_else(|| site.temperature_c());
@@ -270,7 +92,7 @@ fn refraction_for(args: &SunArgs, site: &Site) -> Refraction {
     }
 }
 
-fn sun(args: &SunArgs) -> Result<()> {
+pub fn run(args: &SunArgs) -> Result<()> {
     if let Some(p) = args.pressure_hpa
         && !(0.0..=1100.0).contains(&p)
     {

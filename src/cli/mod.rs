@@ -1,0 +1,149 @@
+//! Command-line interface: argument parsing and printing, one file per subcommand. Every
+//! subcommand calls library code; nothing is computed here. This file holds the arguments that
+//! several subcommands share (where: [`PlaceArgs`], when: [`WhenArgs`]).
+
+pub mod sites;
+pub mod sun;
+
+use anyhow::{Result, bail};
+use chrono::{DateTime, NaiveDate, Utc};
+use chrono_tz::Tz;
+use clap::{Args, Parser, Subcommand};
+
+use crate::site::{Site, find_site, standard_pressure_hpa};
+use crate::time::{Fold, local_to_utc, parse_date, parse_time_of_day, parse_utc_iso, parse_zone};
+
+/// Velum: sky and virtual light-probe generation and lighting studio.
+#[derive(Debug, Parser)]
+#[command(name = "velum", version, about, long_about = None)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Solar position (NREL SPA), batch positions from CSV, or the day's rise/transit/set.
+    Sun(Box<sun::SunArgs>),
+    /// List the bundled site presets.
+    Sites(sites::SitesArgs),
+}
+
+/// Where: a preset site, optionally overridden, or a bare latitude/longitude.
+#[derive(Debug, Clone, Args, Default)]
+pub struct PlaceArgs {
+    /// Site preset name (see `velum sites`) or a path to a site .toml file.
+    #[arg(long)]
+    pub site: Option<String>,
+    /// Latitude in degrees north (overrides the site's).
+    #[arg(long, allow_negative_numbers = true)]
+    pub lat: Option<f64>,
+    /// Longitude in degrees east (overrides the site's).
+    #[arg(long, allow_negative_numbers = true)]
+    pub lon: Option<f64>,
+    /// Height above sea level in metres (overrides the site's).
+    #[arg(long = "elevation-m", allow_negative_numbers = true)]
+    pub elevation_m: Option<f64>,
+    /// IANA time zone for local dates and times (overrides the site's; default UTC).
+    #[arg(long)]
+    pub tz: Option<String>,
+}
+
+impl PlaceArgs {
+    /// Resolves the site: the preset with overrides, or a custom one from --lat/--lon.
+    pub fn resolve(&self) -> Result<Site> {
+        let mut site = match &self.site {
+            Some(name) => find_site(name)?,
+            None => {
+                let (Some(lat), Some(lon)) = (self.lat, self.lon) else {
+                    bail!("give --site NAME (see `velum sites`) or both --lat and --lon");
+                };
+                Site {
+                    name: "custom".into(),
+                    title: format!("{lat}°, {lon}°"),
+                    latitude_deg: lat,
+                    longitude_deg: lon,
+                    elevation_m: 0.0,
+                    time_zone: "UTC".into(),
+                    pressure_hpa: None,
+                    temperature_c: None,
+                    source: None,
+                }
+            }
+        };
+        if let Some(lat) = self.lat {
+            site.latitude_deg = lat;
+        }
+        if let Some(lon) = self.lon {
+            site.longitude_deg = lon;
+        }
+        if let Some(h) = self.elevation_m {
+            site.elevation_m = h;
+            if self.site.is_some() && site.pressure_hpa.is_some() {
+                // A site's own pressure belongs to its own height.
+                site.pressure_hpa = Some(standard_pressure_hpa(h));
+            }
+        }
+        if let Some(tz) = &self.tz {
+            parse_zone(tz)?;
+            site.time_zone = tz.clone();
+        }
+        site.observer().validate()?;
+        Ok(site)
+    }
+}
+
+/// When: a UTC instant, or a local date and time in the site's zone.
+#[derive(Debug, Clone, Args, Default)]
+pub struct WhenArgs {
+    /// UTC instant, ISO 8601 with astronomical years (e.g. 2025-06-21T06:00:00Z, -0500-03-21T09:00Z).
+    #[arg(long, conflicts_with_all = ["date", "time"], allow_hyphen_values = true)]
+    pub utc: Option<String>,
+    /// Local calendar date in the site's zone, YYYY-MM-DD.
+    #[arg(long, allow_hyphen_values = true)]
+    pub date: Option<String>,
+    /// Local time of day in the site's zone, HH:MM[:SS] (default 12:00).
+    #[arg(long)]
+    pub time: Option<String>,
+    /// Which instant a repeated local time (DST fold) means.
+    #[arg(long, value_enum, default_value_t = Fold::Earlier)]
+    pub fold: Fold,
+}
+
+impl WhenArgs {
+    /// The instant named, if any.
+    pub fn instant(&self, zone: &Tz) -> Result<Option<DateTime<Utc>>> {
+        if let Some(utc) = &self.utc {
+            return Ok(Some(parse_utc_iso(utc)?));
+        }
+        let Some(date) = &self.date else {
+            if self.time.is_some() {
+                bail!("--time needs --date");
+            }
+            return Ok(None);
+        };
+        let date = parse_date(date)?;
+        let time = parse_time_of_day(self.time.as_deref().unwrap_or("12:00"))?;
+        Ok(Some(local_to_utc(date, time, zone, self.fold)?))
+    }
+
+    /// The local calendar date named (from --date, or --utc's date in `zone`).
+    pub fn local_date(&self, zone: &Tz) -> Result<Option<NaiveDate>> {
+        if let Some(date) = &self.date {
+            return Ok(Some(parse_date(date)?));
+        }
+        Ok(self
+            .instant(zone)?
+            .map(|t| t.with_timezone(zone).date_naive()))
+    }
+}
+
+/// Parses the process arguments and runs the command.
+pub fn run() -> Result<()> {
+    let cli = Cli::parse();
+    match cli.command {
+        Command::Sun(args) => sun::run(&args),
+        Command::Sites(args) => sites::run(&args),
+    }
+}

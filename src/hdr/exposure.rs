@@ -1,0 +1,72 @@
+//! The physical camera's exposure, as Filament and Frostbite use it (Lagarde & de Rousiers 2014,
+//! "Moving Frostbite to PBR", §4.4): EV100 ↔ scene luminance.
+//!
+//! - A camera with f-number N, shutter t seconds and ISO S has `EV100 = log2(N²/t · 100/S)`.
+//! - Saturation-based sensitivity: the luminance that just saturates the sensor is
+//!   `L_max = 1.2 · 2^EV100` cd/m² (78/(S·q) with q = 0.65), so the exposure scale that maps scene
+//!   luminance to a [0, 1] sensor signal is `1 / L_max`.
+//! - The reflected-light meter (calibration K = 12.5) chooses `EV100 = log2(L_avg · 100 / K)` for
+//!   an average scene luminance `L_avg`.
+
+/// Reflected-light meter calibration constant K.
+pub const METER_K: f64 = 12.5;
+
+/// EV100 of a camera setting.
+pub fn ev100_from_camera(f_number: f64, shutter_s: f64, iso: f64) -> f64 {
+    (f_number * f_number / shutter_s * 100.0 / iso).log2()
+}
+
+/// Luminance (cd/m²) that saturates the sensor at `ev100`.
+pub fn saturation_luminance(ev100: f64) -> f64 {
+    1.2 * 2f64.powf(ev100)
+}
+
+/// Multiplier that takes scene luminance to normalised sensor signal at `ev100`.
+pub fn exposure_scale(ev100: f64) -> f64 {
+    1.0 / saturation_luminance(ev100)
+}
+
+/// The EV100 a reflected-light meter picks for average scene luminance `average_cdm2`.
+pub fn ev100_from_average_luminance(average_cdm2: f64) -> f64 {
+    (average_cdm2.max(1e-9) * 100.0 / METER_K).log2()
+}
+
+/// Log-average (geometric mean) luminance of linear-RGB pixels, weighted by `weights` if given
+/// (e.g. pixel solid angles), ignoring zero pixels' log singularity with a tiny floor.
+pub fn log_average_luminance(pixels: &[[f32; 3]], weights: Option<&[f64]>) -> f64 {
+    let mut sum = 0.0;
+    let mut total = 0.0;
+    for (k, p) in pixels.iter().enumerate() {
+        let w = weights.map_or(1.0, |w| w[k]);
+        let y = f64::from(crate::color::luminance(*p)).max(1e-6);
+        sum += w * y.ln();
+        total += w;
+    }
+    if total > 0.0 {
+        (sum / total).exp()
+    } else {
+        0.0
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sunny_sixteen() {
+        // f/16, 1/100 s, ISO 100 → EV100 ≈ 14.6 (the "sunny 16" rule).
+        let ev = ev100_from_camera(16.0, 1.0 / 100.0, 100.0);
+        assert!((ev - 14.64).abs() < 0.01, "{ev}");
+        // Doubling ISO lowers EV100 by one stop.
+        assert!((ev100_from_camera(16.0, 0.01, 200.0) - (ev - 1.0)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn meter_and_saturation_are_consistent() {
+        // The meter puts the average at 12.5/100·1.2⁻¹·… : L_avg / L_max = K/(100·1.2) ≈ 0.104.
+        let ev = ev100_from_average_luminance(4000.0);
+        let ratio = 4000.0 / saturation_luminance(ev);
+        assert!((ratio - METER_K / 120.0).abs() < 1e-12);
+    }
+}

@@ -1,0 +1,135 @@
+//! 8- and 16-bit images (PNG, JPEG, TIFF) and Radiance .hdr, via the `image` crate; writes are
+//! atomic.
+
+use std::path::Path;
+
+use image::{ImageEncoder, codecs::hdr::HdrEncoder, codecs::png::PngEncoder};
+
+use super::atomic::write_atomically;
+
+/// Why an image could not be read or written.
+#[derive(Debug, thiserror::Error)]
+pub enum ImageError {
+    /// Decoding or encoding failed.
+    #[error("{file}: {message}")]
+    Codec { file: String, message: String },
+    /// Filesystem error.
+    #[error("{file}: {source}")]
+    Io {
+        file: String,
+        source: std::io::Error,
+    },
+}
+
+impl From<std::io::Error> for ImageError {
+    fn from(source: std::io::Error) -> Self {
+        ImageError::Io {
+            file: String::new(),
+            source,
+        }
+    }
+}
+
+fn name_io(path: &Path, e: ImageError) -> ImageError {
+    match e {
+        ImageError::Io { source, .. } => ImageError::Io {
+            file: path.display().to_string(),
+            source,
+        },
+        other => other,
+    }
+}
+
+/// Writes 8-bit RGB pixels (row-major) as PNG.
+pub fn write_png_rgb8(
+    path: &Path,
+    width: usize,
+    height: usize,
+    rgb: &[u8],
+) -> Result<(), ImageError> {
+    let file = path.display().to_string();
+    write_atomically(path, |w| {
+        PngEncoder::new(w)
+            .write_image(
+                rgb,
+                width as u32,
+                height as u32,
+                image::ExtendedColorType::Rgb8,
+            )
+            .map_err(|e| ImageError::Codec {
+                file: file.clone(),
+                message: e.to_string(),
+            })
+    })
+    .map_err(|e| name_io(path, e))
+}
+
+/// Writes linear RGB (row-major) as Radiance RGBE (.hdr).
+pub fn write_radiance_hdr(
+    path: &Path,
+    width: usize,
+    height: usize,
+    pixels: &[[f32; 3]],
+) -> Result<(), ImageError> {
+    let file = path.display().to_string();
+    let data: Vec<image::Rgb<f32>> = pixels.iter().map(|p| image::Rgb(*p)).collect();
+    write_atomically(path, |w| {
+        HdrEncoder::new(w)
+            .encode(&data, width, height)
+            .map_err(|e| ImageError::Codec {
+                file: file.clone(),
+                message: e.to_string(),
+            })
+    })
+    .map_err(|e| name_io(path, e))
+}
+
+/// Reads any supported image as f32 RGB: .hdr as radiance, 8/16-bit as raw code values / max.
+pub fn read_rgb_f32(path: &Path) -> Result<(usize, usize, Vec<[f32; 3]>), ImageError> {
+    let file = path.display().to_string();
+    let img = image::ImageReader::open(path)
+        .map_err(|source| ImageError::Io {
+            file: file.clone(),
+            source,
+        })?
+        .with_guessed_format()
+        .map_err(|source| ImageError::Io {
+            file: file.clone(),
+            source,
+        })?
+        .decode()
+        .map_err(|e| ImageError::Codec {
+            file: file.clone(),
+            message: e.to_string(),
+        })?;
+    let rgb = img.to_rgb32f();
+    let (w, h) = rgb.dimensions();
+    let pixels = rgb.pixels().map(|p| p.0).collect();
+    Ok((w as usize, h as usize, pixels))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn hdr_round_trip_within_rgbe_precision() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("p.hdr");
+        let pixels = vec![[1.6e9, 2.0e4, 3.0], [0.25, 0.5, 1.0]];
+        write_radiance_hdr(&path, 2, 1, &pixels).unwrap();
+        let (w, h, back) = read_rgb_f32(&path).unwrap();
+        assert_eq!((w, h), (2, 1));
+        assert!((back[0][0] / 1.6e9 - 1.0).abs() < 0.01);
+        assert!((back[1][2] - 1.0).abs() < 0.01);
+    }
+
+    #[test]
+    fn png_writes_and_reads() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("p.png");
+        write_png_rgb8(&path, 2, 1, &[255, 0, 0, 0, 128, 255]).unwrap();
+        let (_, _, back) = read_rgb_f32(&path).unwrap();
+        assert_eq!(back[0], [1.0, 0.0, 0.0]);
+    }
+}

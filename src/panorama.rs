@@ -1,0 +1,258 @@
+//! The equirectangular HDR panorama every stage exchanges (DESIGN.md's mapping).
+//!
+//! Width = 2 × height. Pixel `(i, j)` has centre `u = (i + ½)/W`, `v = (j + ½)/H`; azimuth
+//! `A = 360°·u` clockwise from north (left edge north, a quarter in east, centre south), elevation
+//! `h = 90° − 180°·v` (top row zenith). Direction `d = (cos h sin A, sin h, −cos h cos A)` in the
+//! world frame (+X east, +Y up, −Z north). Pixels are scene-linear Rec.709 RGB with Y in cd/m².
+//! A row's exact solid angle is `(2π/W)(sin h_top − sin h_bottom)`.
+
+use glam::Vec3;
+use rayon::prelude::*;
+
+/// An equirectangular panorama of linear RGB radiance (Y in cd/m²), row-major from the zenith.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Panorama {
+    width: usize,
+    height: usize,
+    pixels: Vec<[f32; 3]>,
+}
+
+/// Why a panorama could not be made.
+#[derive(Debug, thiserror::Error, PartialEq, Eq)]
+pub enum PanoramaError {
+    /// Width must be even and ≥ 2, height = width / 2.
+    #[error("panorama size {width}×{height} is invalid: width must be 2 × height and at least 2")]
+    BadSize { width: usize, height: usize },
+    /// Pixel count does not match the size.
+    #[error("panorama of {width}×{height} needs {expected} pixels, got {got}")]
+    PixelCount {
+        width: usize,
+        height: usize,
+        expected: usize,
+        got: usize,
+    },
+}
+
+impl Panorama {
+    /// A black panorama `width` wide (height = width / 2).
+    pub fn black(width: usize) -> Result<Panorama, PanoramaError> {
+        let height = width / 2;
+        if width < 2 || !width.is_multiple_of(2) {
+            return Err(PanoramaError::BadSize { width, height });
+        }
+        Ok(Panorama {
+            width,
+            height,
+            pixels: vec![[0.0; 3]; width * height],
+        })
+    }
+
+    /// Wraps existing pixels (row-major, top row = zenith).
+    pub fn from_pixels(
+        width: usize,
+        height: usize,
+        pixels: Vec<[f32; 3]>,
+    ) -> Result<Panorama, PanoramaError> {
+        if width < 2 || width != 2 * height {
+            return Err(PanoramaError::BadSize { width, height });
+        }
+        if pixels.len() != width * height {
+            return Err(PanoramaError::PixelCount {
+                width,
+                height,
+                expected: width * height,
+                got: pixels.len(),
+            });
+        }
+        Ok(Panorama {
+            width,
+            height,
+            pixels,
+        })
+    }
+
+    /// Fills every pixel from its centre direction, rows in parallel.
+    pub fn from_fn(
+        width: usize,
+        radiance: impl Fn(Vec3) -> [f32; 3] + Sync,
+    ) -> Result<Panorama, PanoramaError> {
+        let mut p = Panorama::black(width)?;
+        let w = p.width;
+        let h = p.height;
+        p.pixels.par_chunks_mut(w).enumerate().for_each(|(j, row)| {
+            for (i, px) in row.iter_mut().enumerate() {
+                *px = radiance(direction_of(i, j, w, h));
+            }
+        });
+        Ok(p)
+    }
+
+    /// Width in pixels.
+    pub fn width(&self) -> usize {
+        self.width
+    }
+
+    /// Height in pixels.
+    pub fn height(&self) -> usize {
+        self.height
+    }
+
+    /// All pixels, row-major from the zenith.
+    pub fn pixels(&self) -> &[[f32; 3]] {
+        &self.pixels
+    }
+
+    /// Mutable pixels.
+    pub fn pixels_mut(&mut self) -> &mut [[f32; 3]] {
+        &mut self.pixels
+    }
+
+    /// Pixel `(i, j)`.
+    pub fn get(&self, i: usize, j: usize) -> [f32; 3] {
+        self.pixels[j * self.width + i]
+    }
+
+    /// Centre direction of pixel `(i, j)`.
+    pub fn direction(&self, i: usize, j: usize) -> Vec3 {
+        direction_of(i, j, self.width, self.height)
+    }
+
+    /// Exact solid angle of any pixel in row `j`, steradians.
+    pub fn pixel_solid_angle(&self, j: usize) -> f64 {
+        row_solid_angle(j, self.width, self.height)
+    }
+
+    /// Pixel coordinates (continuous, pixel centres at +½) of a direction.
+    pub fn uv_of(direction: Vec3) -> (f32, f32) {
+        let d = direction.normalize_or(Vec3::Y);
+        let elevation = d.y.clamp(-1.0, 1.0).asin();
+        let azimuth = d.x.atan2(-d.z).rem_euclid(std::f32::consts::TAU);
+        (
+            azimuth / std::f32::consts::TAU,
+            0.5 - elevation / std::f32::consts::PI,
+        )
+    }
+
+    /// Bilinear lookup of the radiance arriving from `direction` (wraps in azimuth).
+    pub fn sample(&self, direction: Vec3) -> [f32; 3] {
+        let (u, v) = Panorama::uv_of(direction);
+        let x = u * self.width as f32 - 0.5;
+        let y = (v * self.height as f32 - 0.5).clamp(0.0, (self.height - 1) as f32);
+        let x0 = x.floor();
+        let y0 = y.floor();
+        let fx = x - x0;
+        let fy = y - y0;
+        let wrap = |i: f32| (i as i64).rem_euclid(self.width as i64) as usize;
+        let (i0, i1) = (wrap(x0), wrap(x0 + 1.0));
+        let j0 = y0 as usize;
+        let j1 = (j0 + 1).min(self.height - 1);
+        let mut out = [0.0; 3];
+        for c in 0..3 {
+            let top = self.get(i0, j0)[c] * (1.0 - fx) + self.get(i1, j0)[c] * fx;
+            let bottom = self.get(i0, j1)[c] * (1.0 - fx) + self.get(i1, j1)[c] * fx;
+            out[c] = top * (1.0 - fy) + bottom * fy;
+        }
+        out
+    }
+
+    /// Largest value of any channel, and whether every value is finite and non-negative.
+    pub fn max_and_validity(&self) -> (f32, bool) {
+        self.pixels.iter().fold((0.0f32, true), |(m, ok), p| {
+            let good = p.iter().all(|c| c.is_finite() && *c >= 0.0);
+            (m.max(p[0]).max(p[1]).max(p[2]), ok && good)
+        })
+    }
+
+    /// Irradiance (lux, from Y) on a surface with unit normal `normal`:
+    /// Σ L·max(0, n·d)·Ω over pixels, f64 accumulation.
+    pub fn irradiance_on(&self, normal: Vec3) -> [f64; 3] {
+        let rows: Vec<[f64; 3]> = (0..self.height)
+            .into_par_iter()
+            .map(|j| {
+                let omega = self.pixel_solid_angle(j);
+                let mut acc = [0.0f64; 3];
+                for i in 0..self.width {
+                    let cos = f64::from(normal.dot(self.direction(i, j)));
+                    if cos > 0.0 {
+                        let p = self.get(i, j);
+                        for c in 0..3 {
+                            acc[c] += f64::from(p[c]) * cos * omega;
+                        }
+                    }
+                }
+                acc
+            })
+            .collect();
+        rows.iter()
+            .fold([0.0; 3], |a, r| [a[0] + r[0], a[1] + r[1], a[2] + r[2]])
+    }
+}
+
+/// Centre direction of pixel `(i, j)` of a `w × h` panorama.
+pub fn direction_of(i: usize, j: usize, w: usize, h: usize) -> Vec3 {
+    let u = (i as f64 + 0.5) / w as f64;
+    let v = (j as f64 + 0.5) / h as f64;
+    let azimuth = std::f64::consts::TAU * u;
+    let elevation = std::f64::consts::FRAC_PI_2 - std::f64::consts::PI * v;
+    let (sh, ch) = elevation.sin_cos();
+    let (sa, ca) = azimuth.sin_cos();
+    Vec3::new((ch * sa) as f32, sh as f32, (-ch * ca) as f32)
+}
+
+/// Exact solid angle of a pixel in row `j` of a `w × h` panorama.
+pub fn row_solid_angle(j: usize, w: usize, h: usize) -> f64 {
+    let top = std::f64::consts::FRAC_PI_2 - std::f64::consts::PI * j as f64 / h as f64;
+    let bottom = std::f64::consts::FRAC_PI_2 - std::f64::consts::PI * (j + 1) as f64 / h as f64;
+    std::f64::consts::TAU / w as f64 * (top.sin() - bottom.sin())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn solid_angles_sum_to_four_pi() {
+        for w in [2usize, 8, 64, 1000] {
+            let h = w / 2;
+            let total: f64 = (0..h).map(|j| row_solid_angle(j, w, h) * w as f64).sum();
+            assert!((total - 4.0 * std::f64::consts::PI).abs() < 1e-12, "{w}");
+        }
+    }
+
+    #[test]
+    fn mapping_follows_design() {
+        let w = 360;
+        let h = 180;
+        // Left edge north, quarter east, centre south, top row zenith.
+        assert!(direction_of(0, 90, w, h).dot(Vec3::NEG_Z) > 0.999);
+        assert!(direction_of(90, 90, w, h).dot(Vec3::X) > 0.999);
+        assert!(direction_of(180, 90, w, h).dot(Vec3::Z) > 0.999);
+        assert!(direction_of(10, 0, w, h).y > 0.9998);
+        // uv_of inverts direction_of.
+        for (i, j) in [(3, 5), (100, 40), (359, 179), (180, 90)] {
+            let (u, v) = Panorama::uv_of(direction_of(i, j, w, h));
+            assert!((u * w as f32 - (i as f32 + 0.5)).abs() < 1e-2);
+            assert!((v * h as f32 - (j as f32 + 0.5)).abs() < 1e-2);
+        }
+    }
+
+    #[test]
+    fn uniform_sky_gives_pi_times_radiance_on_a_horizontal_surface() {
+        let p =
+            Panorama::from_fn(256, |d| if d.y > 0.0 { [1.0, 2.0, 3.0] } else { [0.0; 3] }).unwrap();
+        let e = p.irradiance_on(Vec3::Y);
+        for (c, want) in e.iter().zip([1.0, 2.0, 3.0]) {
+            assert!(
+                (c / (std::f64::consts::PI * want) - 1.0).abs() < 2e-3,
+                "{e:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn bad_sizes_are_refused() {
+        assert!(Panorama::black(3).is_err());
+        assert!(Panorama::from_pixels(4, 3, vec![[0.0; 3]; 12]).is_err());
+        assert!(Panorama::from_pixels(4, 2, vec![[0.0; 3]; 7]).is_err());
+    }
+}
