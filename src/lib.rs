@@ -15,5 +15,6 @@ pub mod hdr;
 pub mod io;
 pub mod panorama;
 pub mod site;
+pub mod sky;
 pub mod sun;
 pub mod time;
