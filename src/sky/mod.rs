@@ -6,6 +6,8 @@
 //! ground model ([`render`]) and the solar disc burnt in or left out. Knows nothing of meshes,
 //! SH or egui.
 
+pub mod atmosphere;
+pub mod physical;
 pub mod render;
 pub mod spectrum;
 pub mod sunlight;

@@ -1,0 +1,246 @@
+//! The physical atmosphere: a spherical shell of air, aerosol and ozone over a Lambertian
+//! ground, described spectrally on 20 bands of 20 nm from 380 to 780 nm.
+//!
+//! - **Rayleigh** (air molecules): optical depth of the whole atmosphere from Bodhaine et al.
+//!   1999 (eq. 30, sea-level pressure 1013.25 hPa), exponential density with scale height 8 km,
+//!   phase `3/(16π)(1 + cos²θ)`.
+//! - **Mie** (aerosols): optical depth at 550 nm `τ₅₅₀` with Ångström exponent α
+//!   (`τ(λ) = τ₅₅₀ (λ/550 nm)^−α`), exponential density with scale height 1.2 km, single-scattering
+//!   albedo 0.9, Cornette–Shanks phase with g = 0.8 (Hillaire 2020's values). **Turbidity → AOD
+//!   mapping**: `--turbidity` is a Linke turbidity; Ineichen 2008 ("Conversion function between
+//!   the Linke turbidity and the atmospheric water vapor and aerosol content", Solar Energy 82)
+//!   relates it to τ₅₅₀ and precipitable water w: `T_L = 3.91·e^{0.689 p₀/p}·τ₅₅₀ + 0.376 ln w +
+//!   2 + 0.54 p₀/p − 0.5 (p₀/p)² + 0.16 (p₀/p)³`. Velum inverts it at sea level for w = 1.4 cm:
+//!   T = 3 → τ₅₅₀ = 0.083, T = 5 → 0.34, T = 10 → 0.98, and T ≤ 2.5 → the floor 0.02.
+//!   (Preetham's own Ångström-β fit, β = 0.04608 T − 0.04586, gives twice the aerosol at T = 3,
+//!   and with it a diffuse illuminance ~60 % above measured clear skies; it is kept for the
+//!   Preetham model only.) `--aod` sets τ₅₅₀ directly.
+//! - **Ozone**: absorption only, cross-sections of Serdyuchenko et al. 2014 binned at 10 nm
+//!   (`data/bins_10nm.csv`), in a tent-shaped layer from 10 to 40 km peaking at 25 km holding the
+//!   column (300 DU = 8.06·10²² molecules/m²).
+//! - Planet radius 6360 km, top of the atmosphere 100 km above it. The observer may stand 0–15 km
+//!   above sea level.
+//!
+//! Units: metres and m⁻¹ throughout; spectral irradiance in W·m⁻²·nm⁻¹.
+
+use super::SkyConditions;
+use super::spectrum::{BINS, TABLES};
+
+/// Number of spectral bands.
+pub const NL: usize = 20;
+/// Lower edge of band 0, nm.
+pub const FIRST_BAND_NM: f64 = 380.0;
+/// Band width, nm.
+pub const BAND_NM: f64 = 20.0;
+/// Planet radius, m.
+pub const GROUND_RADIUS_M: f64 = 6_360_000.0;
+/// Radius of the top of the atmosphere, m.
+pub const TOP_RADIUS_M: f64 = 6_460_000.0;
+/// Rayleigh scale height, m.
+pub const RAYLEIGH_SCALE_HEIGHT_M: f64 = 8_000.0;
+/// Aerosol scale height, m.
+pub const MIE_SCALE_HEIGHT_M: f64 = 1_200.0;
+/// Aerosol single-scattering albedo.
+pub const MIE_SINGLE_SCATTERING_ALBEDO: f64 = 0.9;
+/// Aerosol asymmetry parameter.
+pub const MIE_G: f64 = 0.8;
+/// Molecules per m² in one Dobson unit.
+pub const DOBSON_UNIT_M2: f64 = 2.687e20;
+
+/// A value per band.
+pub type Bands = [f32; NL];
+
+/// Centre wavelength of band `k`, nm.
+pub fn band_centre_nm(k: usize) -> f64 {
+    FIRST_BAND_NM + BAND_NM * (k as f64 + 0.5)
+}
+
+/// Index in the 10 nm table of the first of the two bins that make band `k`.
+fn first_bin(k: usize) -> usize {
+    ((FIRST_BAND_NM - super::spectrum::FIRST_NM) / super::spectrum::BIN_NM) as usize + 2 * k
+}
+
+/// Rayleigh optical depth of the whole atmosphere at `nm` (Bodhaine et al. 1999, eq. 30).
+pub fn rayleigh_optical_depth(nm: f64) -> f64 {
+    let l2 = (nm / 1000.0).powi(2);
+    0.002_152_0 * (1.045_599_6 - 341.290_61 / l2 - 0.902_308_50 * l2)
+        / (1.0 + 0.002_705_988_9 / l2 - 85.968_563 * l2)
+}
+
+/// Precipitable water assumed by the turbidity mapping, cm.
+pub const TURBIDITY_WATER_VAPOUR_CM: f64 = 1.4;
+/// Smallest aerosol optical depth the turbidity mapping gives (a clean, dry atmosphere).
+pub const MIN_AOD_550: f64 = 0.02;
+
+/// Linke turbidity → aerosol optical depth at 550 nm, inverting Ineichen 2008 (module doc) at
+/// sea-level pressure with [`TURBIDITY_WATER_VAPOUR_CM`] of water vapour.
+pub fn aod_550_from_turbidity(turbidity: f64) -> f64 {
+    let p = 1.0; // p0 / p at sea level: the definition is for the sea-level column.
+    let rest =
+        0.376 * TURBIDITY_WATER_VAPOUR_CM.ln() + 2.0 + 0.54 * p - 0.5 * p * p + 0.16 * p * p * p;
+    ((turbidity - rest) / (3.91 * (0.689 * p).exp())).max(MIN_AOD_550)
+}
+
+/// The medium's coefficients, per band.
+#[derive(Debug, Clone)]
+pub struct Atmosphere {
+    /// Rayleigh scattering coefficient at sea level, m⁻¹.
+    pub rayleigh_scattering: Bands,
+    /// Aerosol scattering coefficient at sea level, m⁻¹.
+    pub mie_scattering: Bands,
+    /// Aerosol extinction coefficient at sea level, m⁻¹.
+    pub mie_extinction: Bands,
+    /// Ozone absorption coefficient at the layer's peak (25 km), m⁻¹.
+    pub ozone_absorption: Bands,
+    /// Extraterrestrial solar spectral irradiance at the Earth–Sun distance, W·m⁻²·nm⁻¹.
+    pub solar_irradiance: Bands,
+    /// CIE 1931 x̄ ȳ z̄ averaged over each band.
+    pub cmf: [[f32; 3]; NL],
+    /// Ground albedo.
+    pub ground_albedo: f32,
+    /// Aerosol optical depth at 550 nm used.
+    pub aod_550: f64,
+}
+
+impl Atmosphere {
+    /// The atmosphere for a set of conditions.
+    pub fn new(conditions: &SkyConditions) -> Atmosphere {
+        let aod_550 = conditions
+            .aod_550
+            .unwrap_or_else(|| aod_550_from_turbidity(conditions.turbidity))
+            .max(0.0);
+        let t = &*TABLES;
+        let mut a = Atmosphere {
+            rayleigh_scattering: [0.0; NL],
+            mie_scattering: [0.0; NL],
+            mie_extinction: [0.0; NL],
+            ozone_absorption: [0.0; NL],
+            solar_irradiance: [0.0; NL],
+            cmf: [[0.0; 3]; NL],
+            ground_albedo: conditions.ground_albedo.clamp(0.0, 1.0) as f32,
+            aod_550,
+        };
+        let distance2 = conditions.earth_sun_distance_au.max(0.5).powi(2);
+        // Ozone: column spread over a tent of half-width 15 km → peak density column / 15 km.
+        let ozone_peak_density = conditions.ozone_du.max(0.0) * DOBSON_UNIT_M2 / 15_000.0;
+        for k in 0..NL {
+            let b = first_bin(k);
+            debug_assert!(b + 1 < BINS);
+            let nm = band_centre_nm(k);
+            a.rayleigh_scattering[k] =
+                (rayleigh_optical_depth(nm) / RAYLEIGH_SCALE_HEIGHT_M) as f32;
+            let tau_mie = aod_550 * (nm / 550.0).powf(-conditions.angstrom_alpha);
+            let ext = tau_mie / MIE_SCALE_HEIGHT_M;
+            a.mie_extinction[k] = ext as f32;
+            a.mie_scattering[k] = (ext * MIE_SINGLE_SCATTERING_ALBEDO) as f32;
+            let sigma = 0.5 * (t.ozone_cross_section_m2[b] + t.ozone_cross_section_m2[b + 1]);
+            a.ozone_absorption[k] = (sigma * ozone_peak_density) as f32;
+            a.solar_irradiance[k] =
+                (0.5 * (t.solar_etr[b] + t.solar_etr[b + 1]) / distance2) as f32;
+            for c in 0..3 {
+                a.cmf[k][c] = (0.5 * (t.cmf[b][c] + t.cmf[b + 1][c])) as f32;
+            }
+        }
+        a
+    }
+
+    /// Densities relative to sea level at height `h` (m): (Rayleigh, Mie, ozone-tent).
+    #[inline]
+    pub fn densities(h: f32) -> (f32, f32, f32) {
+        let h = h.max(0.0);
+        let rayleigh = (-h / RAYLEIGH_SCALE_HEIGHT_M as f32).exp();
+        let mie = (-h / MIE_SCALE_HEIGHT_M as f32).exp();
+        let ozone = (1.0 - (h - 25_000.0).abs() / 15_000.0).max(0.0);
+        (rayleigh, mie, ozone)
+    }
+
+    /// Extinction coefficient per band at height `h`, m⁻¹.
+    #[inline]
+    pub fn extinction(&self, h: f32) -> Bands {
+        let (r, m, o) = Atmosphere::densities(h);
+        std::array::from_fn(|k| {
+            self.rayleigh_scattering[k] * r
+                + self.mie_extinction[k] * m
+                + self.ozone_absorption[k] * o
+        })
+    }
+
+    /// Spectral radiance (per band) → linear Rec.709 with Y in cd/m².
+    pub fn to_rec709(&self, radiance: &Bands) -> [f32; 3] {
+        let mut xyz = [0.0f64; 3];
+        for k in 0..NL {
+            for c in 0..3 {
+                xyz[c] += f64::from(radiance[k]) * f64::from(self.cmf[k][c]);
+            }
+        }
+        let scale = crate::color::KM_LM_PER_W * BAND_NM;
+        let rgb = crate::color::xyz_to_rec709(xyz.map(|v| v * scale));
+        rgb.map(|c| c.max(0.0) as f32)
+    }
+
+    /// Spectral radiance → CIE XYZ, Y in cd/m².
+    pub fn to_xyz(&self, radiance: &Bands) -> [f64; 3] {
+        let mut xyz = [0.0f64; 3];
+        for k in 0..NL {
+            for c in 0..3 {
+                xyz[c] += f64::from(radiance[k])
+                    * f64::from(self.cmf[k][c])
+                    * crate::color::KM_LM_PER_W
+                    * BAND_NM;
+            }
+        }
+        xyz
+    }
+}
+
+/// Rayleigh phase function.
+#[inline]
+pub fn rayleigh_phase(cos_theta: f32) -> f32 {
+    3.0 / (16.0 * std::f32::consts::PI) * (1.0 + cos_theta * cos_theta)
+}
+
+/// Cornette–Shanks phase function (normalised over the sphere).
+#[inline]
+pub fn mie_phase(cos_theta: f32) -> f32 {
+    let g = MIE_G as f32;
+    let k = 3.0 / (8.0 * std::f32::consts::PI) * (1.0 - g * g) / (2.0 + g * g);
+    k * (1.0 + cos_theta * cos_theta) / (1.0 + g * g - 2.0 * g * cos_theta).powf(1.5)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rayleigh_optical_depth_matches_bodhaine_table() {
+        // Bodhaine et al. 1999, Table 3: τ_R = 0.3639 at 400 nm, 0.0973 at 550 nm, 0.0358 at 700 nm.
+        for (nm, want) in [(400.0, 0.3639), (550.0, 0.0973), (700.0, 0.0358)] {
+            let tau = rayleigh_optical_depth(nm);
+            assert!((tau / want - 1.0).abs() < 0.01, "{nm}: {tau} vs {want}");
+        }
+    }
+
+    #[test]
+    fn phase_functions_integrate_to_one() {
+        for phase in [rayleigh_phase as fn(f32) -> f32, mie_phase] {
+            let n = 200_000;
+            let total: f64 = (0..n)
+                .map(|i| {
+                    let mu = -1.0 + 2.0 * (i as f64 + 0.5) / n as f64;
+                    f64::from(phase(mu as f32)) * 2.0 * std::f64::consts::PI * 2.0 / n as f64
+                })
+                .sum();
+            assert!((total - 1.0).abs() < 2e-3, "{total}");
+        }
+    }
+
+    #[test]
+    fn turbidity_mapping_inverts_ineichen() {
+        // Ineichen 2008: T_L = 3.91 e^{0.689} τ + 0.376 ln w + 2.2 at sea level.
+        for tau in [0.05, 0.1, 0.3, 0.8] {
+            let tl = 3.91 * 0.689f64.exp() * tau + 0.376 * TURBIDITY_WATER_VAPOUR_CM.ln() + 2.2;
+            assert!((aod_550_from_turbidity(tl) - tau).abs() < 1e-12);
+        }
+        assert_eq!(aod_550_from_turbidity(1.0), MIN_AOD_550);
+    }
+}

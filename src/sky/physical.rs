@@ -1,0 +1,514 @@
+//! The physical sky (default model): spectral single and multiple scattering in the spherical
+//! shell of [`super::atmosphere`], after Hillaire 2020 ("A Scalable and Production Ready Sky and
+//! Atmosphere Rendering Technique", EGSR), on the CPU.
+//!
+//! Why Hillaire rather than Bruneton 2017: its tables are small and quick to rebuild (the whole
+//! sky for a new atmosphere costs tens of milliseconds here, which keeps `velum probe` and the
+//! studio's time slider interactive), it handles the sun below the horizon, and its
+//! multiple-scattering approximation is accurate for the clear and moderately hazy skies Velum
+//! targets (the reference path tracer measures how accurate, `tradeoff`).
+//!
+//! Three tables, as in the paper:
+//! 1. **Transmittance** `T(r, μ)` to the top of the atmosphere, 256 × 64, Bruneton's
+//!    parameterisation, 40-step optical-depth quadrature. Depends on the atmosphere only.
+//! 2. **Multiple scattering** `Ψ(r, μₛ)`, 32 × 32: second-order light at each point from 64
+//!    directions × 20 steps with isotropic phase (ground bounce included), and all higher
+//!    orders as the geometric series `1/(1 − f_ms)`. Depends on the atmosphere only.
+//! 3. **Sky view**, 192 × 108 over (azimuth from the sun 0…π, elevation 0…90° with a quadratic
+//!    spacing that crowds texels at the horizon): the single-scattering ray march (30 steps,
+//!    quadratic spacing) plus `Ψ·σₛ`, converted to RGB. Depends on the sun.
+//!
+//! Quality mode marches every pixel (40 steps) instead of reading table 3. Sky radiance is
+//! spectral in 20 bands of 20 nm (380–780 nm) and converted through the CIE 1931 matching
+//! functions, so Y is in cd/m². The sun may stand down to −18° (and lower): twilight comes from
+//! points high in the atmosphere that still see it.
+
+use std::sync::Arc;
+
+use glam::{Vec3, Vec3A};
+use rayon::prelude::*;
+
+use super::atmosphere::{
+    Atmosphere, Bands, GROUND_RADIUS_M, NL, TOP_RADIUS_M, mie_phase, rayleigh_phase,
+};
+use super::{SkyConditions, SkyError, SkyModel, SunLight};
+use crate::io::metadata::Metadata;
+
+const TRANSMITTANCE_W: usize = 256;
+const TRANSMITTANCE_H: usize = 64;
+const TRANSMITTANCE_STEPS: usize = 40;
+const MS_SIZE: usize = 32;
+const MS_DIRECTIONS_SQRT: usize = 8;
+const MS_STEPS: usize = 20;
+/// Sky-view table size (azimuth from the sun × elevation).
+pub const SKY_VIEW_W: usize = 192;
+/// Sky-view table height.
+pub const SKY_VIEW_H: usize = 108;
+const SKY_VIEW_STEPS: usize = 30;
+const QUALITY_STEPS: usize = 40;
+
+/// How the physical sky evaluates each direction.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum PhysicalQuality {
+    /// Bilinear lookup in the sky-view table (fast).
+    #[default]
+    Lut,
+    /// Ray-march every direction.
+    Quality,
+}
+
+fn safe_sqrt(x: f32) -> f32 {
+    x.max(0.0).sqrt()
+}
+
+/// Distance from radius `r` along direction cosine `mu` to the top of the atmosphere.
+#[inline]
+fn distance_to_top(r: f32, mu: f32) -> f32 {
+    let rt = TOP_RADIUS_M as f32;
+    (-r * mu + safe_sqrt(r * r * (mu * mu - 1.0) + rt * rt)).max(0.0)
+}
+
+/// Distance to the ground, if the ray hits it.
+#[inline]
+fn distance_to_ground(r: f32, mu: f32) -> Option<f32> {
+    let rg = GROUND_RADIUS_M as f32;
+    let disc = r * r * (mu * mu - 1.0) + rg * rg;
+    if mu < 0.0 && disc >= 0.0 {
+        Some((-r * mu - disc.sqrt()).max(0.0))
+    } else {
+        None
+    }
+}
+
+/// The tables that depend on the atmosphere only (reused while only the sun moves).
+#[derive(Debug)]
+pub struct AtmosphereTables {
+    /// The medium.
+    pub atmosphere: Atmosphere,
+    transmittance: Vec<Bands>,
+    multiple_scattering: Vec<Bands>,
+}
+
+impl AtmosphereTables {
+    /// Builds the transmittance and multiple-scattering tables.
+    pub fn new(atmosphere: Atmosphere) -> AtmosphereTables {
+        let mut tables = AtmosphereTables {
+            atmosphere,
+            transmittance: vec![[0.0; NL]; TRANSMITTANCE_W * TRANSMITTANCE_H],
+            multiple_scattering: vec![[0.0; NL]; MS_SIZE * MS_SIZE],
+        };
+        let atm = &tables.atmosphere;
+        let transmittance: Vec<Bands> = (0..TRANSMITTANCE_W * TRANSMITTANCE_H)
+            .into_par_iter()
+            .map(|n| {
+                let (i, j) = (n % TRANSMITTANCE_W, n / TRANSMITTANCE_W);
+                let x_mu = i as f32 / (TRANSMITTANCE_W - 1) as f32;
+                let x_r = j as f32 / (TRANSMITTANCE_H - 1) as f32;
+                let (r, mu) = transmittance_uv_to_r_mu(x_mu, x_r);
+                let depth = optical_depth_to_top(atm, r, mu);
+                std::array::from_fn(|k| (-depth[k]).exp())
+            })
+            .collect();
+        tables.transmittance = transmittance;
+        let ms: Vec<Bands> = (0..MS_SIZE * MS_SIZE)
+            .into_par_iter()
+            .map(|n| {
+                let (i, j) = (n % MS_SIZE, n / MS_SIZE);
+                let mu_s = -1.0 + 2.0 * (i as f32 + 0.5) / MS_SIZE as f32;
+                let r = GROUND_RADIUS_M as f32
+                    + ((j as f32 + 0.5) / MS_SIZE as f32) * (TOP_RADIUS_M - GROUND_RADIUS_M) as f32;
+                tables.multiple_scattering_at(r, mu_s)
+            })
+            .collect();
+        tables.multiple_scattering = ms;
+        tables
+    }
+
+    /// Transmittance from radius `r` towards direction cosine `mu` to space, 0 if the planet is in
+    /// the way; softened over the solar disc's angular radius at the planet's limb.
+    pub fn sun_transmittance(&self, r: f32, mu_s: f32) -> Bands {
+        let rg = GROUND_RADIUS_M as f32;
+        let horizon = -safe_sqrt(1.0 - (rg / r).powi(2));
+        let half = 0.004_65f32; // solar angular radius, rad ≈ its sine
+        let visible = ((mu_s - horizon + half) / (2.0 * half)).clamp(0.0, 1.0);
+        if visible <= 0.0 {
+            return [0.0; NL];
+        }
+        let visible = visible * visible * (3.0 - 2.0 * visible);
+        let t = self.transmittance_lookup(r, mu_s.max(horizon + 1e-4));
+        t.map(|v| v * visible)
+    }
+
+    fn transmittance_lookup(&self, r: f32, mu: f32) -> Bands {
+        let (x_mu, x_r) = transmittance_r_mu_to_uv(r, mu);
+        bilinear(
+            &self.transmittance,
+            TRANSMITTANCE_W,
+            TRANSMITTANCE_H,
+            x_mu * (TRANSMITTANCE_W - 1) as f32,
+            x_r * (TRANSMITTANCE_H - 1) as f32,
+        )
+    }
+
+    fn multiple_scattering_lookup(&self, r: f32, mu_s: f32) -> Bands {
+        let x = (mu_s * 0.5 + 0.5) * MS_SIZE as f32 - 0.5;
+        let y = (r - GROUND_RADIUS_M as f32) / (TOP_RADIUS_M - GROUND_RADIUS_M) as f32
+            * MS_SIZE as f32
+            - 0.5;
+        bilinear(&self.multiple_scattering, MS_SIZE, MS_SIZE, x, y)
+    }
+
+    /// Ψ_ms at one point (Hillaire 2020 §5.5), per unit solar irradiance scaled by the sun's.
+    fn multiple_scattering_at(&self, r: f32, mu_s: f32) -> Bands {
+        let atm = &self.atmosphere;
+        let sun = Vec3A::new(safe_sqrt(1.0 - mu_s * mu_s), mu_s, 0.0);
+        let position = Vec3A::new(0.0, r, 0.0);
+        let mut second_order = [0.0f32; NL];
+        let mut transfer = [0.0f32; NL];
+        let n = MS_DIRECTIONS_SQRT;
+        let uniform_phase = 1.0 / (4.0 * std::f32::consts::PI);
+        for a in 0..n {
+            for b in 0..n {
+                let phi = std::f32::consts::TAU * (a as f32 + 0.5) / n as f32;
+                let cos_theta = 1.0 - 2.0 * (b as f32 + 0.5) / n as f32;
+                let sin_theta = safe_sqrt(1.0 - cos_theta * cos_theta);
+                let dir = Vec3A::new(sin_theta * phi.cos(), cos_theta, sin_theta * phi.sin());
+                let mu = cos_theta;
+                let ground = distance_to_ground(r, mu);
+                let t_max = ground.unwrap_or_else(|| distance_to_top(r, mu));
+                let mut throughput = [1.0f32; NL];
+                let dt = t_max / MS_STEPS as f32;
+                for s in 0..MS_STEPS {
+                    let t = (s as f32 + 0.5) * dt;
+                    let p = position + dir * t;
+                    let rp = p.length();
+                    let h = rp - GROUND_RADIUS_M as f32;
+                    let (dr, dm, _) = Atmosphere::densities(h);
+                    let ext = atm.extinction(h);
+                    let mu_sp = p.dot(sun) / rp;
+                    let tsun = self.sun_transmittance(rp, mu_sp);
+                    for k in 0..NL {
+                        let scat = atm.rayleigh_scattering[k] * dr + atm.mie_scattering[k] * dm;
+                        let step_t = (-ext[k] * dt).exp();
+                        let integral = if ext[k] > 0.0 {
+                            (1.0 - step_t) / ext[k]
+                        } else {
+                            dt
+                        };
+                        second_order[k] += throughput[k]
+                            * scat
+                            * uniform_phase
+                            * tsun[k]
+                            * atm.solar_irradiance[k]
+                            * integral;
+                        transfer[k] += throughput[k] * scat * integral;
+                        throughput[k] *= step_t;
+                    }
+                }
+                if ground.is_some() {
+                    let p = position + dir * t_max;
+                    let up = p.normalize();
+                    let cos_sun = up.dot(sun).max(0.0);
+                    let tsun = self.sun_transmittance(GROUND_RADIUS_M as f32 + 1.0, up.dot(sun));
+                    for k in 0..NL {
+                        second_order[k] += throughput[k]
+                            * tsun[k]
+                            * atm.solar_irradiance[k]
+                            * cos_sun
+                            * atm.ground_albedo
+                            / std::f32::consts::PI;
+                    }
+                }
+            }
+        }
+        let count = (n * n) as f32;
+        std::array::from_fn(|k| {
+            let l2 = second_order[k] / count;
+            let f = (transfer[k] / count).min(0.99);
+            l2 / (1.0 - f)
+        })
+    }
+}
+
+fn transmittance_uv_to_r_mu(x_mu: f32, x_r: f32) -> (f32, f32) {
+    let (rg, rt) = (GROUND_RADIUS_M as f32, TOP_RADIUS_M as f32);
+    let h = safe_sqrt(rt * rt - rg * rg);
+    let rho = h * x_r;
+    let r = safe_sqrt(rho * rho + rg * rg);
+    let d_min = rt - r;
+    let d_max = rho + h;
+    let d = d_min + x_mu * (d_max - d_min);
+    let mu = if d == 0.0 {
+        1.0
+    } else {
+        ((h * h - rho * rho - d * d) / (2.0 * r * d)).clamp(-1.0, 1.0)
+    };
+    (r, mu)
+}
+
+fn transmittance_r_mu_to_uv(r: f32, mu: f32) -> (f32, f32) {
+    let (rg, rt) = (GROUND_RADIUS_M as f32, TOP_RADIUS_M as f32);
+    let r = r.clamp(rg, rt);
+    let h = safe_sqrt(rt * rt - rg * rg);
+    let rho = safe_sqrt(r * r - rg * rg);
+    let d = distance_to_top(r, mu);
+    let d_min = rt - r;
+    let d_max = rho + h;
+    let x_mu = if d_max > d_min {
+        (d - d_min) / (d_max - d_min)
+    } else {
+        0.0
+    };
+    (x_mu.clamp(0.0, 1.0), (rho / h).clamp(0.0, 1.0))
+}
+
+fn optical_depth_to_top(atm: &Atmosphere, r: f32, mu: f32) -> Bands {
+    let t_max = distance_to_top(r, mu);
+    let dt = t_max / TRANSMITTANCE_STEPS as f32;
+    let mut depth = [0.0f32; NL];
+    for s in 0..TRANSMITTANCE_STEPS {
+        let t = (s as f32 + 0.5) * dt;
+        let rp = safe_sqrt(r * r + t * t + 2.0 * r * mu * t);
+        let ext = atm.extinction(rp - GROUND_RADIUS_M as f32);
+        for k in 0..NL {
+            depth[k] += ext[k] * dt;
+        }
+    }
+    depth
+}
+
+fn bilinear<const N: usize>(table: &[[f32; N]], w: usize, h: usize, x: f32, y: f32) -> [f32; N] {
+    let x = x.clamp(0.0, (w - 1) as f32);
+    let y = y.clamp(0.0, (h - 1) as f32);
+    let (x0, y0) = (x.floor() as usize, y.floor() as usize);
+    let (x1, y1) = ((x0 + 1).min(w - 1), (y0 + 1).min(h - 1));
+    let (fx, fy) = (x - x0 as f32, y - y0 as f32);
+    let (a, b, c, d) = (
+        &table[y0 * w + x0],
+        &table[y0 * w + x1],
+        &table[y1 * w + x0],
+        &table[y1 * w + x1],
+    );
+    std::array::from_fn(|k| {
+        (a[k] * (1.0 - fx) + b[k] * fx) * (1.0 - fy) + (c[k] * (1.0 - fx) + d[k] * fx) * fy
+    })
+}
+
+/// The physical sky for one sun position.
+pub struct PhysicalSky {
+    tables: Arc<AtmosphereTables>,
+    conditions: SkyConditions,
+    quality: PhysicalQuality,
+    observer_radius_m: f32,
+    sun_local: Vec3A,
+    sky_view: Vec<[f32; 3]>,
+    sun: SunLight,
+}
+
+impl PhysicalSky {
+    /// Builds the tables and the sky for `conditions`.
+    pub fn new(
+        conditions: &SkyConditions,
+        quality: PhysicalQuality,
+    ) -> Result<PhysicalSky, SkyError> {
+        validate(conditions)?;
+        let tables = Arc::new(AtmosphereTables::new(Atmosphere::new(conditions)));
+        PhysicalSky::with_tables(tables, conditions, quality)
+    }
+
+    /// Reuses atmosphere tables (valid while turbidity/AOD, albedo, ozone and distance are
+    /// unchanged): only the sky-view table is rebuilt for a new sun.
+    pub fn with_tables(
+        tables: Arc<AtmosphereTables>,
+        conditions: &SkyConditions,
+        quality: PhysicalQuality,
+    ) -> Result<PhysicalSky, SkyError> {
+        validate(conditions)?;
+        let observer_radius_m =
+            (GROUND_RADIUS_M + conditions.altitude_m.clamp(1.0, 15_000.0)) as f32;
+        let e = (conditions.sun_elevation_deg as f32).to_radians();
+        let sun_local = Vec3A::new(e.cos(), e.sin(), 0.0);
+        let mut sky = PhysicalSky {
+            tables,
+            conditions: conditions.clone(),
+            quality,
+            observer_radius_m,
+            sun_local,
+            sky_view: Vec::new(),
+            sun: SunLight::dark(conditions.sun_direction, conditions.earth_sun_distance_au),
+        };
+        sky.sun = sky.compute_sun();
+        if quality == PhysicalQuality::Lut {
+            sky.sky_view = (0..SKY_VIEW_W * SKY_VIEW_H)
+                .into_par_iter()
+                .map(|n| {
+                    let (i, j) = (n % SKY_VIEW_W, n / SKY_VIEW_W);
+                    let phi = std::f32::consts::PI * i as f32 / (SKY_VIEW_W - 1) as f32;
+                    let v = j as f32 / (SKY_VIEW_H - 1) as f32;
+                    let elevation = std::f32::consts::FRAC_PI_2 * v * v;
+                    let dir = Vec3A::new(
+                        elevation.cos() * phi.cos(),
+                        elevation.sin(),
+                        elevation.cos() * phi.sin(),
+                    );
+                    let radiance = sky.march(dir, SKY_VIEW_STEPS);
+                    sky.tables.atmosphere.to_rec709(&radiance)
+                })
+                .collect();
+        }
+        Ok(sky)
+    }
+
+    /// The atmosphere tables (for reuse).
+    pub fn tables(&self) -> Arc<AtmosphereTables> {
+        Arc::clone(&self.tables)
+    }
+
+    fn compute_sun(&self) -> SunLight {
+        let atm = &self.tables.atmosphere;
+        let t = self
+            .tables
+            .sun_transmittance(self.observer_radius_m, self.sun_local.y);
+        let distance = self.conditions.earth_sun_distance_au;
+        let omega =
+            super::sunlight::disc_solid_angle_sr(super::sunlight::angular_radius_rad(distance))
+                as f32;
+        let radiance: Bands = std::array::from_fn(|k| atm.solar_irradiance[k] * t[k] / omega);
+        let rgb = atm.to_rec709(&radiance).map(f64::from);
+        SunLight::new(self.conditions.sun_direction, distance, rgb)
+    }
+
+    /// Spectral radiance arriving along local direction `dir` (y up, sun in the x–y plane).
+    pub fn march(&self, dir: Vec3A, steps: usize) -> Bands {
+        let atm = &self.tables.atmosphere;
+        let r0 = self.observer_radius_m;
+        let origin = Vec3A::new(0.0, r0, 0.0);
+        let mu = dir.y;
+        let t_max = distance_to_ground(r0, mu).unwrap_or_else(|| distance_to_top(r0, mu));
+        let nu = dir.dot(self.sun_local);
+        let (pr, pm) = (rayleigh_phase(nu), mie_phase(nu));
+        let mut radiance = [0.0f32; NL];
+        let mut throughput = [1.0f32; NL];
+        let mut t_prev = 0.0;
+        for s in 0..steps {
+            let f = (s as f32 + 1.0) / steps as f32;
+            let t_next = t_max * f * f;
+            let dt = t_next - t_prev;
+            let t = 0.5 * (t_prev + t_next);
+            t_prev = t_next;
+            let p = origin + dir * t;
+            let rp = p.length();
+            let h = rp - GROUND_RADIUS_M as f32;
+            let (dr, dm, _) = Atmosphere::densities(h);
+            let ext = atm.extinction(h);
+            let mu_sp = p.dot(self.sun_local) / rp;
+            let tsun = self.tables.sun_transmittance(rp, mu_sp);
+            let psi = self.tables.multiple_scattering_lookup(rp, mu_sp);
+            for k in 0..NL {
+                let sr = atm.rayleigh_scattering[k] * dr;
+                let sm = atm.mie_scattering[k] * dm;
+                let source =
+                    atm.solar_irradiance[k] * tsun[k] * (sr * pr + sm * pm) + psi[k] * (sr + sm);
+                let step_t = (-ext[k] * dt).exp();
+                let integral = if ext[k] > 0.0 {
+                    (1.0 - step_t) / ext[k]
+                } else {
+                    dt
+                };
+                radiance[k] += throughput[k] * source * integral;
+                throughput[k] *= step_t;
+            }
+        }
+        radiance
+    }
+
+    /// World direction → local frame (y up, sun along +x).
+    fn to_local(&self, direction: Vec3) -> Vec3A {
+        let d = direction.normalize_or(Vec3::Y);
+        let s = self.conditions.sun_direction;
+        let s_h = glam::Vec2::new(s.x, s.z);
+        let d_h = glam::Vec2::new(d.x, d.z);
+        let horizontal = d_h.length();
+        let (cos_phi, sin_phi) = if s_h.length() < 1e-6 || horizontal < 1e-6 {
+            (1.0, 0.0)
+        } else {
+            let a = s_h.normalize();
+            let b = d_h / horizontal;
+            (a.dot(b), a.perp_dot(b).abs())
+        };
+        Vec3A::new(horizontal * cos_phi, d.y, horizontal * sin_phi)
+    }
+}
+
+fn validate(c: &SkyConditions) -> Result<(), SkyError> {
+    let range = |parameter, value: f64, lo: f64, hi: f64, range| {
+        if value.is_finite() && (lo..=hi).contains(&value) {
+            Ok(())
+        } else {
+            Err(SkyError::OutOfRange {
+                model: "physical",
+                parameter,
+                value,
+                range,
+                advice: "",
+            })
+        }
+    };
+    range("turbidity", c.turbidity, 1.0, 10.0, "1..=10")?;
+    range("aod", c.aod_550.unwrap_or(0.1), 0.0, 5.0, "0..=5")?;
+    range("albedo", c.ground_albedo, 0.0, 1.0, "0..=1")?;
+    range("altitude_m", c.altitude_m, 0.0, 15_000.0, "0..=15000 m")?;
+    range("ozone_du", c.ozone_du, 0.0, 1000.0, "0..=1000 DU")?;
+    range(
+        "sun_elevation_deg",
+        c.sun_elevation_deg,
+        -90.0,
+        90.0,
+        "-90..=90",
+    )?;
+    Ok(())
+}
+
+impl SkyModel for PhysicalSky {
+    fn name(&self) -> &'static str {
+        "physical"
+    }
+
+    fn radiance(&self, direction: Vec3) -> [f32; 3] {
+        let local = self.to_local(direction);
+        match self.quality {
+            PhysicalQuality::Quality => {
+                let r = self.march(local, QUALITY_STEPS);
+                self.tables.atmosphere.to_rec709(&r)
+            }
+            PhysicalQuality::Lut => {
+                let phi = local.z.atan2(local.x).abs();
+                let elevation = local.y.clamp(0.0, 1.0).asin();
+                let x = phi / std::f32::consts::PI * (SKY_VIEW_W - 1) as f32;
+                let y = (elevation / std::f32::consts::FRAC_PI_2).sqrt() * (SKY_VIEW_H - 1) as f32;
+                bilinear(&self.sky_view, SKY_VIEW_W, SKY_VIEW_H, x, y)
+            }
+        }
+    }
+
+    fn sun(&self) -> SunLight {
+        self.sun
+    }
+
+    fn describe(&self, m: &mut Metadata) {
+        m.text("model", "physical");
+        m.text(
+            "quality",
+            match self.quality {
+                PhysicalQuality::Lut => "lut",
+                PhysicalQuality::Quality => "quality",
+            },
+        );
+        m.number("turbidity", self.conditions.turbidity);
+        m.number("aod_550", self.tables.atmosphere.aod_550);
+        m.number("angstrom_alpha", self.conditions.angstrom_alpha);
+        m.number("ozone_du", self.conditions.ozone_du);
+        m.number("ground_albedo", self.conditions.ground_albedo);
+        m.number("altitude_m", self.conditions.altitude_m);
+    }
+}
