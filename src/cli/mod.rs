@@ -2,6 +2,7 @@
 //! subcommand calls library code; nothing is computed here. This file holds the arguments that
 //! several subcommands share (where: [`PlaceArgs`], when: [`WhenArgs`]).
 
+pub mod probe;
 pub mod sites;
 pub mod sun;
 
@@ -26,6 +27,10 @@ pub struct Cli {
 pub enum Command {
     /// Solar position (NREL SPA), batch positions from CSV, or the day's rise/transit/set.
     Sun(Box<sun::SunArgs>),
+    /// An HDR light probe (sky panorama in cd/m²) for a site, date and hour, and weather.
+    Probe(Box<probe::ProbeArgs>),
+    /// Sky model queries (`velum sky sample`).
+    Sky(Box<probe::SkyCommand>),
     /// List the bundled site presets.
     Sites(sites::SitesArgs),
 }
@@ -144,6 +149,8 @@ pub fn run() -> Result<()> {
     let cli = Cli::parse();
     match cli.command {
         Command::Sun(args) => sun::run(&args),
+        Command::Probe(args) => probe::run_probe(&args),
+        Command::Sky(args) => probe::run_sky(&args),
         Command::Sites(args) => sites::run(&args),
     }
 }

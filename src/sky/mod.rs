@@ -7,10 +7,15 @@
 //! SH or egui.
 
 pub mod atmosphere;
+pub mod clouds;
+pub mod cube;
+pub mod models;
 pub mod physical;
+pub mod probe;
 pub mod render;
 pub mod spectrum;
 pub mod sunlight;
+pub mod weather;
 
 pub use render::{DiscMode, render_panorama};
 pub use sunlight::SunLight;

@@ -1,0 +1,448 @@
+//! `velum probe` (an HDR light probe for a site, instant and weather) and `velum sky sample`
+//! (a model's radiance direction by direction).
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result, anyhow, bail};
+use chrono::{DateTime, Utc};
+use clap::{Args, Subcommand};
+use serde_json::json;
+
+use super::{PlaceArgs, WhenArgs};
+use crate::hdr::exposure::{ev100_from_average_luminance, exposure_scale, log_average_luminance};
+use crate::hdr::tonemap::{Operator, tonemap_to_srgb8};
+use crate::io::atomic::write_bytes_atomically;
+use crate::io::exr::{ExrPrecision, write_rgb};
+use crate::io::ldr::{write_png_rgb8, write_radiance_hdr};
+use crate::io::metadata::Metadata;
+use crate::sky::cube::{FACE_NAMES, cube_faces};
+use crate::sky::models::build_model;
+use crate::sky::physical::PhysicalQuality;
+use crate::sky::probe::{Probe, ProbeQuality, ProbeRequest, make_probe};
+use crate::sky::weather::find_weather;
+use crate::sky::{DiscMode, SkyConditions};
+use crate::sun::{Refraction, SunOptions, solar_position, world_direction};
+use crate::time::format_utc_iso;
+
+/// The sky's inputs shared by `probe` and `sky sample`.
+#[derive(Debug, Clone, Args)]
+pub struct SkyArgs {
+    #[command(flatten)]
+    pub place: PlaceArgs,
+    #[command(flatten)]
+    pub when: WhenArgs,
+    /// Weather preset (see presets/weather) or a .toml path; flags below override it.
+    #[arg(long, default_value = "clear")]
+    pub weather: String,
+    /// Sky model: physical, hosek, hosek-spectral, preetham, cie.
+    #[arg(long)]
+    pub model: Option<String>,
+    /// CIE standard general sky type, 1–15 (model cie).
+    #[arg(long = "cie-type")]
+    pub cie_type: Option<u8>,
+    /// Linke-style turbidity, 1–10.
+    #[arg(long)]
+    pub turbidity: Option<f64>,
+    /// Aerosol optical depth at 550 nm (physical model; overrides turbidity).
+    #[arg(long)]
+    pub aod: Option<f64>,
+    /// Ground albedo, 0–1.
+    #[arg(long)]
+    pub albedo: Option<f64>,
+    /// Cloud cover fraction, 0–1.
+    #[arg(long = "cloud-cover")]
+    pub cloud_cover: Option<f64>,
+    /// Global horizontal illuminance, lux, for models without an absolute level of their own.
+    #[arg(long = "horizontal-illuminance-lux")]
+    pub horizontal_illuminance_lux: Option<f64>,
+    /// Replace the site/time sun: elevation in degrees (with --sun-azimuth-deg).
+    #[arg(
+        long = "sun-elevation-deg",
+        allow_negative_numbers = true,
+        requires = "sun_azimuth_deg"
+    )]
+    pub sun_elevation_deg: Option<f64>,
+    /// Replace the site/time sun: azimuth in degrees clockwise from north.
+    #[arg(
+        long = "sun-azimuth-deg",
+        allow_negative_numbers = true,
+        requires = "sun_elevation_deg"
+    )]
+    pub sun_azimuth_deg: Option<f64>,
+    /// Quality level: draft, standard, high (physical: every pixel ray-marched).
+    #[arg(long, value_enum, default_value_t = ProbeQuality::Standard)]
+    pub quality: ProbeQuality,
+}
+
+/// What the sky's inputs resolve to.
+pub struct ResolvedSky {
+    /// Model name.
+    pub model: String,
+    /// Conditions for the model.
+    pub conditions: SkyConditions,
+    /// What it is, for the metadata.
+    pub metadata: Metadata,
+}
+
+impl SkyArgs {
+    /// Resolves site, instant, sun and weather into a model name and its conditions.
+    pub fn resolve(&self) -> Result<ResolvedSky> {
+        let weather = find_weather(&self.weather)?;
+        let mut metadata = Metadata::default();
+        metadata.text("weather", weather.name.clone());
+        let (elevation, azimuth, distance, altitude) = match (
+            self.sun_elevation_deg,
+            self.sun_azimuth_deg,
+        ) {
+            (Some(el), Some(az)) => {
+                if !(-90.0..=90.0).contains(&el) || !az.is_finite() {
+                    bail!("--sun-elevation-deg {el}: expected [-90, 90]");
+                }
+                metadata.text("sun_source", "given on the command line");
+                let altitude = self.place.elevation_m.unwrap_or(0.0);
+                (el, az.rem_euclid(360.0), 1.0, altitude)
+            }
+            _ => {
+                let site = self.place.resolve()?;
+                let zone = site.zone();
+                let instant: DateTime<Utc> = self
+                        .when
+                        .instant(&zone)?
+                        .ok_or_else(|| anyhow!("give --date D --time HH:MM (site-local) or --utc ISO, or --sun-elevation-deg/--sun-azimuth-deg"))?;
+                let options = SunOptions {
+                    refraction: Refraction::Continuous {
+                        pressure_hpa: site.pressure_hpa(),
+                        temperature_c: site.temperature_c(),
+                    },
+                    ..SunOptions::default()
+                };
+                let p = solar_position(&instant, &site.observer(), &options)?;
+                metadata
+                    .text("site", site.name.clone())
+                    .number("latitude_deg", site.latitude_deg)
+                    .number("longitude_deg", site.longitude_deg)
+                    .number("site_elevation_m", site.elevation_m)
+                    .text("utc", format_utc_iso(&instant))
+                    .text(
+                        "local_time",
+                        instant
+                            .with_timezone(&zone)
+                            .format("%Y-%m-%d %H:%M:%S %Z")
+                            .to_string(),
+                    )
+                    .text("sun_source", "NREL SPA, continuous refraction")
+                    .number("delta_t_s", p.delta_t_s);
+                (
+                    p.apparent_elevation_deg,
+                    p.azimuth_deg,
+                    p.earth_sun_distance_au,
+                    site.elevation_m.max(0.0),
+                )
+            }
+        };
+        let conditions = SkyConditions {
+            sun_direction: world_direction(elevation, azimuth).as_vec3(),
+            sun_elevation_deg: elevation,
+            sun_azimuth_deg: azimuth,
+            earth_sun_distance_au: distance,
+            turbidity: self.turbidity.or(weather.turbidity).unwrap_or(3.0),
+            aod_550: self.aod.or(weather.aod),
+            ground_albedo: self.albedo.or(weather.albedo).unwrap_or(0.2),
+            altitude_m: altitude,
+            cie_type: self.cie_type.or(weather.cie_type).unwrap_or(12),
+            horizontal_illuminance_lux: self
+                .horizontal_illuminance_lux
+                .or(weather.horizontal_illuminance_lux),
+            cloud_cover: self.cloud_cover.or(weather.cloud_cover).unwrap_or(0.0),
+            ..SkyConditions::default()
+        };
+        check_range("--turbidity", conditions.turbidity, 1.0, 10.0)?;
+        check_range("--albedo", conditions.ground_albedo, 0.0, 1.0)?;
+        check_range("--cloud-cover", conditions.cloud_cover, 0.0, 1.0)?;
+        if let Some(aod) = conditions.aod_550 {
+            check_range("--aod", aod, 0.0, 5.0)?;
+        }
+        let model = self
+            .model
+            .clone()
+            .or(weather.model)
+            .unwrap_or_else(|| "physical".to_string());
+        metadata.number("cloud_cover", conditions.cloud_cover);
+        Ok(ResolvedSky {
+            model,
+            conditions,
+            metadata,
+        })
+    }
+}
+
+fn check_range(flag: &str, value: f64, lo: f64, hi: f64) -> Result<()> {
+    if value.is_finite() && (lo..=hi).contains(&value) {
+        Ok(())
+    } else {
+        bail!("{flag} {value} is outside [{lo}, {hi}]")
+    }
+}
+
+/// `velum probe`.
+#[derive(Debug, Args)]
+pub struct ProbeArgs {
+    #[command(flatten)]
+    pub sky: SkyArgs,
+    /// Panorama width in pixels (height = width / 2).
+    #[arg(long, default_value_t = 2048)]
+    pub width: usize,
+    /// Burn the sun disc into the panorama (energy-conserving) or leave it out (for PRT/SH).
+    #[arg(long = "sun-disc", value_enum, default_value_t = DiscMode::Burn)]
+    pub sun_disc: DiscMode,
+    /// Output EXR (f32 RGB, absolute units, metadata in the header).
+    #[arg(short = 'o', long)]
+    pub output: PathBuf,
+    /// Tone-mapped PNG preview.
+    #[arg(long)]
+    pub png: Option<PathBuf>,
+    /// Radiance .hdr copy.
+    #[arg(long)]
+    pub hdr: Option<PathBuf>,
+    /// Directory for six cube faces (px nx py ny pz nz .exr).
+    #[arg(long)]
+    pub cube: Option<PathBuf>,
+    /// JSON side-car with the metadata and illuminances.
+    #[arg(long)]
+    pub json: Option<PathBuf>,
+    /// Exposure of the PNG preview, EV100 (default: metered on the sky).
+    #[arg(long, allow_negative_numbers = true)]
+    pub ev100: Option<f64>,
+    /// No progress or summary on stderr.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+/// `velum sky`.
+#[derive(Debug, Args)]
+pub struct SkyCommand {
+    #[command(subcommand)]
+    pub action: SkyAction,
+}
+
+/// `velum sky …` actions.
+#[derive(Debug, Subcommand)]
+pub enum SkyAction {
+    /// Sky radiance for directions from a CSV (`az_deg,el_deg`): adds `L_cdm2,R,G,B`.
+    Sample(SampleArgs),
+}
+
+/// `velum sky sample`.
+#[derive(Debug, Args)]
+pub struct SampleArgs {
+    #[command(flatten)]
+    pub sky: SkyArgs,
+    /// CSV with columns az_deg,el_deg.
+    #[arg(long)]
+    pub dirs: PathBuf,
+    /// Output CSV (default standard output).
+    #[arg(short = 'o', long)]
+    pub output: Option<PathBuf>,
+}
+
+/// Runs `velum probe`.
+pub fn run_probe(args: &ProbeArgs) -> Result<()> {
+    let resolved = args.sky.resolve()?;
+    let started = std::time::Instant::now();
+    let request = ProbeRequest {
+        conditions: resolved.conditions.clone(),
+        model: resolved.model.clone(),
+        quality: args.sky.quality,
+        width: args.width,
+        disc: args.sun_disc,
+    };
+    let mut probe = make_probe(&request)?;
+    probe.metadata.extend(&resolved.metadata);
+    let render_s = started.elapsed().as_secs_f64();
+    let (_, valid) = probe.panorama.max_and_validity();
+    if !valid {
+        bail!(
+            "internal error: the {} model produced NaN or negative radiance",
+            resolved.model
+        );
+    }
+    write_outputs(args, &probe)?;
+    if !args.quiet {
+        let i = &probe.illuminance;
+        eprintln!(
+            "{} sky, sun {:.2}° at {:.2}°: E_total {:.0} lx (sun {:.0}, sky {:.0}), zenith {:.0} cd/m², sun {:.3e} cd/m²; {}×{} in {:.2} s → {}",
+            resolved.model,
+            resolved.conditions.sun_elevation_deg,
+            resolved.conditions.sun_azimuth_deg,
+            i.e_total_lux,
+            i.e_sun_lux,
+            i.e_sky_lux,
+            i.zenith_cdm2,
+            i.sun_cdm2,
+            probe.panorama.width(),
+            probe.panorama.height(),
+            render_s,
+            args.output.display()
+        );
+    }
+    Ok(())
+}
+
+/// EV100 of the PNG preview: given, or metered on the sky (disc excluded) with +1 EV of
+/// exposure compensation — the meter places the average at 12.5 % grey, which a filmic curve
+/// renders dim; photographers open up a stop for skies.
+fn preview_ev100(probe: &Probe, given: Option<f64>) -> f64 {
+    given.unwrap_or_else(|| {
+        // Meter on the upper hemisphere without the disc, weighted by solid angle.
+        let p = &probe.panorama;
+        let w = p.width();
+        let rows = p.height() / 2;
+        let pixels: Vec<[f32; 3]> = p.pixels()[..w * rows].to_vec();
+        let weights: Vec<f64> = (0..w * rows).map(|k| p.pixel_solid_angle(k / w)).collect();
+        let cap = (probe.illuminance.zenith_cdm2 * 50.0).max(1e-3) as f32;
+        let clipped: Vec<[f32; 3]> = pixels.iter().map(|px| px.map(|c| c.min(cap))).collect();
+        ev100_from_average_luminance(log_average_luminance(&clipped, Some(&weights))) - 1.0
+    })
+}
+
+fn write_outputs(args: &ProbeArgs, probe: &Probe) -> Result<()> {
+    let p = &probe.panorama;
+    let (w, h) = (p.width(), p.height());
+    write_rgb(
+        &args.output,
+        w,
+        h,
+        p.pixels(),
+        &probe.metadata,
+        ExrPrecision::F32,
+        true,
+    )?;
+    if let Some(path) = &args.hdr {
+        write_radiance_hdr(path, w, h, p.pixels())?;
+    }
+    if let Some(dir) = &args.cube {
+        std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+        let size = (w / 4).max(1);
+        let mut meta = probe.metadata.clone();
+        meta.text("cube_convention", "OpenGL/OpenEXR faces +X -X +Y -Y +Z -Z in Velum's world frame (+X east, +Y up, +Z south)");
+        for (name, face) in FACE_NAMES.iter().zip(cube_faces(p, size)) {
+            let mut m = meta.clone();
+            m.text("cube_face", *name);
+            write_rgb(
+                &dir.join(format!("{name}.exr")),
+                size,
+                size,
+                &face,
+                &m,
+                ExrPrecision::F32,
+                false,
+            )?;
+        }
+    }
+    let ev100 = preview_ev100(probe, args.ev100);
+    if let Some(path) = &args.png {
+        let bytes = tonemap_to_srgb8(p.pixels(), exposure_scale(ev100) as f32, Operator::Aces);
+        write_png_rgb8(path, w, h, &bytes)?;
+    }
+    if let Some(path) = &args.json {
+        let mut value = probe.metadata.to_json();
+        let i = &probe.illuminance;
+        if let Some(map) = value.as_object_mut() {
+            map.insert("width".into(), json!(w));
+            map.insert("height".into(), json!(h));
+            map.insert("E_sun_lux".into(), json!(i.e_sun_lux));
+            map.insert("E_sky_lux".into(), json!(i.e_sky_lux));
+            map.insert("E_total_lux".into(), json!(i.e_total_lux));
+            map.insert("direct_normal_lux".into(), json!(i.direct_normal_lux));
+            map.insert("zenith_luminance_cdm2".into(), json!(i.zenith_cdm2));
+            map.insert("sun_luminance_cdm2".into(), json!(i.sun_cdm2));
+            map.insert("sun_solid_angle_sr".into(), json!(probe.sun.solid_angle_sr));
+            map.insert(
+                "sun_direction".into(),
+                json!([
+                    probe.sun.direction.x,
+                    probe.sun.direction.y,
+                    probe.sun.direction.z
+                ]),
+            );
+            map.insert(
+                "png_exposure".into(),
+                json!({"ev100": ev100, "operator": "aces", "metered": args.ev100.is_none()}),
+            );
+        }
+        write_bytes_atomically(path, serde_json::to_string_pretty(&value)?.as_bytes())?;
+    }
+    Ok(())
+}
+
+/// Runs `velum sky …`.
+pub fn run_sky(command: &SkyCommand) -> Result<()> {
+    match &command.action {
+        SkyAction::Sample(args) => sample(args),
+    }
+}
+
+fn sample(args: &SampleArgs) -> Result<()> {
+    let resolved = args.sky.resolve()?;
+    let quality = if args.sky.quality == ProbeQuality::High {
+        PhysicalQuality::Quality
+    } else {
+        PhysicalQuality::Lut
+    };
+    let model = build_model(&resolved.model, &resolved.conditions, quality)?;
+    let name = args.dirs.display().to_string();
+    let mut reader = csv::ReaderBuilder::new()
+        .trim(csv::Trim::All)
+        .from_path(&args.dirs)
+        .with_context(|| format!("cannot read {name}"))?;
+    let header = reader.headers()?.clone();
+    let col = |c: &str| header.iter().position(|h| h == c);
+    let (Some(az_col), Some(el_col)) = (col("az_deg"), col("el_deg")) else {
+        bail!("{name}: the header must contain az_deg and el_deg");
+    };
+    let mut out_rows = Vec::new();
+    for (n, record) in reader.records().enumerate() {
+        let record = record.with_context(|| format!("{name}: row {}", n + 1))?;
+        let parse = |k: usize, what: &str, lo: f64, hi: f64| -> Result<f64> {
+            let text = record.get(k).unwrap_or("");
+            match text.parse::<f64>() {
+                Ok(v) if (lo..=hi).contains(&v) => Ok(v),
+                _ => bail!(
+                    "{name}: row {}, column `{what}`: `{text}` is invalid: expected a number in [{lo}, {hi}]",
+                    n + 1
+                ),
+            }
+        };
+        let az = parse(az_col, "az_deg", -360.0, 720.0)?;
+        let el = parse(el_col, "el_deg", -90.0, 90.0)?;
+        let rgb = if el >= 0.0 {
+            crate::sky::render::sanitise(model.radiance(world_direction(el, az).as_vec3()))
+        } else {
+            [0.0; 3]
+        };
+        let mut row = record.clone();
+        row.push_field(&crate::color::luminance(rgb).to_string());
+        for c in rgb {
+            row.push_field(&c.to_string());
+        }
+        out_rows.push(row);
+    }
+    let mut buffer = Vec::new();
+    {
+        let mut writer = csv::Writer::from_writer(&mut buffer);
+        let mut h = header.clone();
+        for c in ["L_cdm2", "R", "G", "B"] {
+            h.push_field(c);
+        }
+        writer.write_record(&h)?;
+        for r in &out_rows {
+            writer.write_record(r)?;
+        }
+        writer.flush()?;
+    }
+    match &args.output {
+        Some(path) => write_bytes_atomically(Path::new(path), &buffer)?,
+        None => std::io::Write::write_all(&mut std::io::stdout().lock(), &buffer)?,
+    }
+    Ok(())
+}

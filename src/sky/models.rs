@@ -1,0 +1,40 @@
+//! Choosing a sky model by name: the one place that knows every model.
+
+use super::clouds::{CloudLayer, CloudySky};
+use super::physical::{PhysicalQuality, PhysicalSky};
+use super::{SkyConditions, SkyError, SkyModel};
+
+/// The model names `velum probe --model` accepts.
+pub const MODEL_NAMES: [&str; 5] = ["physical", "hosek", "hosek-spectral", "preetham", "cie"];
+
+/// Builds the named model for `conditions`.
+pub fn build_model(
+    name: &str,
+    conditions: &SkyConditions,
+    physical_quality: PhysicalQuality,
+) -> Result<Box<dyn SkyModel>, SkyError> {
+    let clear: Box<dyn SkyModel> = match name {
+        "physical" => Box::new(PhysicalSky::new(conditions, physical_quality)?),
+        other => {
+            return Err(SkyError::Other(format!(
+                "unknown sky model `{other}`; expected one of {}",
+                MODEL_NAMES.join(", ")
+            )));
+        }
+    };
+    // Clouds only when there are any (and not for the CIE skies, whose types already describe
+    // the cloud state), and never in a clear sky.
+    if conditions.cloud_cover > 0.0 && name != "cie" {
+        let layer = CloudLayer {
+            coverage: conditions.cloud_cover,
+            steps: if physical_quality == PhysicalQuality::Quality {
+                16
+            } else {
+                6
+            },
+            ..CloudLayer::default()
+        };
+        return Ok(Box::new(CloudySky::new(clear, layer)));
+    }
+    Ok(clear)
+}
