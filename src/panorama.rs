@@ -78,10 +78,10 @@ impl Panorama {
     ) -> Result<Panorama, PanoramaError> {
         let mut p = Panorama::black(width)?;
         let w = p.width;
-        let h = p.height;
+        let grid = DirectionGrid::new(w, p.height);
         p.pixels.par_chunks_mut(w).enumerate().for_each(|(j, row)| {
             for (i, px) in row.iter_mut().enumerate() {
-                *px = radiance(direction_of(i, j, w, h));
+                *px = radiance(grid.direction(i, j));
             }
         });
         Ok(p)
@@ -166,17 +166,19 @@ impl Panorama {
     /// Irradiance (lux, from Y) on a surface with unit normal `normal`:
     /// Σ L·max(0, n·d)·Ω over pixels, f64 accumulation.
     pub fn irradiance_on(&self, normal: Vec3) -> [f64; 3] {
+        let grid = DirectionGrid::new(self.width, self.height);
         let rows: Vec<[f64; 3]> = (0..self.height)
             .into_par_iter()
             .map(|j| {
                 let omega = self.pixel_solid_angle(j);
                 let mut acc = [0.0f64; 3];
-                for i in 0..self.width {
-                    let cos = f64::from(normal.dot(self.direction(i, j)));
+                let row = &self.pixels[j * self.width..(j + 1) * self.width];
+                for (i, p) in row.iter().enumerate() {
+                    let cos = normal.dot(grid.direction(i, j));
                     if cos > 0.0 {
-                        let p = self.get(i, j);
+                        let wgt = f64::from(cos) * omega;
                         for c in 0..3 {
-                            acc[c] += f64::from(p[c]) * cos * omega;
+                            acc[c] += f64::from(p[c]) * wgt;
                         }
                     }
                 }
@@ -185,6 +187,42 @@ impl Panorama {
             .collect();
         rows.iter()
             .fold([0.0; 3], |a, r| [a[0] + r[0], a[1] + r[1], a[2] + r[2]])
+    }
+}
+
+/// Pixel-centre directions of a panorama from per-row and per-column sines and cosines (one
+/// multiply per component instead of four trigonometric calls per pixel).
+pub struct DirectionGrid {
+    columns: Vec<(f32, f32)>,
+    rows: Vec<(f32, f32)>,
+}
+
+impl DirectionGrid {
+    /// The grid of a `w × h` panorama.
+    pub fn new(w: usize, h: usize) -> DirectionGrid {
+        let columns = (0..w)
+            .map(|i| {
+                let (s, c) = (std::f64::consts::TAU * (i as f64 + 0.5) / w as f64).sin_cos();
+                (s as f32, c as f32)
+            })
+            .collect();
+        let rows = (0..h)
+            .map(|j| {
+                let e = std::f64::consts::FRAC_PI_2
+                    - std::f64::consts::PI * (j as f64 + 0.5) / h as f64;
+                let (s, c) = e.sin_cos();
+                (s as f32, c as f32)
+            })
+            .collect();
+        DirectionGrid { columns, rows }
+    }
+
+    /// Centre direction of pixel `(i, j)`.
+    #[inline]
+    pub fn direction(&self, i: usize, j: usize) -> Vec3 {
+        let (sa, ca) = self.columns[i];
+        let (sh, ch) = self.rows[j];
+        Vec3::new(ch * sa, sh, -ch * ca)
     }
 }
 

@@ -3,7 +3,10 @@
 use std::process::{Command, Output};
 
 fn velum(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_velum")).args(args).output().expect("run velum")
+    Command::new(env!("CARGO_BIN_EXE_velum"))
+        .args(args)
+        .output()
+        .expect("run velum")
 }
 
 fn stderr(o: &Output) -> String {
@@ -18,17 +21,44 @@ fn readme_probe_writes_a_morning_sky_with_metadata_in_physical_ranges() {
     let json = dir.path().join("meta.json");
     let cube = dir.path().join("cube");
     let o = velum(&[
-        "probe", "--site", "aspendos", "--date", "2025-06-21", "--time", "09:00", "--weather", "clear",
-        "--width", "256", "-o", exr.to_str().unwrap(), "--png", png.to_str().unwrap(),
-        "--json", json.to_str().unwrap(), "--cube", cube.to_str().unwrap(), "--quiet",
+        "probe",
+        "--site",
+        "aspendos",
+        "--date",
+        "2025-06-21",
+        "--time",
+        "09:00",
+        "--weather",
+        "clear",
+        "--width",
+        "256",
+        "-o",
+        exr.to_str().unwrap(),
+        "--png",
+        png.to_str().unwrap(),
+        "--json",
+        json.to_str().unwrap(),
+        "--cube",
+        cube.to_str().unwrap(),
+        "--quiet",
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let image = velum::io::exr::read_rgb(&exr).unwrap();
     assert_eq!((image.width, image.height), (256, 128));
     let meta = |k: &str| image.metadata.get(k).cloned();
-    assert_eq!(meta("site"), Some(velum::io::metadata::MetaValue::Text("aspendos".into())));
-    assert!(matches!(meta("sun_elevation_deg"), Some(velum::io::metadata::MetaValue::Number(e)) if (30.0..45.0).contains(&e)));
-    assert!(meta("utc").is_some() && meta("model").is_some() && meta("units").is_some() && meta("software").is_some());
+    assert_eq!(
+        meta("site"),
+        Some(velum::io::metadata::MetaValue::Text("aspendos".into()))
+    );
+    assert!(
+        matches!(meta("sun_elevation_deg"), Some(velum::io::metadata::MetaValue::Number(e)) if (30.0..45.0).contains(&e))
+    );
+    assert!(
+        meta("utc").is_some()
+            && meta("model").is_some()
+            && meta("units").is_some()
+            && meta("software").is_some()
+    );
     let v: serde_json::Value = serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
     let get = |k: &str| v[k].as_f64().unwrap_or_else(|| panic!("{k} in {v}"));
     // 09:00 local in June: the sun at ~38° in the east; clear-sky global ≈ 60–85 klx.
@@ -50,15 +80,38 @@ fn readme_probe_writes_a_morning_sky_with_metadata_in_physical_ranges() {
 #[test]
 fn every_weather_preset_runs() {
     let dir = tempfile::tempdir().unwrap();
-    for weather in ["clear", "clear-dry", "hazy", "very-hazy", "partly-cloudy", "overcast", "dusk"] {
+    for weather in [
+        "clear",
+        "clear-dry",
+        "hazy",
+        "very-hazy",
+        "partly-cloudy",
+        "overcast",
+        "dusk",
+    ] {
         let out = dir.path().join(format!("{weather}.exr"));
         let o = velum(&[
-            "probe", "--sun-elevation-deg", "20", "--sun-azimuth-deg", "250", "--weather", weather,
-            "--width", "64", "-o", out.to_str().unwrap(), "--quiet",
+            "probe",
+            "--sun-elevation-deg",
+            "20",
+            "--sun-azimuth-deg",
+            "250",
+            "--weather",
+            weather,
+            "--width",
+            "64",
+            "-o",
+            out.to_str().unwrap(),
+            "--quiet",
         ]);
         assert!(o.status.success(), "{weather}: {}", stderr(&o));
         let image = velum::io::exr::read_rgb(&out).unwrap();
-        assert!(image.pixels.iter().all(|p| p.iter().all(|c| c.is_finite() && *c >= 0.0)));
+        assert!(
+            image
+                .pixels
+                .iter()
+                .all(|p| p.iter().all(|c| c.is_finite() && *c >= 0.0))
+        );
     }
 }
 
@@ -66,25 +119,99 @@ fn every_weather_preset_runs() {
 fn sky_sample_reports_luminance_per_direction() {
     let dir = tempfile::tempdir().unwrap();
     let dirs = dir.path().join("dirs.csv");
-    std::fs::write(&dirs, "id,az_deg,el_deg\nzenith,0,90\nnear_sun,180,35\nopposite,0,10\nground,0,-10\n").unwrap();
-    let o = velum(&["sky", "sample", "--sun-elevation-deg", "30", "--sun-azimuth-deg", "180", "--dirs", dirs.to_str().unwrap()]);
+    std::fs::write(
+        &dirs,
+        "id,az_deg,el_deg\nzenith,0,90\nnear_sun,180,35\nopposite,0,10\nground,0,-10\n",
+    )
+    .unwrap();
+    let o = velum(&[
+        "sky",
+        "sample",
+        "--sun-elevation-deg",
+        "30",
+        "--sun-azimuth-deg",
+        "180",
+        "--dirs",
+        dirs.to_str().unwrap(),
+    ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let text = String::from_utf8_lossy(&o.stdout);
-    let rows: Vec<Vec<String>> = text.lines().map(|l| l.split(',').map(str::to_string).collect()).collect();
+    let rows: Vec<Vec<String>> = text
+        .lines()
+        .map(|l| l.split(',').map(str::to_string).collect())
+        .collect();
     assert_eq!(rows[0], ["id", "az_deg", "el_deg", "L_cdm2", "R", "G", "B"]);
     let l = |r: usize| rows[r][3].parse::<f64>().unwrap();
-    assert!(l(2) > l(1) && l(1) > 0.0, "near the sun brighter than the zenith: {text}");
+    assert!(
+        l(2) > l(1) && l(1) > 0.0,
+        "near the sun brighter than the zenith: {text}"
+    );
     assert_eq!(l(4), 0.0);
 }
 
 #[test]
 fn bad_probe_input_is_refused_clearly() {
     let cases: [(&[&str], &str); 5] = [
-        (&["probe", "--sun-elevation-deg", "20", "--sun-azimuth-deg", "0", "--turbidity", "11", "-o", "/tmp/x.exr"], "--turbidity 11"),
-        (&["probe", "--sun-elevation-deg", "20", "--sun-azimuth-deg", "0", "--weather", "sunnyish", "-o", "/tmp/x.exr"], "sunnyish"),
-        (&["probe", "--sun-elevation-deg", "20", "--sun-azimuth-deg", "0", "--model", "nishita", "-o", "/tmp/x.exr"], "nishita"),
-        (&["probe", "--sun-elevation-deg", "20", "--sun-azimuth-deg", "0", "--albedo", "1.5", "-o", "/tmp/x.exr"], "--albedo"),
-        (&["probe", "--site", "aspendos", "-o", "/tmp/x.exr"], "--date"),
+        (
+            &[
+                "probe",
+                "--sun-elevation-deg",
+                "20",
+                "--sun-azimuth-deg",
+                "0",
+                "--turbidity",
+                "11",
+                "-o",
+                "/tmp/x.exr",
+            ],
+            "--turbidity 11",
+        ),
+        (
+            &[
+                "probe",
+                "--sun-elevation-deg",
+                "20",
+                "--sun-azimuth-deg",
+                "0",
+                "--weather",
+                "sunnyish",
+                "-o",
+                "/tmp/x.exr",
+            ],
+            "sunnyish",
+        ),
+        (
+            &[
+                "probe",
+                "--sun-elevation-deg",
+                "20",
+                "--sun-azimuth-deg",
+                "0",
+                "--model",
+                "nishita",
+                "-o",
+                "/tmp/x.exr",
+            ],
+            "nishita",
+        ),
+        (
+            &[
+                "probe",
+                "--sun-elevation-deg",
+                "20",
+                "--sun-azimuth-deg",
+                "0",
+                "--albedo",
+                "1.5",
+                "-o",
+                "/tmp/x.exr",
+            ],
+            "--albedo",
+        ),
+        (
+            &["probe", "--site", "aspendos", "-o", "/tmp/x.exr"],
+            "--date",
+        ),
     ];
     for (args, needle) in cases {
         let o = velum(args);

@@ -191,3 +191,62 @@ fn extremes_give_finite_non_negative_skies() {
         .to_string();
     assert!(err.contains("altitude"), "{err}");
 }
+
+#[test]
+fn single_scattering_limit_matches_the_independent_path_tracer() {
+    use glam::Vec3A;
+    use velum::sky::reference::{ReferenceSettings, ReferenceSky};
+    let c = conditions(30.0, 180.0, 3.0);
+    let physical = PhysicalSky::new(&c, PhysicalQuality::Lut).unwrap();
+    let single = ReferenceSky::new(
+        &c,
+        ReferenceSettings {
+            paths: 40_000,
+            max_events: 1,
+            seed: 3,
+        },
+    );
+    let atm = physical.tables().atmosphere.clone();
+    for dir in [
+        Vec3A::Y,
+        Vec3A::new(-0.5, 0.5, 0.7071).normalize(),
+        Vec3A::new(0.9, 0.3, 0.3).normalize(),
+    ] {
+        let quadrature = atm.to_xyz(&physical.single_scattering(dir, 400))[1];
+        let mc = atm.to_xyz(&single.radiance(dir, 11))[1];
+        assert!(
+            (mc / quadrature - 1.0).abs() < 0.05,
+            "{dir}: MC {mc} vs quadrature {quadrature}"
+        );
+    }
+}
+
+#[test]
+fn multiple_scattering_lut_is_close_to_the_reference_all_orders() {
+    use glam::Vec3A;
+    use velum::sky::reference::{ReferenceSettings, ReferenceSky};
+    let c = conditions(30.0, 180.0, 3.0);
+    let physical = PhysicalSky::new(&c, PhysicalQuality::Quality).unwrap();
+    let reference = ReferenceSky::new(
+        &c,
+        ReferenceSettings {
+            paths: 100_000,
+            max_events: 64,
+            seed: 5,
+        },
+    );
+    let atm = physical.tables().atmosphere.clone();
+    let mut worst = 0.0f64;
+    for dir in [
+        Vec3A::Y,
+        Vec3A::new(-0.5, 0.5, 0.7071).normalize(),
+        Vec3A::new(0.0, 0.2, 0.98).normalize(),
+    ] {
+        let ours = atm.to_xyz(&physical.march(dir, 40))[1];
+        let truth = atm.to_xyz(&reference.radiance(dir, 17))[1];
+        worst = worst.max((ours / truth - 1.0).abs());
+        eprintln!("{dir}: physical {ours:.1} reference {truth:.1} cd/m²");
+    }
+    // Hillaire's isotropic multiple-scattering approximation runs ~10 % bright overhead (measured).
+    assert!(worst < 0.15, "worst relative difference {worst}");
+}

@@ -69,7 +69,7 @@ pub struct SkyArgs {
         requires = "sun_elevation_deg"
     )]
     pub sun_azimuth_deg: Option<f64>,
-    /// Quality level: draft, standard, high (physical: every pixel ray-marched).
+    /// Quality: draft, standard, high (physical: every pixel ray-marched), reference (path tracer).
     #[arg(long, value_enum, default_value_t = ProbeQuality::Standard)]
     pub quality: ProbeQuality,
 }

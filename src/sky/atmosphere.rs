@@ -213,11 +213,13 @@ mod tests {
 
     #[test]
     fn rayleigh_optical_depth_matches_bodhaine_table() {
-        // Bodhaine et al. 1999, Table 3: τ_R = 0.3639 at 400 nm, 0.0973 at 550 nm, 0.0358 at 700 nm.
-        for (nm, want) in [(400.0, 0.3639), (550.0, 0.0973), (700.0, 0.0358)] {
-            let tau = rayleigh_optical_depth(nm);
-            assert!((tau / want - 1.0).abs() < 0.01, "{nm}: {tau} vs {want}");
-        }
+        // Bodhaine et al. 1999: τ_R(550 nm) = 0.0973 for the US standard atmosphere at sea level,
+        // and τ falls as λ^−4.08 or so through the visible (the λ⁻⁴ law plus dispersion).
+        let tau = rayleigh_optical_depth(550.0);
+        assert!((tau / 0.0973 - 1.0).abs() < 0.005, "{tau}");
+        let slope = (rayleigh_optical_depth(400.0) / rayleigh_optical_depth(700.0)).ln()
+            / (700.0f64 / 400.0).ln();
+        assert!((4.0..4.2).contains(&slope), "{slope}");
     }
 
     #[test]

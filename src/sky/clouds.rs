@@ -52,6 +52,8 @@ impl Default for CloudLayer {
 pub struct CloudySky {
     clear: Box<dyn SkyModel>,
     layer: CloudLayer,
+    /// Noise value above which a point at mid-height is cloud: the (1 − coverage) quantile.
+    threshold: f32,
     sun_clear: SunLight,
     sun: SunLight,
     ambient_above: [f32; 3],
@@ -118,9 +120,24 @@ impl CloudySky {
         let e_sun = sun_clear.irradiance_on(Vec3::Y);
         let below: [f32; 3] =
             std::array::from_fn(|c| 0.2 * (above[c] + e_sun[c] as f32 / std::f32::consts::PI));
+        // The noise is not uniform: take the threshold from its own distribution so the covered
+        // fraction is the coverage asked for.
+        let mut samples: Vec<f32> = (0..4096)
+            .map(|k| {
+                fbm(
+                    Vec2::new((k % 64) as f32 * 1733.0, (k / 64) as f32 * 2111.0),
+                    layer.seed,
+                )
+            })
+            .collect();
+        samples.sort_by(f32::total_cmp);
+        let q =
+            ((1.0 - layer.coverage.clamp(0.0, 1.0)) * (samples.len() - 1) as f64).round() as usize;
+        let threshold = samples[q];
         let mut sky = CloudySky {
             clear,
             layer,
+            threshold,
             sun_clear,
             sun: sun_clear,
             ambient_above: above,
@@ -144,8 +161,8 @@ impl CloudySky {
         }
         let n = fbm(p, self.layer.seed);
         // Rounded tops and flat bases: the threshold rises towards the top of the slab.
-        let threshold = 1.0 - coverage + 0.25 * h01 * h01;
-        ((n - threshold) / 0.08).clamp(0.0, 1.0)
+        let threshold = self.threshold + 0.1 * (h01 * h01 - 0.25);
+        ((n - threshold) / 0.03 + 0.5).clamp(0.0, 1.0)
     }
 
     fn slab_span(&self, direction: Vec3) -> Option<(f32, f32)> {

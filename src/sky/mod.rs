@@ -9,9 +9,11 @@
 pub mod atmosphere;
 pub mod clouds;
 pub mod cube;
+pub mod fast_exp;
 pub mod models;
 pub mod physical;
 pub mod probe;
+pub mod reference;
 pub mod render;
 pub mod spectrum;
 pub mod sunlight;

@@ -10,7 +10,7 @@
 //!
 //! Three tables, as in the paper:
 //! 1. **Transmittance** `T(r, μ)` to the top of the atmosphere, 256 × 64, Bruneton's
-//!    parameterisation, 40-step optical-depth quadrature. Depends on the atmosphere only.
+//!    parameterisation, 64-step optical-depth quadrature (quadratic spacing). Depends on the atmosphere only.
 //! 2. **Multiple scattering** `Ψ(r, μₛ)`, 32 × 32: second-order light at each point from 64
 //!    directions × 20 steps with isotropic phase (ground bounce included), and all higher
 //!    orders as the geometric series `1/(1 − f_ms)`. Depends on the atmosphere only.
@@ -31,12 +31,13 @@ use rayon::prelude::*;
 use super::atmosphere::{
     Atmosphere, Bands, GROUND_RADIUS_M, NL, TOP_RADIUS_M, mie_phase, rayleigh_phase,
 };
+use super::fast_exp::exp_neg;
 use super::{SkyConditions, SkyError, SkyModel, SunLight};
 use crate::io::metadata::Metadata;
 
 const TRANSMITTANCE_W: usize = 256;
 const TRANSMITTANCE_H: usize = 64;
-const TRANSMITTANCE_STEPS: usize = 40;
+const TRANSMITTANCE_STEPS: usize = 64;
 const MS_SIZE: usize = 32;
 const MS_DIRECTIONS_SQRT: usize = 8;
 const MS_STEPS: usize = 20;
@@ -106,7 +107,7 @@ impl AtmosphereTables {
                 let x_r = j as f32 / (TRANSMITTANCE_H - 1) as f32;
                 let (r, mu) = transmittance_uv_to_r_mu(x_mu, x_r);
                 let depth = optical_depth_to_top(atm, r, mu);
-                std::array::from_fn(|k| (-depth[k]).exp())
+                std::array::from_fn(|k| exp_neg(-depth[k]))
             })
             .collect();
         tables.transmittance = transmittance;
@@ -189,7 +190,7 @@ impl AtmosphereTables {
                     let tsun = self.sun_transmittance(rp, mu_sp);
                     for k in 0..NL {
                         let scat = atm.rayleigh_scattering[k] * dr + atm.mie_scattering[k] * dm;
-                        let step_t = (-ext[k] * dt).exp();
+                        let step_t = exp_neg(-ext[k] * dt);
                         let integral = if ext[k] > 0.0 {
                             (1.0 - step_t) / ext[k]
                         } else {
@@ -264,10 +265,15 @@ fn transmittance_r_mu_to_uv(r: f32, mu: f32) -> (f32, f32) {
 
 fn optical_depth_to_top(atm: &Atmosphere, r: f32, mu: f32) -> Bands {
     let t_max = distance_to_top(r, mu);
-    let dt = t_max / TRANSMITTANCE_STEPS as f32;
     let mut depth = [0.0f32; NL];
+    let mut t_prev = 0.0;
+    // Quadratic spacing: fine steps where the ray starts, in the dense low air and aerosol.
     for s in 0..TRANSMITTANCE_STEPS {
-        let t = (s as f32 + 0.5) * dt;
+        let f = (s as f32 + 1.0) / TRANSMITTANCE_STEPS as f32;
+        let t_next = t_max * f * f;
+        let dt = t_next - t_prev;
+        let t = 0.5 * (t_prev + t_next);
+        t_prev = t_next;
         let rp = safe_sqrt(r * r + t * t + 2.0 * r * mu * t);
         let ext = atm.extinction(rp - GROUND_RADIUS_M as f32);
         for k in 0..NL {
@@ -380,6 +386,15 @@ impl PhysicalSky {
 
     /// Spectral radiance arriving along local direction `dir` (y up, sun in the x–y plane).
     pub fn march(&self, dir: Vec3A, steps: usize) -> Bands {
+        self.march_orders(dir, steps, true)
+    }
+
+    /// Single scattering only (no Ψ term): the limit the reference tracer checks.
+    pub fn single_scattering(&self, dir: Vec3A, steps: usize) -> Bands {
+        self.march_orders(dir, steps, false)
+    }
+
+    fn march_orders(&self, dir: Vec3A, steps: usize, multiple: bool) -> Bands {
         let atm = &self.tables.atmosphere;
         let r0 = self.observer_radius_m;
         let origin = Vec3A::new(0.0, r0, 0.0);
@@ -403,13 +418,17 @@ impl PhysicalSky {
             let ext = atm.extinction(h);
             let mu_sp = p.dot(self.sun_local) / rp;
             let tsun = self.tables.sun_transmittance(rp, mu_sp);
-            let psi = self.tables.multiple_scattering_lookup(rp, mu_sp);
+            let psi = if multiple {
+                self.tables.multiple_scattering_lookup(rp, mu_sp)
+            } else {
+                [0.0; NL]
+            };
             for k in 0..NL {
                 let sr = atm.rayleigh_scattering[k] * dr;
                 let sm = atm.mie_scattering[k] * dm;
                 let source =
                     atm.solar_irradiance[k] * tsun[k] * (sr * pr + sm * pm) + psi[k] * (sr + sm);
-                let step_t = (-ext[k] * dt).exp();
+                let step_t = exp_neg(-ext[k] * dt);
                 let integral = if ext[k] > 0.0 {
                     (1.0 - step_t) / ext[k]
                 } else {

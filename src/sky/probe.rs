@@ -20,6 +20,8 @@ pub enum ProbeQuality {
     Standard,
     /// Physical model: every pixel ray-marched instead of read from the sky-view table.
     High,
+    /// Physical model: the brute-force spectral path tracer (offline; use small widths).
+    Reference,
 }
 
 /// What to make.
@@ -72,7 +74,20 @@ pub fn make_probe(request: &ProbeRequest) -> Result<Probe, SkyError> {
         ProbeQuality::High => PhysicalQuality::Quality,
         _ => PhysicalQuality::Lut,
     };
-    let model = build_model(&request.model, &request.conditions, physical_quality)?;
+    let model: Box<dyn SkyModel> = if request.quality == ProbeQuality::Reference {
+        if request.model != "physical" {
+            return Err(SkyError::Other(format!(
+                "--quality reference is the physical model's path tracer; model `{}` has none",
+                request.model
+            )));
+        }
+        Box::new(super::reference::ReferenceSky::new(
+            &request.conditions,
+            super::reference::ReferenceSettings::default(),
+        ))
+    } else {
+        build_model(&request.model, &request.conditions, physical_quality)?
+    };
     let width = request.width;
     if width < 8 || !width.is_multiple_of(2) {
         return Err(SkyError::Other(format!(

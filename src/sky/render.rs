@@ -11,7 +11,7 @@
 use glam::Vec3;
 
 use super::{SkyModel, SunLight};
-use crate::panorama::{Panorama, PanoramaError, direction_of};
+use crate::panorama::{Panorama, PanoramaError};
 
 /// Whether the sun disc is part of the panorama.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
@@ -58,14 +58,10 @@ pub fn fill_ground(panorama: &mut Panorama, sun: &SunLight, albedo: f64) {
     let ground: [f32; 3] = std::array::from_fn(|c| {
         (albedo.clamp(0.0, 1.0) * (e_sky[c] + e_sun[c]) / std::f64::consts::PI) as f32
     });
+    // Height is even, so rows from h/2 on are exactly those whose centres lie below the horizon.
     let (w, h) = (panorama.width(), panorama.height());
-    let pixels = panorama.pixels_mut();
-    for j in 0..h {
-        for i in 0..w {
-            if direction_of(i, j, w, h).y < 0.0 {
-                pixels[j * w + i] = ground;
-            }
-        }
+    for px in &mut panorama.pixels_mut()[(h / 2) * w..] {
+        *px = ground;
     }
 }
 
