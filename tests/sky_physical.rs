@@ -209,7 +209,7 @@ fn single_scattering_limit_matches_the_independent_path_tracer() {
     let atm = physical.tables().atmosphere.clone();
     for dir in [
         Vec3A::Y,
-        Vec3A::new(-0.5, 0.5, 0.7071).normalize(),
+        Vec3A::new(-0.5, 0.5, std::f32::consts::FRAC_1_SQRT_2).normalize(),
         Vec3A::new(0.9, 0.3, 0.3).normalize(),
     ] {
         let quadrature = atm.to_xyz(&physical.single_scattering(dir, 400))[1];
@@ -239,7 +239,7 @@ fn multiple_scattering_lut_is_close_to_the_reference_all_orders() {
     let mut worst = 0.0f64;
     for dir in [
         Vec3A::Y,
-        Vec3A::new(-0.5, 0.5, 0.7071).normalize(),
+        Vec3A::new(-0.5, 0.5, std::f32::consts::FRAC_1_SQRT_2).normalize(),
         Vec3A::new(0.0, 0.2, 0.98).normalize(),
     ] {
         let ours = atm.to_xyz(&physical.march(dir, 40))[1];
