@@ -263,17 +263,20 @@ fn transmittance_r_mu_to_uv(r: f32, mu: f32) -> (f32, f32) {
     (x_mu.clamp(0.0, 1.0), (rho / h).clamp(0.0, 1.0))
 }
 
+/// Midpoints and lengths of `steps` segments of `[0, t_max]` with quadratic spacing: fine steps
+/// where the ray starts, in the dense low air and aerosol.
+pub fn quadratic_steps(t_max: f32, steps: usize) -> impl Iterator<Item = (f32, f32)> {
+    (0..steps).map(move |s| {
+        let (a, b) = (s as f32 / steps as f32, (s as f32 + 1.0) / steps as f32);
+        let (t0, t1) = (t_max * a * a, t_max * b * b);
+        (0.5 * (t0 + t1), t1 - t0)
+    })
+}
+
 fn optical_depth_to_top(atm: &Atmosphere, r: f32, mu: f32) -> Bands {
     let t_max = distance_to_top(r, mu);
     let mut depth = [0.0f32; NL];
-    let mut t_prev = 0.0;
-    // Quadratic spacing: fine steps where the ray starts, in the dense low air and aerosol.
-    for s in 0..TRANSMITTANCE_STEPS {
-        let f = (s as f32 + 1.0) / TRANSMITTANCE_STEPS as f32;
-        let t_next = t_max * f * f;
-        let dt = t_next - t_prev;
-        let t = 0.5 * (t_prev + t_next);
-        t_prev = t_next;
+    for (t, dt) in quadratic_steps(t_max, TRANSMITTANCE_STEPS) {
         let rp = safe_sqrt(r * r + t * t + 2.0 * r * mu * t);
         let ext = atm.extinction(rp - GROUND_RADIUS_M as f32);
         for k in 0..NL {
@@ -404,13 +407,7 @@ impl PhysicalSky {
         let (pr, pm) = (rayleigh_phase(nu), mie_phase(nu));
         let mut radiance = [0.0f32; NL];
         let mut throughput = [1.0f32; NL];
-        let mut t_prev = 0.0;
-        for s in 0..steps {
-            let f = (s as f32 + 1.0) / steps as f32;
-            let t_next = t_max * f * f;
-            let dt = t_next - t_prev;
-            let t = 0.5 * (t_prev + t_next);
-            t_prev = t_next;
+        for (t, dt) in quadratic_steps(t_max, steps) {
             let p = origin + dir * t;
             let rp = p.length();
             let h = rp - GROUND_RADIUS_M as f32;

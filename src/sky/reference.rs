@@ -107,16 +107,10 @@ impl ReferenceSky {
             return 0.0;
         }
         let t_max = -r * mu + (r * r * (mu * mu - 1.0) + rt * rt).max(0.0).sqrt();
-        let steps = 96;
         let mut depth = 0.0;
-        let mut t_prev = 0.0;
-        for s in 0..steps {
-            let f = (s as f32 + 1.0) / steps as f32;
-            let t_next = t_max * f * f;
-            let t = 0.5 * (t_prev + t_next);
+        for (t, dt) in super::physical::quadratic_steps(t_max, 96) {
             let h = (p + self.sun * t).length() - rg;
-            depth += self.atmosphere.extinction(h)[k] * (t_next - t_prev);
-            t_prev = t_next;
+            depth += self.atmosphere.extinction(h)[k] * dt;
         }
         (-depth).exp()
     }
