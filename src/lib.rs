@@ -14,6 +14,7 @@ pub mod color;
 pub mod hdr;
 pub mod io;
 pub mod panorama;
+pub mod sh;
 pub mod site;
 pub mod sky;
 pub mod sun;
