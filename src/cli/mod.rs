@@ -2,6 +2,7 @@
 //! subcommand calls library code; nothing is computed here. This file holds the arguments that
 //! several subcommands share (where: [`PlaceArgs`], when: [`WhenArgs`]).
 
+pub mod sh;
 pub mod sites;
 pub mod sun;
 
@@ -28,6 +29,8 @@ pub enum Command {
     Sun(Box<sun::SunArgs>),
     /// List the bundled site presets.
     Sites(sites::SitesArgs),
+    /// Spherical harmonics of a light probe.
+    Sh(sh::ShArgs),
 }
 
 /// Where: a preset site, optionally overridden, or a bare latitude/longitude.
@@ -145,5 +148,6 @@ pub fn run() -> Result<()> {
     match cli.command {
         Command::Sun(args) => sun::run(&args),
         Command::Sites(args) => sites::run(&args),
+        Command::Sh(args) => sh::run(&args),
     }
 }

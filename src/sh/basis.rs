@@ -83,7 +83,11 @@ impl ShBasis {
                 im = re * y + im * x;
                 re = r;
             }
-            let (cm, sm) = if m == 0 { (1.0, 0.0) } else { (sqrt2 * re, sqrt2 * im) };
+            let (cm, sm) = if m == 0 {
+                (1.0, 0.0)
+            } else {
+                (sqrt2 * re, sqrt2 * im)
+            };
             let mut put = |l: usize, q: f64| {
                 if m == 0 {
                     out[index(l, 0)] = q;
@@ -152,14 +156,24 @@ mod tests {
     #[test]
     fn closed_form_matches_recurrence() {
         let basis = ShBasis::new(5).unwrap();
-        for d in [[0.3, -0.5, 0.81], [1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [-0.2, 0.9, 0.1]] {
+        for d in [
+            [0.3, -0.5, 0.81],
+            [1.0, 0.0, 0.0],
+            [0.0, 0.0, -1.0],
+            [-0.2, 0.9, 0.1],
+        ] {
             let full = basis.values(d);
             let mut small = vec![0.0; 9];
             let len = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]) as f64;
             let len = len.sqrt();
             closed_form(3, d[0] / len, d[1] / len, d[2] / len, &mut small);
             for i in 0..9 {
-                assert!((full[i] - small[i]).abs() < 1e-15, "{i}: {} vs {}", full[i], small[i]);
+                assert!(
+                    (full[i] - small[i]).abs() < 1e-15,
+                    "{i}: {} vs {}",
+                    full[i],
+                    small[i]
+                );
             }
         }
     }
@@ -171,7 +185,9 @@ mod tests {
         for d in [[0.3, -0.5, 0.81], [1e-7, 0.0, 1.0], [0.6, 0.8, 0.0]] {
             let v = basis.values(d);
             for l in [0usize, 1, 7, 50, 100] {
-                let s: f64 = (-(l as i64)..=l as i64).map(|m| v[index(l, m)].powi(2)).sum();
+                let s: f64 = (-(l as i64)..=l as i64)
+                    .map(|m| v[index(l, m)].powi(2))
+                    .sum();
                 let want = (2 * l + 1) as f64 / (4.0 * std::f64::consts::PI);
                 assert!((s / want - 1.0).abs() < 1e-11, "l={l}: {s} vs {want}");
             }

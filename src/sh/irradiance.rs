@@ -16,7 +16,9 @@ pub fn cosine_lobe_a(l: usize) -> f64 {
         _ => {
             // C(l, l/2) / 2^l as a product of (2k−1)/(2k), k = 1..l/2.
             let half = l / 2;
-            let ratio: f64 = (1..=half).map(|k| (2 * k - 1) as f64 / (2 * k) as f64).product();
+            let ratio: f64 = (1..=half)
+                .map(|k| (2 * k - 1) as f64 / (2 * k) as f64)
+                .product();
             let sign = if (half - 1) % 2 == 0 { 1.0 } else { -1.0 };
             2.0 * PI * sign / (((l + 2) * (l - 1)) as f64) * ratio
         }
@@ -52,7 +54,17 @@ mod tests {
 
     #[test]
     fn a_l_matches_the_known_values() {
-        let want = [PI, 2.0 * PI / 3.0, PI / 4.0, 0.0, -PI / 24.0, 0.0, PI / 64.0, 0.0, -PI / 128.0];
+        let want = [
+            PI,
+            2.0 * PI / 3.0,
+            PI / 4.0,
+            0.0,
+            -PI / 24.0,
+            0.0,
+            PI / 64.0,
+            0.0,
+            -PI / 128.0,
+        ];
         for (l, w) in want.iter().enumerate() {
             assert!((cosine_lobe_a(l) - w).abs() < 1e-15, "A_{l}");
         }

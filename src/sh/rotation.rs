@@ -213,7 +213,12 @@ mod tests {
             let want = basis.values(rs);
             let got = rotation.apply_scalar(&basis.values(s));
             for i in 0..want.len() {
-                assert!((want[i] - got[i]).abs() < 1e-12, "i={i}: {} vs {}", got[i], want[i]);
+                assert!(
+                    (want[i] - got[i]).abs() < 1e-12,
+                    "i={i}: {} vs {}",
+                    got[i],
+                    want[i]
+                );
             }
         }
     }

@@ -28,7 +28,10 @@ pub fn exclude_disc(p: &mut Panorama, sun: Vec3, radius_deg: f64) -> DiscExclusi
     let pixel_rad = std::f64::consts::PI / h as f64;
     let cap = radius_deg.max(0.0).to_radians() + pixel_rad * 2f64.sqrt();
     let ring = cap + 2.0 * pixel_rad * 2f64.sqrt();
-    let (cos_cap, cos_ring) = (cap.min(std::f64::consts::PI).cos(), ring.min(std::f64::consts::PI).cos());
+    let (cos_cap, cos_ring) = (
+        cap.min(std::f64::consts::PI).cos(),
+        ring.min(std::f64::consts::PI).cos(),
+    );
     let mut inside = Vec::new();
     let mut sum = [0.0f64; 3];
     let mut weight = 0.0f64;
@@ -50,7 +53,11 @@ pub fn exclude_disc(p: &mut Panorama, sun: Vec3, radius_deg: f64) -> DiscExclusi
         }
     }
     let fill = if weight > 0.0 {
-        [(sum[0] / weight) as f32, (sum[1] / weight) as f32, (sum[2] / weight) as f32]
+        [
+            (sum[0] / weight) as f32,
+            (sum[1] / weight) as f32,
+            (sum[2] / weight) as f32,
+        ]
     } else {
         [0.0; 3]
     };
@@ -73,7 +80,11 @@ mod tests {
     fn disc_pixels_are_replaced_by_the_sky_around_them() {
         let sun = Vec3::new(0.3, 0.6, -0.74).normalize();
         let mut p = Panorama::from_fn(512, |d| {
-            if d.dot(sun) > 0.2666f32.to_radians().cos() - 1e-4 { [1e6; 3] } else { [2.0, 3.0, 4.0] }
+            if d.dot(sun) > 0.2666f32.to_radians().cos() - 1e-4 {
+                [1e6; 3]
+            } else {
+                [2.0, 3.0, 4.0]
+            }
         })
         .unwrap();
         let r = exclude_disc(&mut p, sun, 0.2666);

@@ -68,7 +68,10 @@ mod tests {
 
     #[test]
     fn windows_start_at_one_and_end_at_zero() {
-        for w in [Window::Hanning { width: 3.0 }, Window::Lanczos { width: 3.0 }] {
+        for w in [
+            Window::Hanning { width: 3.0 },
+            Window::Lanczos { width: 3.0 },
+        ] {
             assert_eq!(w.factor(0), 1.0);
             assert!(w.factor(1) < 1.0 && w.factor(1) > w.factor(2));
             assert_eq!(w.factor(3), 0.0);
