@@ -9,11 +9,14 @@
 // read worse than the formula they implement.
 #![allow(clippy::needless_range_loop)]
 
+pub mod accel;
 pub mod cli;
 pub mod color;
 pub mod hdr;
 pub mod io;
 pub mod panorama;
+pub mod prt;
+pub mod scene;
 pub mod sh;
 pub mod site;
 pub mod sky;

@@ -1,0 +1,439 @@
+//! A 4-wide BVH: binned SAH build (16 bins, all three axes; median split when SAH cannot
+//! separate), collapsed from the binary tree by opening the largest child until four remain.
+//! Nodes keep their children's boxes as structure-of-arrays so the four slab tests run as one
+//! loop the compiler vectorises. Occlusion stops at the first hit; the rays of one vertex go
+//! through together as 8-ray packets that share the origin (and so the `o − v0`, `(o − v0) × e1`
+//! of every triangle they test), each ray leaving the packet once occluded.
+//! Boxes are tested conservatively (far distance scaled by 1 + 2γ₃, Ize 2013), so the BVH tests
+//! every triangle whose box the ray crosses, as the grid does.
+
+use glam::Vec3;
+
+use super::{AccelError, Hit, RayCaster, Triangle};
+
+const EMPTY: u32 = u32::MAX;
+const LEAF: u32 = 1 << 31;
+const MAX_LEAF: usize = 8;
+const BINS: usize = 16;
+/// 1 + 2γ₃ with γ₃ = 3u/(1 − 3u), u = 2⁻²⁴.
+const ROBUST: f32 = 1.0 + 2.0 * (3.0 * f32::EPSILON * 0.5) / (1.0 - 3.0 * f32::EPSILON * 0.5);
+
+#[derive(Debug, Clone)]
+struct Node4 {
+    min: [[f32; 4]; 3],
+    max: [[f32; 4]; 3],
+    /// Internal: node index. Leaf: LEAF | start << 4 | count. Empty: EMPTY.
+    child: [u32; 4],
+}
+
+/// A 4-wide bounding volume hierarchy over triangles.
+#[derive(Debug, Clone)]
+pub struct Bvh {
+    nodes: Vec<Node4>,
+    tris: Vec<Triangle>,
+    ids: Vec<u32>,
+}
+
+enum Build {
+    Leaf { min: Vec3, max: Vec3, start: usize, count: usize },
+    Inner { min: Vec3, max: Vec3, kids: Box<[Build; 2]> },
+}
+
+impl Build {
+    fn bounds(&self) -> (Vec3, Vec3) {
+        match self {
+            Build::Leaf { min, max, .. } | Build::Inner { min, max, .. } => (*min, *max),
+        }
+    }
+}
+
+fn area(min: Vec3, max: Vec3) -> f32 {
+    let d = (max - min).max(Vec3::ZERO);
+    d.x * d.y + d.y * d.z + d.z * d.x
+}
+
+struct Builder<'a> {
+    bmin: &'a [Vec3],
+    bmax: &'a [Vec3],
+    cent: &'a [Vec3],
+}
+
+impl Builder<'_> {
+    fn build(&self, idx: &mut [u32], offset: usize) -> Build {
+        let (mut min, mut max) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
+        let (mut cmin, mut cmax) = (min, max);
+        for &i in idx.iter() {
+            min = min.min(self.bmin[i as usize]);
+            max = max.max(self.bmax[i as usize]);
+            cmin = cmin.min(self.cent[i as usize]);
+            cmax = cmax.max(self.cent[i as usize]);
+        }
+        let n = idx.len();
+        if n <= 2 {
+            return Build::Leaf { min, max, start: offset, count: n };
+        }
+        // Binned SAH over the three axes.
+        let mut best = (f32::INFINITY, 0usize, 0usize); // cost, axis, split bin
+        let extent = cmax - cmin;
+        for axis in 0..3 {
+            if extent[axis] <= 0.0 {
+                continue;
+            }
+            let scale = BINS as f32 / extent[axis];
+            let mut counts = [0usize; BINS];
+            let mut bmins = [Vec3::splat(f32::INFINITY); BINS];
+            let mut bmaxs = [Vec3::splat(f32::NEG_INFINITY); BINS];
+            for &i in idx.iter() {
+                let b = (((self.cent[i as usize][axis] - cmin[axis]) * scale) as usize).min(BINS - 1);
+                counts[b] += 1;
+                bmins[b] = bmins[b].min(self.bmin[i as usize]);
+                bmaxs[b] = bmaxs[b].max(self.bmax[i as usize]);
+            }
+            let mut right_area = [0.0f32; BINS];
+            let mut right_count = [0usize; BINS];
+            let (mut rmin, mut rmax, mut rc) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY), 0);
+            for b in (1..BINS).rev() {
+                rmin = rmin.min(bmins[b]);
+                rmax = rmax.max(bmaxs[b]);
+                rc += counts[b];
+                right_area[b] = area(rmin, rmax);
+                right_count[b] = rc;
+            }
+            let (mut lmin, mut lmax, mut lc) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY), 0);
+            for b in 1..BINS {
+                lmin = lmin.min(bmins[b - 1]);
+                lmax = lmax.max(bmaxs[b - 1]);
+                lc += counts[b - 1];
+                if lc == 0 || right_count[b] == 0 {
+                    continue;
+                }
+                let cost = area(lmin, lmax) * lc as f32 + right_area[b] * right_count[b] as f32;
+                if cost < best.0 {
+                    best = (cost, axis, b);
+                }
+            }
+        }
+        let leaf_cost = area(min, max) * n as f32;
+        let split_cost = 0.3 * area(min, max) + best.0;
+        if n <= MAX_LEAF && (leaf_cost <= split_cost || !best.0.is_finite()) {
+            return Build::Leaf { min, max, start: offset, count: n };
+        }
+        let mid = if best.0.is_finite() {
+            let (axis, b) = (best.1, best.2);
+            let scale = BINS as f32 / extent[axis];
+            let (cm, cent) = (cmin[axis], self.cent);
+            let mut l = 0;
+            for k in 0..n {
+                let i = idx[k] as usize;
+                if ((((cent[i][axis] - cm) * scale) as usize).min(BINS - 1)) < b {
+                    idx.swap(k, l);
+                    l += 1;
+                }
+            }
+            l
+        } else {
+            0
+        };
+        let mid = if mid == 0 || mid == n {
+            // Centroids coincide: split by index, keeps the depth logarithmic.
+            let axis = extent.max_position();
+            idx.sort_unstable_by(|a, b| self.cent[*a as usize][axis].total_cmp(&self.cent[*b as usize][axis]));
+            n / 2
+        } else {
+            mid
+        };
+        let (left, right) = idx.split_at_mut(mid);
+        let (a, b) = if n > 4096 {
+            rayon::join(|| self.build(left, offset), || self.build(right, offset + mid))
+        } else {
+            (self.build(left, offset), self.build(right, offset + mid))
+        };
+        Build::Inner { min, max, kids: Box::new([a, b]) }
+    }
+}
+
+impl Bvh {
+    /// Builds over `triangles` (the order is the triangle ids of [`Hit::triangle`]).
+    pub fn build(triangles: Vec<Triangle>) -> Result<Bvh, AccelError> {
+        if triangles.is_empty() {
+            return Err(AccelError::Empty);
+        }
+        let (bmin, bmax): (Vec<Vec3>, Vec<Vec3>) = triangles.iter().map(|t| t.bounds()).unzip();
+        let cent: Vec<Vec3> = triangles.iter().map(|t| t.centroid()).collect();
+        if let Some(k) = cent.iter().position(|c| !c.is_finite()) {
+            return Err(AccelError::NonFinite { triangle: k });
+        }
+        let mut idx: Vec<u32> = (0..triangles.len() as u32).collect();
+        let root = Builder { bmin: &bmin, bmax: &bmax, cent: &cent }.build(&mut idx, 0);
+        let tris = idx.iter().map(|&i| triangles[i as usize]).collect();
+        let mut bvh = Bvh { nodes: Vec::new(), tris, ids: idx };
+        let root = match root {
+            leaf @ Build::Leaf { .. } => {
+                let (min, max) = leaf.bounds();
+                Build::Inner { min, max, kids: Box::new([leaf, Build::Leaf { min: Vec3::splat(f32::INFINITY), max: Vec3::splat(f32::NEG_INFINITY), start: 0, count: 0 }]) }
+            }
+            inner => inner,
+        };
+        bvh.flatten(root);
+        Ok(bvh)
+    }
+
+    /// Writes `node` (an inner node) and its subtree; returns its index.
+    fn flatten(&mut self, node: Build) -> u32 {
+        let Build::Inner { kids, .. } = node else { unreachable!("flatten takes inner nodes") };
+        let [ka, kb] = *kids;
+        let mut children: Vec<Build> = vec![ka, kb];
+        while children.len() < 4 {
+            let pick = children
+                .iter()
+                .enumerate()
+                .filter(|(_, c)| matches!(c, Build::Inner { .. }))
+                .max_by(|a, b| {
+                    let (a0, a1) = a.1.bounds();
+                    let (b0, b1) = b.1.bounds();
+                    area(a0, a1).total_cmp(&area(b0, b1))
+                })
+                .map(|(k, _)| k);
+            let Some(k) = pick else { break };
+            let Build::Inner { kids, .. } = children.swap_remove(k) else { unreachable!() };
+            let [a, b] = *kids;
+            children.push(a);
+            children.push(b);
+        }
+        let index = self.nodes.len() as u32;
+        self.nodes.push(Node4 {
+            min: [[f32::INFINITY; 4]; 3],
+            max: [[f32::NEG_INFINITY; 4]; 3],
+            child: [EMPTY; 4],
+        });
+        for (lane, c) in children.into_iter().enumerate() {
+            let (min, max) = c.bounds();
+            let code = match c {
+                Build::Leaf { count: 0, .. } => continue,
+                Build::Leaf { start, count, .. } => LEAF | (start as u32) << 4 | count as u32,
+                inner => self.flatten(inner),
+            };
+            let n = &mut self.nodes[index as usize];
+            for a in 0..3 {
+                n.min[a][lane] = min[a];
+                n.max[a][lane] = max[a];
+            }
+            n.child[lane] = code;
+        }
+        index
+    }
+
+    /// Number of 4-wide nodes.
+    pub fn node_count(&self) -> usize {
+        self.nodes.len()
+    }
+
+    /// Slab test of the 4 children: bit mask of children hit within [0, t_max], and their near t.
+    #[inline(always)]
+    fn slabs(n: &Node4, o: Vec3, inv: Vec3, t_max: f32) -> (u32, [f32; 4]) {
+        let mut near = [0.0f32; 4];
+        let mut mask = 0u32;
+        for lane in 0..4 {
+            let tx0 = (n.min[0][lane] - o.x) * inv.x;
+            let tx1 = (n.max[0][lane] - o.x) * inv.x;
+            let ty0 = (n.min[1][lane] - o.y) * inv.y;
+            let ty1 = (n.max[1][lane] - o.y) * inv.y;
+            let tz0 = (n.min[2][lane] - o.z) * inv.z;
+            let tz1 = (n.max[2][lane] - o.z) * inv.z;
+            let tn = tx0.min(tx1).max(ty0.min(ty1)).max(tz0.min(tz1)).max(0.0);
+            let tf = (tx0.max(tx1).min(ty0.max(ty1)).min(tz0.max(tz1)) * ROBUST).min(t_max);
+            near[lane] = tn;
+            mask |= u32::from(tn <= tf) << lane;
+        }
+        (mask, near)
+    }
+
+    fn leaf_range(code: u32) -> std::ops::Range<usize> {
+        let start = ((code & !LEAF) >> 4) as usize;
+        start..start + (code & 15) as usize
+    }
+
+    /// Occlusion of up to 8 rays from one origin; `out` gets true for occluded rays.
+    fn occluded8(&self, o: Vec3, dirs: &[Vec3], t_max: f32, out: &mut [bool]) {
+        let n = dirs.len().min(8);
+        let mut ix = [0.0f32; 8];
+        let mut iy = [0.0f32; 8];
+        let mut iz = [0.0f32; 8];
+        for r in 0..n {
+            ix[r] = 1.0 / dirs[r].x;
+            iy[r] = 1.0 / dirs[r].y;
+            iz[r] = 1.0 / dirs[r].z;
+        }
+        let mut active: u32 = (1u32 << n) - 1;
+        let mut stack = [(0u32, 0u32); 128];
+        stack[0] = (0, active);
+        let mut sp = 1;
+        while sp > 0 {
+            sp -= 1;
+            let (node, m) = stack[sp];
+            let m = m & active;
+            if m == 0 {
+                continue;
+            }
+            let nd = &self.nodes[node as usize];
+            for lane in 0..4 {
+                let code = nd.child[lane];
+                if code == EMPTY {
+                    continue;
+                }
+                let (x0, x1) = (nd.min[0][lane] - o.x, nd.max[0][lane] - o.x);
+                let (y0, y1) = (nd.min[1][lane] - o.y, nd.max[1][lane] - o.y);
+                let (z0, z1) = (nd.min[2][lane] - o.z, nd.max[2][lane] - o.z);
+                let mut hit = 0u32;
+                for r in 0..8 {
+                    let (tx0, tx1) = (x0 * ix[r], x1 * ix[r]);
+                    let (ty0, ty1) = (y0 * iy[r], y1 * iy[r]);
+                    let (tz0, tz1) = (z0 * iz[r], z1 * iz[r]);
+                    let tn = tx0.min(tx1).max(ty0.min(ty1)).max(tz0.min(tz1)).max(0.0);
+                    let tf = (tx0.max(tx1).min(ty0.max(ty1)).min(tz0.max(tz1)) * ROBUST).min(t_max);
+                    hit |= u32::from(tn <= tf) << r;
+                }
+                let hit = hit & m & active;
+                if hit == 0 {
+                    continue;
+                }
+                if code & LEAF != 0 {
+                    for k in Self::leaf_range(code) {
+                        let tri = &self.tris[k];
+                        // Shared by every ray of the packet (same expressions as Triangle::intersect).
+                        let s = o - tri.v0;
+                        let q = s.cross(tri.e1);
+                        let tq = tri.e2.dot(q);
+                        let mut bits = hit & active;
+                        while bits != 0 {
+                            let r = bits.trailing_zeros() as usize;
+                            bits &= bits - 1;
+                            if shared_hit(tri, s, q, tq, dirs[r], t_max) {
+                                out[r] = true;
+                                active &= !(1 << r);
+                            }
+                        }
+                        if hit & active == 0 {
+                            break;
+                        }
+                    }
+                    if active == 0 {
+                        return;
+                    }
+                } else if sp < stack.len() {
+                    stack[sp] = (code, hit);
+                    sp += 1;
+                }
+            }
+        }
+    }
+}
+
+/// Möller–Trumbore with `s = o − v0`, `q = s × e1`, `tq = e2 · q` precomputed: the same
+/// arithmetic as [`Triangle::intersect`], so the same answer bit for bit.
+#[inline(always)]
+fn shared_hit(tri: &Triangle, s: Vec3, q: Vec3, tq: f32, d: Vec3, t_max: f32) -> bool {
+    let p = d.cross(tri.e2);
+    let det = tri.e1.dot(p);
+    if det == 0.0 || !det.is_finite() {
+        return false;
+    }
+    let inv = 1.0 / det;
+    let u = s.dot(p) * inv;
+    if !(0.0..=1.0).contains(&u) {
+        return false;
+    }
+    let v = d.dot(q) * inv;
+    if v < 0.0 || u + v > 1.0 {
+        return false;
+    }
+    let t = tq * inv;
+    t > 0.0 && t < t_max
+}
+
+impl RayCaster for Bvh {
+    fn occluded(&self, o: Vec3, d: Vec3, t_max: f32) -> bool {
+        let inv = d.recip();
+        let mut stack = [0u32; 128];
+        let mut sp = 1;
+        while sp > 0 {
+            sp -= 1;
+            let nd = &self.nodes[stack[sp] as usize];
+            let (mut mask, _) = Self::slabs(nd, o, inv, t_max);
+            while mask != 0 {
+                let lane = mask.trailing_zeros() as usize;
+                mask &= mask - 1;
+                let code = nd.child[lane];
+                if code == EMPTY {
+                    continue;
+                }
+                if code & LEAF != 0 {
+                    for k in Self::leaf_range(code) {
+                        if self.tris[k].intersect(o, d, t_max).is_some() {
+                            return true;
+                        }
+                    }
+                } else if sp < stack.len() {
+                    stack[sp] = code;
+                    sp += 1;
+                }
+            }
+        }
+        false
+    }
+
+    fn closest_hit(&self, o: Vec3, d: Vec3, t_max: f32) -> Option<Hit> {
+        let inv = d.recip();
+        let mut best: Option<Hit> = None;
+        let mut t_best = t_max;
+        let mut stack = [(0u32, 0.0f32); 128];
+        let mut sp = 1;
+        while sp > 0 {
+            sp -= 1;
+            let (node, t_near) = stack[sp];
+            if t_near > t_best {
+                continue;
+            }
+            let nd = &self.nodes[node as usize];
+            let (mut mask, near) = Self::slabs(nd, o, inv, t_best);
+            // Push farther children first so the nearest is popped first.
+            let mut order: [(f32, usize); 4] = [(f32::INFINITY, 0); 4];
+            let mut count = 0;
+            while mask != 0 {
+                let lane = mask.trailing_zeros() as usize;
+                mask &= mask - 1;
+                if nd.child[lane] != EMPTY {
+                    order[count] = (near[lane], lane);
+                    count += 1;
+                }
+            }
+            order[..count].sort_unstable_by(|a, b| b.0.total_cmp(&a.0));
+            for &(tn, lane) in &order[..count] {
+                let code = nd.child[lane];
+                if code & LEAF != 0 {
+                    for k in Self::leaf_range(code) {
+                        if let Some((t, u, v)) = self.tris[k].intersect(o, d, t_best) {
+                            t_best = t;
+                            best = Some(Hit { t, triangle: self.ids[k], u, v });
+                        }
+                    }
+                } else if sp < stack.len() {
+                    stack[sp] = (code, tn);
+                    sp += 1;
+                }
+            }
+        }
+        best
+    }
+
+    fn occluded_from(&self, origin: Vec3, directions: &[Vec3], t_max: f32, out: &mut [bool]) {
+        for (dirs, o) in directions.chunks(8).zip(out.chunks_mut(8)) {
+            o.fill(false);
+            self.occluded8(origin, dirs, t_max, o);
+        }
+    }
+
+    fn name(&self) -> &'static str {
+        "bvh4"
+    }
+}

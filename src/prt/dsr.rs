@@ -1,0 +1,82 @@
+//! Diffuse shadowed transfer: `T_i ≈ (1/N) Σ_k Y_i(s_k) V(s_k)` over the vertex's
+//! cosine-weighted samples ([`super::sampling`]); the rays of a vertex go to the caster together
+//! (`occluded_from`: packets in the BVH). Vertices in parallel; each vertex's result depends on
+//! its index only, so any thread count gives the same bits.
+
+use glam::Vec3;
+use rayon::prelude::*;
+
+use super::sampling::cosine_directions;
+use super::{PrtOptions, Transfer};
+use crate::accel::RayCaster;
+use crate::scene::Mesh;
+use crate::sh::ShBasis;
+
+/// Cosine-weighted visible fraction and transfer of one vertex into `t` (bands² values).
+#[allow(clippy::too_many_arguments)]
+pub fn vertex_transfer(
+    caster: &dyn RayCaster,
+    basis: &ShBasis,
+    origin: Vec3,
+    normal: Vec3,
+    vertex: u64,
+    seed: u64,
+    dirs: &mut [Vec3],
+    occluded: &mut [bool],
+    y: &mut [f64],
+    acc: &mut [f64],
+    t: &mut [f32],
+) -> usize {
+    cosine_directions(normal, seed, vertex, dirs);
+    caster.occluded_from(origin, dirs, f32::INFINITY, occluded);
+    acc.fill(0.0);
+    let mut visible = 0;
+    for (d, &o) in dirs.iter().zip(occluded.iter()) {
+        if !o {
+            visible += 1;
+            basis.eval([f64::from(d.x), f64::from(d.y), f64::from(d.z)], y);
+            for (a, v) in acc.iter_mut().zip(y.iter()) {
+                *a += v;
+            }
+        }
+    }
+    let inv = 1.0 / dirs.len() as f64;
+    for (o, a) in t.iter_mut().zip(acc.iter()) {
+        *o = (a * inv) as f32;
+    }
+    visible
+}
+
+/// Overwrites the transfer of every `shadowed` vertex with DSR. Returns (rays cast, mean
+/// cosine-weighted visibility over those vertices).
+pub fn dsr_transfer(
+    caster: &dyn RayCaster,
+    mesh: &Mesh,
+    origins: &[Vec3],
+    shadowed: &[bool],
+    options: &PrtOptions,
+    transfer: &mut Transfer,
+) -> (u64, f64) {
+    let n = options.bands * options.bands;
+    let rays = options.rays;
+    let basis = ShBasis::new(options.bands).expect("bands checked");
+    let visible: Vec<usize> = transfer
+        .coefficients
+        .par_chunks_mut(n)
+        .zip(transfer.kind_per_vertex.par_iter_mut())
+        .enumerate()
+        .map_init(
+            || (vec![Vec3::ZERO; rays], vec![false; rays], vec![0.0f64; n], vec![0.0f64; n]),
+            |(dirs, occ, y, acc), (v, (t, kind))| {
+                if !shadowed[v] {
+                    return 0;
+                }
+                *kind = 1;
+                vertex_transfer(caster, &basis, origins[v], mesh.normals[v], v as u64, options.seed, dirs, occ, y, acc, t)
+            },
+        )
+        .collect();
+    let count = shadowed.iter().filter(|&&s| s).count();
+    let mean = visible.iter().sum::<usize>() as f64 / (count.max(1) * rays) as f64;
+    ((count * rays) as u64, mean)
+}

@@ -1,0 +1,193 @@
+//! Precomputed radiance transfer per vertex (Sloan, Kautz & Snyder 2002; Papagiannakis et al.):
+//! `T_i = (1/π) ∫ Y_i(s) max(0, n·s) V(s) ds`, excluding the vertex's own albedo (DESIGN.md), so
+//! exit radiance is `albedo · Σ_i T_i L_i` for sky radiance coefficients `L_i`.
+//!
+//! * [`duo`]: unshadowed, closed form (no rays): occluders, and the reference.
+//! * [`dsr`]: shadowed, by ray casting over stratified cosine-weighted samples seeded by
+//!   (vertex, sample) ([`sampling`]), from crease-safe origins ([`offset`]): receivers.
+//! * [`dsi`]: interreflected, N bounces gathering the neighbours' albedo × transfer.
+//! * [`format`]: the `.prt` file; [`relight`]: the dot product and vertex-colour output.
+//!
+//! Reads meshes from `scene/` and casts rays through `accel::RayCaster`; knows no file formats
+//! of meshes and no panoramas.
+
+pub mod dsi;
+pub mod dsr;
+pub mod duo;
+pub mod format;
+pub mod offset;
+pub mod relight;
+pub mod sampling;
+
+use std::time::Instant;
+
+use serde::Serialize;
+
+use crate::accel::{AccelKind, RayCaster, build, triangles_of};
+use crate::scene::{Mesh, Role};
+use offset::OffsetMode;
+
+/// Which transfer to compute.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum TransferKind {
+    /// DUO for occluders, DSR for receivers (DSI when bounces > 0).
+    #[default]
+    Auto,
+    /// Unshadowed everywhere (no rays).
+    Duo,
+    /// Shadowed for every vertex.
+    Dsr,
+    /// Shadowed plus interreflections for every receiver.
+    Dsi,
+}
+
+/// Options of a PRT run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PrtOptions {
+    /// SH bands (coefficients = bands²).
+    pub bands: usize,
+    /// Rays per vertex.
+    pub rays: usize,
+    /// Transfer kind.
+    pub transfer: TransferKind,
+    /// Interreflection bounces (DSI).
+    pub bounces: usize,
+    /// Ray-casting structure.
+    pub accel: AccelKind,
+    /// Ray-origin offset rule.
+    pub offset: OffsetMode,
+    /// Seed of the sample jitter.
+    pub seed: u64,
+}
+
+impl Default for PrtOptions {
+    fn default() -> Self {
+        PrtOptions {
+            bands: 3,
+            rays: 512,
+            transfer: TransferKind::Auto,
+            bounces: 0,
+            accel: AccelKind::Bvh,
+            offset: OffsetMode::CornerAware,
+            seed: 0x5EED_0001,
+        }
+    }
+}
+
+/// Why PRT could not run.
+#[derive(Debug, thiserror::Error)]
+pub enum PrtError {
+    /// Bad option value.
+    #[error("{0}")]
+    Option(String),
+    /// Ray-casting structure.
+    #[error(transparent)]
+    Accel(#[from] crate::accel::AccelError),
+    /// SH.
+    #[error(transparent)]
+    Sh(#[from] crate::sh::ShError),
+}
+
+/// Per-vertex transfer vectors and how they were made.
+#[derive(Debug, Clone)]
+pub struct Transfer {
+    /// Bands.
+    pub bands: usize,
+    /// 1 (scalar: DUO/DSR) or 3 (RGB: interreflected, the neighbours' albedo is coloured).
+    pub channels: usize,
+    /// `vertex × channel × coefficient`, row-major.
+    pub coefficients: Vec<f32>,
+    /// What each vertex got (0 = DUO, 1 = DSR, 2 = DSI).
+    pub kind_per_vertex: Vec<u8>,
+}
+
+impl Transfer {
+    /// Coefficients per vertex (channels × bands²).
+    pub fn stride(&self) -> usize {
+        self.channels * self.bands * self.bands
+    }
+
+    /// Transfer of vertex `v`, channel `c`.
+    pub fn vertex(&self, v: usize, c: usize) -> &[f32] {
+        let n = self.bands * self.bands;
+        let c = c.min(self.channels - 1);
+        &self.coefficients[v * self.stride() + c * n..v * self.stride() + (c + 1) * n]
+    }
+}
+
+/// Timings and counts of a run (`velum prt --json`).
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct PrtReport {
+    pub vertices: usize,
+    pub triangles: usize,
+    pub receivers: usize,
+    pub occluders: usize,
+    pub rays: u64,
+    pub rays_per_vertex: usize,
+    pub bands: usize,
+    pub bounces: usize,
+    pub accel: String,
+    pub threads: usize,
+    pub build_s: f64,
+    pub cast_s: f64,
+    pub total_s: f64,
+    pub rays_per_s: f64,
+    pub mean_visibility: f64,
+}
+
+/// Computes the transfer of every vertex of `mesh`.
+pub fn compute(mesh: &Mesh, options: &PrtOptions) -> Result<(Transfer, PrtReport), PrtError> {
+    let start = Instant::now();
+    if options.bands == 0 || options.bands > 16 {
+        return Err(PrtError::Option(format!("bands {}: expected 1 to 16", options.bands)));
+    }
+    let needs_rays = options.transfer != TransferKind::Duo;
+    if needs_rays && (options.rays == 0 || options.rays > 1 << 20) {
+        return Err(PrtError::Option(format!("rays {}: expected 1 to 1048576 per vertex", options.rays)));
+    }
+    let bounces = match options.transfer {
+        TransferKind::Dsi => options.bounces.max(1),
+        TransferKind::Auto => options.bounces,
+        _ => 0,
+    };
+    let nv = mesh.positions.len();
+    // Which vertices get rays.
+    let shadowed: Vec<bool> = (0..nv)
+        .map(|v| match options.transfer {
+            TransferKind::Duo => false,
+            TransferKind::Auto => mesh.role(v) == Role::Receiver,
+            TransferKind::Dsr | TransferKind::Dsi => true,
+        })
+        .collect();
+    let mut report = PrtReport {
+        vertices: nv,
+        triangles: mesh.triangles.len(),
+        receivers: (0..nv).filter(|&v| mesh.role(v) == Role::Receiver).count(),
+        rays_per_vertex: if needs_rays { options.rays } else { 0 },
+        bands: options.bands,
+        bounces,
+        threads: rayon::current_num_threads(),
+        ..Default::default()
+    };
+    report.occluders = nv - report.receivers;
+    let mut transfer = duo::duo_transfer(&mesh.normals, options.bands);
+    if shadowed.iter().any(|&s| s) {
+        let t0 = Instant::now();
+        let caster: Box<dyn RayCaster> = build(options.accel, triangles_of(&mesh.positions, &mesh.triangles)?)?;
+        report.build_s = t0.elapsed().as_secs_f64();
+        report.accel = caster.name().to_string();
+        let t1 = Instant::now();
+        let origins = offset::ray_origins(mesh, options.offset);
+        let (vis, mean) = dsr::dsr_transfer(caster.as_ref(), mesh, &origins, &shadowed, options, &mut transfer);
+        report.mean_visibility = mean;
+        report.rays = vis;
+        if bounces > 0 {
+            report.rays += dsi::interreflect(caster.as_ref(), mesh, &origins, &shadowed, options, bounces, &mut transfer);
+        }
+        report.cast_s = t1.elapsed().as_secs_f64();
+        report.rays_per_s = report.rays as f64 / report.cast_s.max(1e-9);
+    }
+    report.total_s = start.elapsed().as_secs_f64();
+    Ok((transfer, report))
+}
