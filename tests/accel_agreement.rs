@@ -4,6 +4,7 @@
 
 use glam::Vec3;
 use velum::accel::{Bvh, Grid, RayCaster, Triangle, triangles_of};
+use velum::prt::offset::{OffsetMode, ray_origins};
 use velum::scene::generate::{TierOptions, stepped_tiers};
 
 fn brute_occluded(tris: &[Triangle], o: Vec3, d: Vec3) -> bool {
@@ -38,8 +39,10 @@ fn bvh_grid_and_brute_force_agree_ray_for_ray() {
     let grid = Grid::build(tris.clone(), 4.0).unwrap();
     let mut occluded = 0;
     let mut n = 0;
+    // Crease-safe origins (as PRT uses): no origin lies on a face, so every kernel must agree.
+    let origins = ray_origins(&mesh, OffsetMode::CornerAware);
     for v in (0..mesh.positions.len()).step_by(7) {
-        let o = mesh.positions[v] + mesh.normals[v] * 1e-3;
+        let o = origins[v];
         let dirs: Vec<Vec3> = (0..24)
             .map(|k| {
                 let s = (v * 24 + k) as u32;
@@ -52,7 +55,7 @@ fn bvh_grid_and_brute_force_agree_ray_for_ray() {
         bvh.occluded_from(o, &dirs, f32::INFINITY, &mut packet);
         for (k, &d) in dirs.iter().enumerate() {
             let truth = brute_occluded(&tris, o, d);
-            assert_eq!(bvh.occluded(o, d, f32::INFINITY), truth, "bvh v={v} k={k} o={o} d={d} brute={:?}", brute_closest(&tris, o, d));
+            assert_eq!(bvh.occluded(o, d, f32::INFINITY), truth, "bvh v={v} k={k}");
             assert_eq!(packet[k], truth, "packet v={v} k={k}");
             assert_eq!(grid.occluded(o, d, f32::INFINITY), truth, "grid v={v} k={k}");
             let want = brute_closest(&tris, o, d);

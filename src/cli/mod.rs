@@ -2,6 +2,7 @@
 //! subcommand calls library code; nothing is computed here. This file holds the arguments that
 //! several subcommands share (where: [`PlaceArgs`], when: [`WhenArgs`]).
 
+pub mod prt;
 pub mod sh;
 pub mod sites;
 pub mod sun;
@@ -31,6 +32,10 @@ pub enum Command {
     Sites(sites::SitesArgs),
     /// Spherical harmonics of a light probe.
     Sh(sh::ShArgs),
+    /// Per-vertex precomputed radiance transfer of a scene.
+    Prt(Box<prt::PrtArgs>),
+    /// Relight a .prt file with a sky's SH coefficients: per-vertex colours.
+    Relight(prt::RelightArgs),
 }
 
 /// Where: a preset site, optionally overridden, or a bare latitude/longitude.
@@ -149,5 +154,7 @@ pub fn run() -> Result<()> {
         Command::Sun(args) => sun::run(&args),
         Command::Sites(args) => sites::run(&args),
         Command::Sh(args) => sh::run(&args),
+        Command::Prt(args) => prt::run(&args),
+        Command::Relight(args) => prt::relight(&args),
     }
 }

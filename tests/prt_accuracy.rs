@@ -1,0 +1,197 @@
+//! PRT against analytic truth: DUO on a plane is the cosine lobe, DSR = DUO on a convex sphere,
+//! the visible fraction is 0.5 at the bottom of a hemispherical bowl and on a 90° crease, Monte
+//! Carlo error falls with the ray count, threads and structures do not change a bit, interreflection
+//! adds light, and relighting matches brute-force integration of sky × cosine × visibility.
+
+use glam::Vec3;
+use velum::accel::{AccelKind, Bvh, RayCaster, triangles_of};
+use velum::prt::offset::{OffsetMode, ray_origins};
+use velum::prt::sampling::cosine_directions;
+use velum::prt::{PrtOptions, TransferKind, compute};
+use velum::scene::Mesh;
+use velum::scene::generate::{TierOptions, bowl, corner, plane, sphere, stepped_tiers};
+use velum::sh::{ShBasis, cosine_lobe_a, index};
+
+const Y00: f64 = 0.282_094_791_773_878_14;
+
+fn opts(rays: usize, transfer: TransferKind) -> PrtOptions {
+    PrtOptions { rays, transfer, ..PrtOptions::default() }
+}
+
+fn visible_fraction(t: &[f32]) -> f64 {
+    f64::from(t[0]) / Y00
+}
+
+#[test]
+fn duo_on_a_plane_is_the_cosine_lobe_and_dsr_agrees() {
+    let m = plane(2.0, 4);
+    let (duo, _) = compute(&m, &opts(512, TransferKind::Duo)).unwrap();
+    let y = ShBasis::new(3).unwrap().values([0.0, 1.0, 0.0]);
+    for i in 0..9 {
+        let l = (i as f64).sqrt() as usize;
+        let want = cosine_lobe_a(l) / std::f64::consts::PI * y[i];
+        assert!((f64::from(duo.vertex(0, 0)[i]) - want).abs() < 1e-7, "{i}");
+    }
+    let (dsr, report) = compute(&m, &opts(512, TransferKind::Dsr)).unwrap();
+    assert_eq!(report.rays, (m.positions.len() * 512) as u64);
+    for v in 0..m.positions.len() {
+        for i in 0..9 {
+            assert!((dsr.vertex(v, 0)[i] - duo.vertex(v, 0)[i]).abs() < 4e-3, "v={v} i={i}");
+        }
+    }
+}
+
+#[test]
+fn dsr_equals_duo_on_a_convex_sphere() {
+    let m = sphere(1.0, 24, 48);
+    let (duo, _) = compute(&m, &opts(256, TransferKind::Duo)).unwrap();
+    let (dsr, report) = compute(&m, &opts(256, TransferKind::Dsr)).unwrap();
+    let mut worst = 0.0f32;
+    for v in 0..m.positions.len() {
+        for i in 0..9 {
+            worst = worst.max((dsr.vertex(v, 0)[i] - duo.vertex(v, 0)[i]).abs());
+        }
+    }
+    eprintln!("sphere: max |DSR − DUO| = {worst:e} at 256 rays; mean visibility {}", report.mean_visibility);
+    assert!(worst < 8e-3, "{worst}");
+    assert!(report.mean_visibility > 0.995);
+}
+
+#[test]
+fn bowl_bottom_sees_half_the_cosine_weighted_sky() {
+    // From the bottom of a hemisphere of radius R the rim is 45° off the zenith: sin²45° = 0.5.
+    let m = bowl(1.0, 32, 96);
+    let (t, _) = compute(&m, &opts(2048, TransferKind::Dsr)).unwrap();
+    let f = visible_fraction(t.vertex(0, 0));
+    eprintln!("bowl bottom: visible fraction {f:.4} (analytic 0.5, 2048 rays)");
+    assert!((f - 0.5).abs() < 0.015, "{f}");
+}
+
+fn crease_vertex(m: &Mesh, normal: Vec3) -> usize {
+    (0..m.positions.len())
+        .find(|&v| m.positions[v].y.abs() < 1e-6 && m.positions[v].z.abs() < 1e-6 && m.positions[v].x.abs() < 0.2 && m.normals[v].dot(normal) > 0.99)
+        .expect("crease vertex")
+}
+
+#[test]
+fn concave_corner_crease_sees_exactly_half() {
+    let m = corner(40.0, 8);
+    let rays = 1024;
+    let floor_v = crease_vertex(&m, Vec3::Y);
+    let wall_v = crease_vertex(&m, Vec3::Z);
+    let (t, _) = compute(&m, &opts(rays, TransferKind::Dsr)).unwrap();
+    let naive = compute(&m, &PrtOptions { offset: OffsetMode::Normal, ..opts(rays, TransferKind::Dsr) }).unwrap().0;
+    let tol = 1.5 / (rays as f64).sqrt();
+    for v in [floor_v, wall_v] {
+        let f = visible_fraction(t.vertex(v, 0));
+        eprintln!(
+            "corner crease vertex {v}: corner-aware offset {f:.4}, naive offset along the normal {:.4} (analytic 0.5 minus the finite wall's gap)",
+            visible_fraction(naive.vertex(v, 0))
+        );
+        // A 40 m wall and floor seen from the crease: the finite size lets through well under 1 %.
+        assert!((f - 0.5).abs() < tol, "{f}");
+    }
+}
+
+#[test]
+fn monte_carlo_error_falls_with_the_ray_count() {
+    let m = stepped_tiers(&TierOptions { tiers: 4, segments: 12, ..Default::default() }).unwrap();
+    let reference = compute(&m, &opts(8192, TransferKind::Dsr)).unwrap().0;
+    let mut errors = Vec::new();
+    for rays in [32usize, 128, 512] {
+        let t = compute(&m, &PrtOptions { seed: 77, ..opts(rays, TransferKind::Dsr) }).unwrap().0;
+        let mut sq = 0.0f64;
+        for (a, b) in t.coefficients.iter().zip(&reference.coefficients) {
+            sq += f64::from(a - b).powi(2);
+        }
+        let rms = (sq / t.coefficients.len() as f64).sqrt();
+        eprintln!("rays {rays:4}: RMS transfer error vs 8192 rays {rms:.2e}");
+        errors.push(rms);
+    }
+    // 1/√N would give 2× per 4× rays; stratification does at least that.
+    assert!(errors[1] < errors[0] / 1.8 && errors[2] < errors[1] / 1.8, "{errors:?}");
+}
+
+#[test]
+fn one_and_two_threads_and_both_structures_give_the_same_bits() {
+    let m = stepped_tiers(&TierOptions { tiers: 4, segments: 16, ..Default::default() }).unwrap();
+    let run = |threads: usize, accel: AccelKind| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| compute(&m, &PrtOptions { accel, ..opts(128, TransferKind::Dsr) }).unwrap().0)
+    };
+    let a = run(1, AccelKind::Bvh);
+    let b = run(2, AccelKind::Bvh);
+    assert_eq!(a.coefficients, b.coefficients);
+    let g = run(2, AccelKind::Grid);
+    let differing = a.coefficients.chunks(9).zip(g.coefficients.chunks(9)).filter(|(x, y)| x != y).count();
+    assert_eq!(differing, 0, "{differing} vertices differ between BVH and grid");
+}
+
+#[test]
+fn interreflection_adds_light_and_vanishes_for_black_neighbours() {
+    let mut m = corner(4.0, 6);
+    let dsr = compute(&m, &opts(256, TransferKind::Dsr)).unwrap().0;
+    let dsi = compute(&m, &PrtOptions { bounces: 2, ..opts(256, TransferKind::Dsi) }).unwrap().0;
+    assert_eq!(dsi.channels, 3);
+    let v = crease_vertex(&m, Vec3::Y);
+    assert!(dsi.vertex(v, 0)[0] > dsr.vertex(v, 0)[0] * 1.05, "{} vs {}", dsi.vertex(v, 0)[0], dsr.vertex(v, 0)[0]);
+    for p in &mut m.parts {
+        p.albedo = [0.0; 3];
+    }
+    let black = compute(&m, &PrtOptions { bounces: 1, ..opts(256, TransferKind::Dsi) }).unwrap().0;
+    for vtx in 0..m.positions.len() {
+        for c in 0..3 {
+            assert_eq!(black.vertex(vtx, c), dsr.vertex(vtx, 0));
+        }
+    }
+}
+
+#[test]
+fn relit_vertices_match_brute_force_sky_times_cosine_times_visibility() {
+    let m = stepped_tiers(&TierOptions { tiers: 5, segments: 16, ..Default::default() }).unwrap();
+    // A smooth sky with a bright region, and its exact SH to 6 bands by dense quadrature.
+    let sky = |d: Vec3| -> [f64; 3] {
+        if d.y < 0.0 {
+            return [0.3, 0.3, 0.3];
+        }
+        let g = f64::from(d.dot(Vec3::new(0.5, 0.6, 0.62).normalize()));
+        [1.0 + 2.0 * g.max(0.0).powi(2), 1.5 + f64::from(d.y), 2.5]
+    };
+    let bands = 6;
+    let pano = velum::panorama::Panorama::from_fn(512, |d| {
+        let s = sky(d);
+        [s[0] as f32, s[1] as f32, s[2] as f32]
+    })
+    .unwrap();
+    let sh = velum::sh::project_panorama(&pano, bands).unwrap();
+    let (transfer, _) = compute(&m, &PrtOptions { bands, ..opts(1024, TransferKind::Dsr) }).unwrap();
+    let tris = triangles_of(&m.positions, &m.triangles).unwrap();
+    let bvh = Bvh::build(tris).unwrap();
+    let origins = ray_origins(&m, OffsetMode::CornerAware);
+    let (mut err, mut sum) = (0.0, 0.0);
+    let n = 4096;
+    let mut dirs = vec![Vec3::ZERO; n];
+    for v in (0..m.positions.len()).step_by(5) {
+        // Brute force with independent samples (another seed, 4× the rays).
+        cosine_directions(m.normals[v], 0xABCDEF, v as u64, &mut dirs);
+        let mut direct = [0.0f64; 3];
+        for d in &dirs {
+            if !bvh.occluded(origins[v], *d, f32::INFINITY) {
+                let s = sky(*d);
+                for c in 0..3 {
+                    direct[c] += s[c] / n as f64;
+                }
+            }
+        }
+        let t = transfer.vertex(v, 0);
+        for c in 0..3 {
+            let relit: f64 = (0..bands * bands).map(|i| f64::from(t[i]) * sh.rgb[i][c]).sum();
+            err += (relit - direct[c]).abs();
+            sum += direct[c];
+        }
+    }
+    let rel = err / sum;
+    eprintln!("relit vs brute force (6 bands, 1024 rays vs 4096): mean |error| {:.2}% of the mean", 100.0 * rel);
+    assert!(rel < 0.03, "{rel}");
+    let _ = index(0, 0);
+}
