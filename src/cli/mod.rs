@@ -3,6 +3,8 @@
 //! several subcommands share (where: [`PlaceArgs`], when: [`WhenArgs`]).
 
 pub mod probe;
+pub mod prt;
+pub mod sh;
 pub mod sites;
 pub mod sun;
 
@@ -33,6 +35,12 @@ pub enum Command {
     Sky(Box<probe::SkyCommand>),
     /// List the bundled site presets.
     Sites(sites::SitesArgs),
+    /// Spherical harmonics of a light probe.
+    Sh(sh::ShArgs),
+    /// Per-vertex precomputed radiance transfer of a scene.
+    Prt(Box<prt::PrtArgs>),
+    /// Relight a .prt file with a sky's SH coefficients: per-vertex colours.
+    Relight(prt::RelightArgs),
 }
 
 /// Where: a preset site, optionally overridden, or a bare latitude/longitude.
@@ -152,5 +160,8 @@ pub fn run() -> Result<()> {
         Command::Probe(args) => probe::run_probe(&args),
         Command::Sky(args) => probe::run_sky(&args),
         Command::Sites(args) => sites::run(&args),
+        Command::Sh(args) => sh::run(&args),
+        Command::Prt(args) => prt::run(&args),
+        Command::Relight(args) => prt::relight(&args),
     }
 }
