@@ -6,6 +6,12 @@
 //! ground model ([`render`]) and the solar disc burnt in or left out. Knows nothing of meshes,
 //! SH or egui.
 
+pub mod airmass;
+pub mod beam;
+pub mod cie;
+pub mod hosek;
+pub mod preetham;
+pub mod quadrature;
 pub mod render;
 pub mod spectrum;
 pub mod sunlight;
