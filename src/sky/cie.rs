@@ -212,16 +212,8 @@ impl CieSky {
             range: "1..=15",
             advice: "",
         })?;
+        super::hosek::validate_conditions(conditions, MODEL)?;
         let h = conditions.sun_elevation_deg;
-        if !(h.is_finite() && (0.0..=90.0).contains(&h)) {
-            return Err(SkyError::OutOfRange {
-                model: MODEL,
-                parameter: "sun_elevation_deg",
-                value: h,
-                range: "[0, 90]",
-                advice: " (the standard needs the sun above the horizon; use the physical model)",
-            });
-        }
         if let Some(e) = conditions.horizontal_illuminance_lux
             && !(e.is_finite() && e > 0.0)
         {

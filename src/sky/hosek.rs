@@ -268,15 +268,6 @@ impl HosekWilkie {
         };
         let state = validate(conditions, model)?;
         let distance = conditions.earth_sun_distance_au;
-        if !(distance.is_finite() && (0.9..=1.1).contains(&distance)) {
-            return Err(SkyError::OutOfRange {
-                model,
-                parameter: "earth_sun_distance_au",
-                value: distance,
-                range: "[0.9, 1.1]",
-                advice: "",
-            });
-        }
         let sky_scale = 1.0 / (distance * distance);
         let data = &*DATA;
         let channels = match variant {
@@ -346,8 +337,24 @@ impl HosekWilkie {
     }
 }
 
-/// Checks the conditions against the fit's range.
+/// Checks `conditions` against the range of the fit (sun elevation 0–90°, turbidity 1–10,
+/// albedo 0–1, Earth–Sun distance 0.9–1.1 AU), naming `model` in the error. The models that take
+/// their level or their sun from this fit (Preetham, CIE) check with it first.
+pub fn validate_conditions(conditions: &SkyConditions, model: &'static str) -> Result<(), SkyError> {
+    validate(conditions, model).map(|_| ())
+}
+
 fn validate(conditions: &SkyConditions, model: &'static str) -> Result<State, SkyError> {
+    let distance = conditions.earth_sun_distance_au;
+    if !(distance.is_finite() && (0.9..=1.1).contains(&distance)) {
+        return Err(SkyError::OutOfRange {
+            model,
+            parameter: "earth_sun_distance_au",
+            value: distance,
+            range: "[0.9, 1.1]",
+            advice: "",
+        });
+    }
     let h = conditions.sun_elevation_deg;
     if !(h.is_finite() && (0.0..=90.0).contains(&h)) {
         return Err(SkyError::OutOfRange {
@@ -355,7 +362,7 @@ fn validate(conditions: &SkyConditions, model: &'static str) -> Result<State, Sk
             parameter: "sun_elevation_deg",
             value: h,
             range: "[0, 90]",
-            advice: " (the fit has no twilight: use the physical model below the horizon)",
+            advice: " (no twilight in this model: use the physical model below the horizon)",
         });
     }
     let t = conditions.turbidity;

@@ -161,16 +161,8 @@ pub struct Preetham {
 impl Preetham {
     /// Sets the model up for `conditions` (validating them) and normalises its level.
     pub fn new(conditions: &SkyConditions) -> Result<Preetham, SkyError> {
+        super::hosek::validate_conditions(conditions, MODEL)?;
         let h = conditions.sun_elevation_deg;
-        if !(h.is_finite() && (0.0..=90.0).contains(&h)) {
-            return Err(SkyError::OutOfRange {
-                model: MODEL,
-                parameter: "sun_elevation_deg",
-                value: h,
-                range: "[0, 90]",
-                advice: " (no twilight in this model: use the physical model below the horizon)",
-            });
-        }
         let t = conditions.turbidity;
         if !(t.is_finite() && (MIN_TURBIDITY..=10.0).contains(&t)) {
             return Err(SkyError::OutOfRange {
@@ -315,9 +307,14 @@ mod tests {
     }
 
     #[test]
-    fn zenith_chromaticity_is_bluish_white() {
-        // T = 2, sun 45°: near (0.28, 0.29), bluer than D65 (0.3127, 0.3290).
-        let [x, y] = zenith_chromaticity(2.0, 45f64.to_radians());
-        assert!((0.25..0.31).contains(&x) && (0.26..0.32).contains(&y), "{x} {y}");
+    fn zenith_chromaticity_matches_hand_arithmetic() {
+        // T = 2, θ_s = π/4: θ³ = 0.484473, θ² = 0.616850, θ = 0.785398.
+        // x: T² row 0.00166·θ³ − 0.00375·θ² + 0.00209·θ = 0.000132 (× 4 = 0.000529)
+        //    T row −0.02903·θ³ + 0.06377·θ² − 0.03202·θ + 0.00394 = 0.004066 (× 2 = 0.008132)
+        //    1 row 0.11693·θ³ − 0.21196·θ² + 0.06052·θ + 0.25886 = 0.232291
+        //    x_z = 0.240952: bluer than D65's 0.3127, as the paper's clear zenith is.
+        let [x, y] = zenith_chromaticity(2.0, std::f64::consts::FRAC_PI_4);
+        assert!((x - 0.240_952).abs() < 2e-6, "{x}");
+        assert!((y - 0.243_722).abs() < 2e-6, "{y}");
     }
 }
