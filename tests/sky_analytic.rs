@@ -558,3 +558,25 @@ fn describe_records_the_model_and_its_parameters() {
         assert!(meta.get("sun_elevation_deg").is_some(), "{}", m.name());
     }
 }
+
+#[test]
+fn row_rendering_equals_per_direction_radiance() {
+    // `render_sky` goes through each model's `radiance_row` fast path; it must agree with
+    // `radiance` at the pixel centres.
+    let c = conditions(37.0, 211.0, 4.0, 0.3);
+    for m in all_models(&c) {
+        let p = velum::sky::render_sky(m.as_ref(), 256).unwrap();
+        for j in (0..64).step_by(7) {
+            for i in (0..256).step_by(13) {
+                let a = p.get(i, j);
+                let b = m.radiance(p.direction(i, j));
+                for ch in 0..3 {
+                    let tol = 2e-5 * a[ch].abs().max(b[ch].abs()) + 1e-4;
+                    assert!((a[ch] - b[ch]).abs() <= tol, "{} ({i},{j}): {a:?} vs {b:?}", m.name());
+                }
+            }
+        }
+        // The lower half is left to the ground model.
+        assert_eq!(p.get(10, 100), [0.0; 3]);
+    }
+}

@@ -31,6 +31,7 @@
 use glam::Vec3;
 
 use super::beam::clear_sky_sun_radiance;
+use super::fastmath;
 use super::hosek::{HosekVariant, HosekWilkie};
 use super::quadrature::horizontal_integral;
 use super::spectrum::{daylight_spd, spectrum_to_rec709};
@@ -313,6 +314,27 @@ impl CieSky {
     pub fn level(&self) -> CieLevel {
         self.level
     }
+
+    /// φ(Z) from cos Z; exp(b / cos Z) → 0 at the horizon (b < 0 in every type).
+    #[inline(always)]
+    fn gradation_f32(&self, cos_z: f32) -> f32 {
+        1.0 + self.a * (self.b / cos_z.max(1e-6)).exp()
+    }
+
+    /// Radiance from the row's gradation and cos χ.
+    #[inline(always)]
+    fn pixel(&self, phi: f32, cos_chi: f32) -> [f32; 3] {
+        let cos_chi = cos_chi.clamp(-1.0, 1.0);
+        let chi = fastmath::acos(cos_chi);
+        let f = 1.0 + self.c * (self.d * chi).exp() - self.c_exp_d_half_pi
+            + self.e * cos_chi * cos_chi;
+        let l = (f * phi).max(0.0);
+        [
+            l * self.rgb_scale[0],
+            l * self.rgb_scale[1],
+            l * self.rgb_scale[2],
+        ]
+    }
 }
 
 impl SkyModel for CieSky {
@@ -322,19 +344,24 @@ impl SkyModel for CieSky {
 
     #[inline]
     fn radiance(&self, direction: Vec3) -> [f32; 3] {
-        let cos_z = direction.y.max(0.0);
-        let cos_chi = direction.dot(self.sun_direction).clamp(-1.0, 1.0);
-        let chi = cos_chi.acos();
-        // exp(b / cos Z) → 0 at the horizon (b < 0 in every type).
-        let phi = 1.0 + self.a * (self.b / cos_z.max(1e-6)).exp();
-        let f = 1.0 + self.c * (self.d * chi).exp() - self.c_exp_d_half_pi
-            + self.e * cos_chi * cos_chi;
-        let l = (f * phi).max(0.0);
-        [
-            l * self.rgb_scale[0],
-            l * self.rgb_scale[1],
-            l * self.rgb_scale[2],
-        ]
+        let phi = self.gradation_f32(direction.y);
+        self.pixel(phi, direction.dot(self.sun_direction))
+    }
+
+    fn radiance_row(
+        &self,
+        sin_h: f32,
+        cos_h: f32,
+        sin_az: &[f32],
+        cos_az: &[f32],
+        out: &mut [[f32; 3]],
+    ) {
+        let phi = self.gradation_f32(sin_h);
+        let s = self.sun_direction;
+        let (kx, kz, k0) = (cos_h * s.x, -cos_h * s.z, sin_h * s.y);
+        for ((o, sa), ca) in out.iter_mut().zip(sin_az).zip(cos_az) {
+            *o = self.pixel(phi, kx * sa + kz * ca + k0);
+        }
     }
 
     fn sun(&self) -> SunLight {

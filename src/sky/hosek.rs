@@ -38,6 +38,7 @@ use std::sync::LazyLock;
 use glam::Vec3;
 use serde::Deserialize;
 
+use super::fastmath;
 use super::spectrum::{self, BINS, Spectrum, TABLES};
 use super::sunlight::LimbDarkening;
 use super::{SkyConditions, SkyError, SkyModel, SunLight};
@@ -179,44 +180,55 @@ impl Channel {
         }
     }
 
-    /// `F(θ, γ) · L_M · scale` from the per-direction quantities.
+    /// The terms of one elevation: `(1 + A·e^{B/(cos θ + 0.01)}) · L_M · scale` and
+    /// `C + I·√cos θ`.
     #[inline(always)]
-    fn eval(&self, v: &View) -> f32 {
+    fn row(&self, cos_theta: f32) -> RowTerms {
+        let cos_theta = cos_theta.max(0.0);
+        RowTerms {
+            zenith: (1.0 + self.a * (self.b / (cos_theta + 0.01)).exp()) * self.scale,
+            constant: self.c + self.i * cos_theta.sqrt(),
+        }
+    }
+
+    /// `F(θ, γ) · L_M · scale` from the row's terms and the angle to the sun.
+    #[inline(always)]
+    fn eval(&self, row: &RowTerms, v: &Gamma) -> f32 {
         let q = (self.one_plus_h2 - self.two_h * v.cos_gamma).max(1e-6);
         let mie = v.one_plus_cos2 / (q * q.sqrt());
-        let zenith = 1.0 + self.a * (self.b * v.inv_cos_theta).exp();
-        let rest = self.c
+        let rest = row.constant
             + self.d * (self.e * v.gamma).exp()
             + self.f * v.cos2_gamma
-            + self.g * mie
-            + self.i * v.sqrt_cos_theta;
-        zenith * rest * self.scale
+            + self.g * mie;
+        row.zenith * rest
     }
 }
 
-/// Per-direction quantities shared by every channel.
-struct View {
+/// A channel's terms that depend on the view's elevation only.
+#[derive(Debug, Clone, Copy, Default)]
+struct RowTerms {
+    zenith: f32,
+    constant: f32,
+}
+
+/// Per-direction quantities of the angle γ to the sun, shared by every channel.
+struct Gamma {
     cos_gamma: f32,
     cos2_gamma: f32,
     one_plus_cos2: f32,
     gamma: f32,
-    inv_cos_theta: f32,
-    sqrt_cos_theta: f32,
 }
 
-impl View {
+impl Gamma {
     #[inline(always)]
-    fn new(direction: Vec3, sun: Vec3) -> View {
-        let cos_theta = direction.y.max(0.0);
-        let cos_gamma = direction.dot(sun).clamp(-1.0, 1.0);
+    fn new(cos_gamma: f32) -> Gamma {
+        let cos_gamma = cos_gamma.clamp(-1.0, 1.0);
         let cos2_gamma = cos_gamma * cos_gamma;
-        View {
+        Gamma {
             cos_gamma,
             cos2_gamma,
             one_plus_cos2: 1.0 + cos2_gamma,
-            gamma: cos_gamma.acos(),
-            inv_cos_theta: 1.0 / (cos_theta + 0.01),
-            sqrt_cos_theta: cos_theta.sqrt(),
+            gamma: fastmath::acos(cos_gamma),
         }
     }
 }
@@ -334,6 +346,57 @@ impl HosekWilkie {
     /// Which fit this is.
     pub fn variant(&self) -> HosekVariant {
         self.variant
+    }
+
+    /// Every channel's elevation terms for a view with `cos θ = cos_theta`.
+    #[inline(always)]
+    fn rows(&self, cos_theta: f32) -> [RowTerms; SPECTRAL_BANDS] {
+        let mut rows = [RowTerms::default(); SPECTRAL_BANDS];
+        match &self.channels {
+            Channels::Rgb(ch) => {
+                for k in 0..3 {
+                    rows[k] = ch[k].row(cos_theta);
+                }
+            }
+            Channels::Spectral {
+                bands, used, first, ..
+            } => {
+                for k in *first..*first + *used {
+                    rows[k] = bands[k].row(cos_theta);
+                }
+            }
+        }
+        rows
+    }
+
+    /// Linear Rec.709 radiance from the row terms and `cos γ`.
+    #[inline(always)]
+    fn pixel(&self, rows: &[RowTerms; SPECTRAL_BANDS], cos_gamma: f32) -> [f32; 3] {
+        let v = Gamma::new(cos_gamma);
+        let rgb = match &self.channels {
+            Channels::Rgb(ch) => [
+                ch[0].eval(&rows[0], &v),
+                ch[1].eval(&rows[1], &v),
+                ch[2].eval(&rows[2], &v),
+            ],
+            Channels::Spectral {
+                bands,
+                to_rgb,
+                used,
+                first,
+            } => {
+                let mut rgb = [0.0f32; 3];
+                for k in *first..*first + *used {
+                    let l = bands[k].eval(&rows[k], &v);
+                    let m = &to_rgb[k];
+                    rgb[0] += l * m[0];
+                    rgb[1] += l * m[1];
+                    rgb[2] += l * m[2];
+                }
+                rgb
+            }
+        };
+        rgb.map(|c| if c.is_finite() { c.max(0.0) } else { 0.0 })
     }
 }
 
@@ -493,27 +556,25 @@ impl SkyModel for HosekWilkie {
 
     #[inline]
     fn radiance(&self, direction: Vec3) -> [f32; 3] {
-        let v = View::new(direction, self.sun_direction);
-        let rgb = match &self.channels {
-            Channels::Rgb(ch) => [ch[0].eval(&v), ch[1].eval(&v), ch[2].eval(&v)],
-            Channels::Spectral {
-                bands,
-                to_rgb,
-                used,
-                first,
-            } => {
-                let mut rgb = [0.0f32; 3];
-                for k in *first..*first + *used {
-                    let l = bands[k].eval(&v);
-                    let m = &to_rgb[k];
-                    rgb[0] += l * m[0];
-                    rgb[1] += l * m[1];
-                    rgb[2] += l * m[2];
-                }
-                rgb
-            }
-        };
-        rgb.map(|c| if c.is_finite() { c.max(0.0) } else { 0.0 })
+        let rows = self.rows(direction.y);
+        self.pixel(&rows, direction.dot(self.sun_direction))
+    }
+
+    fn radiance_row(
+        &self,
+        sin_h: f32,
+        cos_h: f32,
+        sin_az: &[f32],
+        cos_az: &[f32],
+        out: &mut [[f32; 3]],
+    ) {
+        let rows = self.rows(sin_h);
+        // cos γ = d·s with d = (cos h sin A, sin h, −cos h cos A).
+        let s = self.sun_direction;
+        let (kx, kz, k0) = (cos_h * s.x, -cos_h * s.z, sin_h * s.y);
+        for ((o, sa), ca) in out.iter_mut().zip(sin_az).zip(cos_az) {
+            *o = self.pixel(&rows, kx * sa + kz * ca + k0);
+        }
     }
 
     fn sun(&self) -> SunLight {

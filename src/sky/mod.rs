@@ -9,6 +9,7 @@
 pub mod airmass;
 pub mod beam;
 pub mod cie;
+pub mod fastmath;
 pub mod hosek;
 pub mod preetham;
 pub mod quadrature;
@@ -16,7 +17,7 @@ pub mod render;
 pub mod spectrum;
 pub mod sunlight;
 
-pub use render::{DiscMode, render_panorama};
+pub use render::{DiscMode, render_panorama, render_sky};
 pub use sunlight::SunLight;
 
 use glam::Vec3;
@@ -101,6 +102,24 @@ pub trait SkyModel: Send + Sync {
     /// linear Rec.709 with Y in cd/m², sky only (no disc). Only called for `direction.y ≥ 0`;
     /// the ground below the horizon is the renderer's business.
     fn radiance(&self, direction: Vec3) -> [f32; 3];
+
+    /// Radiance along one panorama row: every pixel at the elevation whose sine and cosine are
+    /// `sin_h ≥ 0` and `cos_h`, pixel `i` at the azimuth whose sine and cosine are `sin_az[i]`
+    /// and `cos_az[i]` (direction `(cos_h·sin_az, sin_h, −cos_h·cos_az)`), written to `out[i]`.
+    /// The default calls [`SkyModel::radiance`] per pixel; models override it to compute the
+    /// terms that depend on elevation only once per row.
+    fn radiance_row(
+        &self,
+        sin_h: f32,
+        cos_h: f32,
+        sin_az: &[f32],
+        cos_az: &[f32],
+        out: &mut [[f32; 3]],
+    ) {
+        for ((o, s), c) in out.iter_mut().zip(sin_az).zip(cos_az) {
+            *o = self.radiance(Vec3::new(cos_h * s, sin_h, -cos_h * c));
+        }
+    }
 
     /// The solar disc after the atmosphere (dark when below the horizon or hidden by cloud).
     fn sun(&self) -> SunLight;

@@ -24,6 +24,7 @@
 use glam::Vec3;
 
 use super::beam::clear_sky_sun_radiance;
+use super::fastmath;
 use super::hosek::{HosekVariant, HosekWilkie};
 use super::quadrature::horizontal_integral;
 use super::spectrum::spectrum_to_rec709;
@@ -59,11 +60,16 @@ impl Perez {
         }
     }
 
-    /// `F(θ, γ)` from cos θ (clamped to the horizon), γ and cos γ.
+    /// The elevation factor `1 + A·e^{B/cos θ}` (cos θ clamped above the horizon).
     #[inline(always)]
-    fn eval(&self, inv_cos_theta: f32, gamma: f32, cos_gamma: f32) -> f32 {
-        (1.0 + self.a * (self.b * inv_cos_theta).exp())
-            * (1.0 + self.c * (self.d * gamma).exp() + self.e * cos_gamma * cos_gamma)
+    fn row(&self, cos_theta: f32) -> f32 {
+        1.0 + self.a * (self.b / cos_theta.max(1e-4)).exp()
+    }
+
+    /// The sun factor `1 + C·e^{Dγ} + E·cos²γ`.
+    #[inline(always)]
+    fn sun_factor(&self, gamma: f32, cos_gamma: f32) -> f32 {
+        1.0 + self.c * (self.d * gamma).exp() + self.e * cos_gamma * cos_gamma
     }
 
     fn eval64(&self, cos_theta: f64, gamma: f64) -> f64 {
@@ -239,6 +245,32 @@ impl Preetham {
         self.level
     }
 
+    /// Y, x, y elevation factors times their zenith normalisations.
+    #[inline(always)]
+    fn rows(&self, cos_theta: f32) -> [f32; 3] {
+        [
+            self.y_norm * self.perez_y.row(cos_theta),
+            self.x_norm * self.perez_x.row(cos_theta),
+            self.cy_norm * self.perez_cy.row(cos_theta),
+        ]
+    }
+
+    /// Linear Rec.709 radiance from the row factors and cos γ.
+    #[inline(always)]
+    fn pixel(&self, rows: [f32; 3], cos_gamma: f32) -> [f32; 3] {
+        let cos_gamma = cos_gamma.clamp(-1.0, 1.0);
+        let gamma = fastmath::acos(cos_gamma);
+        let y = rows[0] * self.perez_y.sun_factor(gamma, cos_gamma);
+        let x = rows[1] * self.perez_x.sun_factor(gamma, cos_gamma);
+        let cy = (rows[2] * self.perez_cy.sun_factor(gamma, cos_gamma)).max(1e-4);
+        let xyz = [x / cy * y, y, (1.0 - x - cy) / cy * y];
+        let m = &XYZ_TO_REC709;
+        let rgb: [f32; 3] = std::array::from_fn(|r| {
+            m[r][0] as f32 * xyz[0] + m[r][1] as f32 * xyz[1] + m[r][2] as f32 * xyz[2]
+        });
+        rgb.map(|c| if c.is_finite() { c.max(0.0) } else { 0.0 })
+    }
+
     /// Factor applied to the paper's own luminance (zenith formula) to reach the level.
     pub fn scale_to_paper(&self) -> f64 {
         self.scale
@@ -258,18 +290,24 @@ impl SkyModel for Preetham {
 
     #[inline]
     fn radiance(&self, direction: Vec3) -> [f32; 3] {
-        let inv_cos_theta = 1.0 / direction.y.max(1e-4);
-        let cos_gamma = direction.dot(self.sun_direction).clamp(-1.0, 1.0);
-        let gamma = cos_gamma.acos();
-        let y = self.y_norm * self.perez_y.eval(inv_cos_theta, gamma, cos_gamma);
-        let x = self.x_norm * self.perez_x.eval(inv_cos_theta, gamma, cos_gamma);
-        let cy = (self.cy_norm * self.perez_cy.eval(inv_cos_theta, gamma, cos_gamma)).max(1e-4);
-        let xyz = [x / cy * y, y, (1.0 - x - cy) / cy * y];
-        let m = &XYZ_TO_REC709;
-        let rgb: [f32; 3] = std::array::from_fn(|r| {
-            m[r][0] as f32 * xyz[0] + m[r][1] as f32 * xyz[1] + m[r][2] as f32 * xyz[2]
-        });
-        rgb.map(|c| if c.is_finite() { c.max(0.0) } else { 0.0 })
+        let rows = self.rows(direction.y);
+        self.pixel(rows, direction.dot(self.sun_direction))
+    }
+
+    fn radiance_row(
+        &self,
+        sin_h: f32,
+        cos_h: f32,
+        sin_az: &[f32],
+        cos_az: &[f32],
+        out: &mut [[f32; 3]],
+    ) {
+        let rows = self.rows(sin_h);
+        let s = self.sun_direction;
+        let (kx, kz, k0) = (cos_h * s.x, -cos_h * s.z, sin_h * s.y);
+        for ((o, sa), ca) in out.iter_mut().zip(sin_az).zip(cos_az) {
+            *o = self.pixel(rows, kx * sa + kz * ca + k0);
+        }
     }
 
     fn sun(&self) -> SunLight {

@@ -9,6 +9,7 @@
 //! whatever the resolution.
 
 use glam::Vec3;
+use rayon::prelude::*;
 
 use super::{SkyModel, SunLight};
 use crate::panorama::{Panorama, PanoramaError, direction_of};
@@ -30,18 +31,42 @@ pub fn render_panorama(
     ground_albedo: f64,
     disc: DiscMode,
 ) -> Result<Panorama, PanoramaError> {
-    let mut panorama = Panorama::from_fn(width, |d| {
-        if d.y >= 0.0 {
-            sanitise(model.radiance(d))
-        } else {
-            [0.0; 3]
-        }
-    })?;
+    let mut panorama = render_sky(model, width)?;
     let sun = model.sun();
     fill_ground(&mut panorama, &sun, ground_albedo);
     if disc == DiscMode::Burn {
         burn_disc(&mut panorama, &sun);
     }
+    Ok(panorama)
+}
+
+/// The sky half of a `width × width/2` panorama: the rows above the horizon through
+/// [`SkyModel::radiance_row`] (rows in parallel, sanitised), the rows below left black.
+pub fn render_sky(model: &dyn SkyModel, width: usize) -> Result<Panorama, PanoramaError> {
+    let mut panorama = Panorama::black(width)?;
+    let (w, h) = (panorama.width(), panorama.height());
+    let (sin_az, cos_az): (Vec<f32>, Vec<f32>) = (0..w)
+        .map(|i| {
+            let (s, c) = (std::f64::consts::TAU * (i as f64 + 0.5) / w as f64).sin_cos();
+            (s as f32, c as f32)
+        })
+        .unzip();
+    panorama
+        .pixels_mut()
+        .par_chunks_mut(w)
+        .enumerate()
+        .for_each(|(j, row)| {
+            let elevation =
+                std::f64::consts::FRAC_PI_2 - std::f64::consts::PI * (j as f64 + 0.5) / h as f64;
+            if elevation < 0.0 {
+                return;
+            }
+            let (sh, ch) = elevation.sin_cos();
+            model.radiance_row(sh as f32, ch as f32, &sin_az, &cos_az, row);
+            for px in row.iter_mut() {
+                *px = sanitise(*px);
+            }
+        });
     Ok(panorama)
 }
 
@@ -61,10 +86,9 @@ pub fn fill_ground(panorama: &mut Panorama, sun: &SunLight, albedo: f64) {
     let (w, h) = (panorama.width(), panorama.height());
     let pixels = panorama.pixels_mut();
     for j in 0..h {
-        for i in 0..w {
-            if direction_of(i, j, w, h).y < 0.0 {
-                pixels[j * w + i] = ground;
-            }
+        // Every pixel of a row shares its elevation.
+        if direction_of(0, j, w, h).y < 0.0 {
+            pixels[j * w..(j + 1) * w].fill(ground);
         }
     }
 }
