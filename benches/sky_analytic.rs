@@ -1,7 +1,7 @@
 //! Analytic skies: a 2048×1024 panorama per model (Hosek–Wilkie RGB and spectral, Preetham, CIE
-//! clear and overcast), on all cores, in two forms: the sky only (the model's per-pixel
-//! evaluation over the upper half, lower half black) and the full `render_panorama` (plus the
-//! ground's irradiance integral and the burnt-in disc). A constant sky gives the frame's own cost
+//! clear and overcast), on all cores, in two forms: the sky only (`render_sky`: the model's
+//! row-wise evaluation over the upper half, lower half black) and the full `render_panorama`
+//! (plus the ground's irradiance integral and the burnt-in disc). A constant sky gives the frame's own cost
 //! (directions, parallel fill), and `new` the per-conditions set-up. Figures go to BENCHMARKS.md.
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
@@ -9,11 +9,10 @@ use glam::Vec3;
 use std::hint::black_box;
 use std::time::Duration;
 use velum::io::metadata::Metadata;
-use velum::panorama::Panorama;
 use velum::sky::cie::CieSky;
 use velum::sky::hosek::{HosekVariant, HosekWilkie};
 use velum::sky::preetham::Preetham;
-use velum::sky::{DiscMode, SkyConditions, SkyModel, SunLight, render_panorama};
+use velum::sky::{DiscMode, SkyConditions, SkyModel, SunLight, render_panorama, render_sky};
 use velum::sun::world_direction;
 
 const WIDTH: usize = 2048;
@@ -72,16 +71,7 @@ fn panoramas(c: &mut Criterion) {
     for (name, model) in models(&conditions) {
         let model = model.as_ref();
         group.bench_function(BenchmarkId::new("sky-only-2048x1024", name), |b| {
-            b.iter(|| {
-                Panorama::from_fn(WIDTH, |d| {
-                    if d.y >= 0.0 {
-                        model.radiance(d)
-                    } else {
-                        [0.0; 3]
-                    }
-                })
-                .unwrap()
-            })
+            b.iter(|| render_sky(model, WIDTH).unwrap())
         });
         group.bench_function(BenchmarkId::new("render-2048x1024", name), |b| {
             b.iter(|| render_panorama(model, WIDTH, 0.2, DiscMode::Burn).unwrap())

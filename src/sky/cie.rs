@@ -318,7 +318,7 @@ impl CieSky {
     /// φ(Z) from cos Z; exp(b / cos Z) → 0 at the horizon (b < 0 in every type).
     #[inline(always)]
     fn gradation_f32(&self, cos_z: f32) -> f32 {
-        1.0 + self.a * (self.b / cos_z.max(1e-6)).exp()
+        1.0 + self.a * fastmath::exp(self.b / cos_z.max(1e-6))
     }
 
     /// Radiance from the row's gradation and cos χ.
@@ -326,7 +326,7 @@ impl CieSky {
     fn pixel(&self, phi: f32, cos_chi: f32) -> [f32; 3] {
         let cos_chi = cos_chi.clamp(-1.0, 1.0);
         let chi = fastmath::acos(cos_chi);
-        let f = 1.0 + self.c * (self.d * chi).exp() - self.c_exp_d_half_pi
+        let f = 1.0 + self.c * fastmath::exp(self.d * chi) - self.c_exp_d_half_pi
             + self.e * cos_chi * cos_chi;
         let l = (f * phi).max(0.0);
         [

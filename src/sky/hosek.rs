@@ -186,7 +186,7 @@ impl Channel {
     fn row(&self, cos_theta: f32) -> RowTerms {
         let cos_theta = cos_theta.max(0.0);
         RowTerms {
-            zenith: (1.0 + self.a * (self.b / (cos_theta + 0.01)).exp()) * self.scale,
+            zenith: (1.0 + self.a * fastmath::exp(self.b / (cos_theta + 0.01))) * self.scale,
             constant: self.c + self.i * cos_theta.sqrt(),
         }
     }
@@ -197,7 +197,7 @@ impl Channel {
         let q = (self.one_plus_h2 - self.two_h * v.cos_gamma).max(1e-6);
         let mie = v.one_plus_cos2 / (q * q.sqrt());
         let rest = row.constant
-            + self.d * (self.e * v.gamma).exp()
+            + self.d * fastmath::exp(self.e * v.gamma)
             + self.f * v.cos2_gamma
             + self.g * mie;
         row.zenith * rest
@@ -372,32 +372,52 @@ impl HosekWilkie {
     /// Linear Rec.709 radiance from the row terms and `cos γ`.
     #[inline(always)]
     fn pixel(&self, rows: &[RowTerms; SPECTRAL_BANDS], cos_gamma: f32) -> [f32; 3] {
-        let v = Gamma::new(cos_gamma);
-        let rgb = match &self.channels {
-            Channels::Rgb(ch) => [
-                ch[0].eval(&rows[0], &v),
-                ch[1].eval(&rows[1], &v),
-                ch[2].eval(&rows[2], &v),
-            ],
+        match &self.channels {
+            Channels::Rgb(ch) => rgb_pixel(ch, rows, cos_gamma),
             Channels::Spectral {
                 bands,
                 to_rgb,
                 used,
                 first,
-            } => {
-                let mut rgb = [0.0f32; 3];
-                for k in *first..*first + *used {
-                    let l = bands[k].eval(&rows[k], &v);
-                    let m = &to_rgb[k];
-                    rgb[0] += l * m[0];
-                    rgb[1] += l * m[1];
-                    rgb[2] += l * m[2];
-                }
-                rgb
-            }
-        };
-        rgb.map(|c| if c.is_finite() { c.max(0.0) } else { 0.0 })
+            } => spectral_pixel(bands, to_rgb, *first..*first + *used, rows, cos_gamma),
+        }
     }
+}
+
+/// Non-negative and finite.
+#[inline(always)]
+fn clean(rgb: [f32; 3]) -> [f32; 3] {
+    rgb.map(|c| if c.is_finite() { c.max(0.0) } else { 0.0 })
+}
+
+#[inline(always)]
+fn rgb_pixel(ch: &[Channel; 3], rows: &[RowTerms; SPECTRAL_BANDS], cos_gamma: f32) -> [f32; 3] {
+    let v = Gamma::new(cos_gamma);
+    clean([
+        ch[0].eval(&rows[0], &v),
+        ch[1].eval(&rows[1], &v),
+        ch[2].eval(&rows[2], &v),
+    ])
+}
+
+#[inline(always)]
+fn spectral_pixel(
+    bands: &[Channel; SPECTRAL_BANDS],
+    to_rgb: &[[f32; 3]; SPECTRAL_BANDS],
+    used: std::ops::Range<usize>,
+    rows: &[RowTerms; SPECTRAL_BANDS],
+    cos_gamma: f32,
+) -> [f32; 3] {
+    let v = Gamma::new(cos_gamma);
+    let mut rgb = [0.0f32; 3];
+    for k in used {
+        let l = bands[k].eval(&rows[k], &v);
+        let m = &to_rgb[k];
+        rgb[0] += l * m[0];
+        rgb[1] += l * m[1];
+        rgb[2] += l * m[2];
+    }
+    clean(rgb)
 }
 
 /// Checks `conditions` against the range of the fit (sun elevation 0–90°, turbidity 1–10,
@@ -572,8 +592,25 @@ impl SkyModel for HosekWilkie {
         // cos γ = d·s with d = (cos h sin A, sin h, −cos h cos A).
         let s = self.sun_direction;
         let (kx, kz, k0) = (cos_h * s.x, -cos_h * s.z, sin_h * s.y);
-        for ((o, sa), ca) in out.iter_mut().zip(sin_az).zip(cos_az) {
-            *o = self.pixel(&rows, kx * sa + kz * ca + k0);
+        // One loop per variant, so that each vectorises.
+        let pixels = out.iter_mut().zip(sin_az).zip(cos_az);
+        match &self.channels {
+            Channels::Rgb(ch) => {
+                for ((o, sa), ca) in pixels {
+                    *o = rgb_pixel(ch, &rows, kx * sa + kz * ca + k0);
+                }
+            }
+            Channels::Spectral {
+                bands,
+                to_rgb,
+                used,
+                first,
+            } => {
+                for ((o, sa), ca) in pixels {
+                    let range = *first..*first + *used;
+                    *o = spectral_pixel(bands, to_rgb, range, &rows, kx * sa + kz * ca + k0);
+                }
+            }
         }
     }
 

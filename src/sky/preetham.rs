@@ -63,13 +63,13 @@ impl Perez {
     /// The elevation factor `1 + A·e^{B/cos θ}` (cos θ clamped above the horizon).
     #[inline(always)]
     fn row(&self, cos_theta: f32) -> f32 {
-        1.0 + self.a * (self.b / cos_theta.max(1e-4)).exp()
+        1.0 + self.a * fastmath::exp(self.b / cos_theta.max(1e-4))
     }
 
     /// The sun factor `1 + C·e^{Dγ} + E·cos²γ`.
     #[inline(always)]
     fn sun_factor(&self, gamma: f32, cos_gamma: f32) -> f32 {
-        1.0 + self.c * (self.d * gamma).exp() + self.e * cos_gamma * cos_gamma
+        1.0 + self.c * fastmath::exp(self.d * gamma) + self.e * cos_gamma * cos_gamma
     }
 
     fn eval64(&self, cos_theta: f64, gamma: f64) -> f64 {
