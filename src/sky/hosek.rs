@@ -52,6 +52,9 @@ pub fn band_centre_nm(k: usize) -> f64 {
     320.0 + 40.0 * k as f64
 }
 
+/// First band with any weight on Velum's bins (360 nm; the 320 nm band only reaches below).
+const FIRST_USED_BAND: usize = 1;
+
 /// Which of the fits.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum HosekVariant {
@@ -247,12 +250,10 @@ enum Channels {
     /// R, G, B directly (683 and 1/r² folded into `scale`).
     Rgb([Channel; 3]),
     /// 11 bands and the band → RGB matrix (CMFs, 683, bin width, XYZ→Rec.709, 1/r² folded in).
+    /// Band 0 (320 nm) never reaches Velum's first bin (360–370 nm) and is skipped.
     Spectral {
         bands: [Channel; SPECTRAL_BANDS],
         to_rgb: [[f32; 3]; SPECTRAL_BANDS],
-        /// Bands with a non-zero column (320 nm never reaches Velum's first bin).
-        used: usize,
-        first: usize,
     },
 }
 
@@ -301,18 +302,9 @@ impl HosekWilkie {
                     )
                 });
                 let matrix = band_to_rgb_matrix();
+                debug_assert!(matrix[0].iter().all(|v| *v == 0.0));
                 let to_rgb = matrix.map(|row| row.map(|v| v as f32));
-                let nonzero: Vec<usize> = (0..SPECTRAL_BANDS)
-                    .filter(|&k| matrix[k].iter().any(|v| *v != 0.0))
-                    .collect();
-                let first = nonzero.first().copied().unwrap_or(0);
-                let used = nonzero.last().map_or(0, |l| l + 1 - first);
-                Channels::Spectral {
-                    bands,
-                    to_rgb,
-                    used,
-                    first,
-                }
+                Channels::Spectral { bands, to_rgb }
             }
         };
         let (centre, mean) = solar_disc_spectra(state.turbidity, state.elevation_rad);
@@ -358,10 +350,8 @@ impl HosekWilkie {
                     rows[k] = ch[k].row(cos_theta);
                 }
             }
-            Channels::Spectral {
-                bands, used, first, ..
-            } => {
-                for k in *first..*first + *used {
+            Channels::Spectral { bands, .. } => {
+                for k in FIRST_USED_BAND..SPECTRAL_BANDS {
                     rows[k] = bands[k].row(cos_theta);
                 }
             }
@@ -374,12 +364,7 @@ impl HosekWilkie {
     fn pixel(&self, rows: &[RowTerms; SPECTRAL_BANDS], cos_gamma: f32) -> [f32; 3] {
         match &self.channels {
             Channels::Rgb(ch) => rgb_pixel(ch, rows, cos_gamma),
-            Channels::Spectral {
-                bands,
-                to_rgb,
-                used,
-                first,
-            } => spectral_pixel(bands, to_rgb, *first..*first + *used, rows, cos_gamma),
+            Channels::Spectral { bands, to_rgb } => spectral_pixel(bands, to_rgb, rows, cos_gamma),
         }
     }
 }
@@ -404,13 +389,12 @@ fn rgb_pixel(ch: &[Channel; 3], rows: &[RowTerms; SPECTRAL_BANDS], cos_gamma: f3
 fn spectral_pixel(
     bands: &[Channel; SPECTRAL_BANDS],
     to_rgb: &[[f32; 3]; SPECTRAL_BANDS],
-    used: std::ops::Range<usize>,
     rows: &[RowTerms; SPECTRAL_BANDS],
     cos_gamma: f32,
 ) -> [f32; 3] {
     let v = Gamma::new(cos_gamma);
     let mut rgb = [0.0f32; 3];
-    for k in used {
+    for k in FIRST_USED_BAND..SPECTRAL_BANDS {
         let l = bands[k].eval(&rows[k], &v);
         let m = &to_rgb[k];
         rgb[0] += l * m[0];
@@ -600,15 +584,9 @@ impl SkyModel for HosekWilkie {
                     *o = rgb_pixel(ch, &rows, kx * sa + kz * ca + k0);
                 }
             }
-            Channels::Spectral {
-                bands,
-                to_rgb,
-                used,
-                first,
-            } => {
+            Channels::Spectral { bands, to_rgb } => {
                 for ((o, sa), ca) in pixels {
-                    let range = *first..*first + *used;
-                    *o = spectral_pixel(bands, to_rgb, range, &rows, kx * sa + kz * ca + k0);
+                    *o = spectral_pixel(bands, to_rgb, &rows, kx * sa + kz * ca + k0);
                 }
             }
         }
