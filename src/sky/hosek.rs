@@ -577,16 +577,40 @@ impl SkyModel for HosekWilkie {
         let s = self.sun_direction;
         let (kx, kz, k0) = (cos_h * s.x, -cos_h * s.z, sin_h * s.y);
         // One loop per variant, so that each vectorises.
-        let pixels = out.iter_mut().zip(sin_az).zip(cos_az);
         match &self.channels {
             Channels::Rgb(ch) => {
-                for ((o, sa), ca) in pixels {
+                for ((o, sa), ca) in out.iter_mut().zip(sin_az).zip(cos_az) {
                     *o = rgb_pixel(ch, &rows, kx * sa + kz * ca + k0);
                 }
             }
             Channels::Spectral { bands, to_rgb } => {
-                for ((o, sa), ca) in pixels {
-                    *o = spectral_pixel(bands, to_rgb, &rows, kx * sa + kz * ca + k0);
+                // Band-outer over chunks of the row, so the pixel loop (not the 10-band loop)
+                // is the inner one and vectorises; same operations in the same order as
+                // `spectral_pixel`.
+                const CHUNK: usize = 256;
+                let chunks = out
+                    .chunks_mut(CHUNK)
+                    .zip(sin_az.chunks(CHUNK))
+                    .zip(cos_az.chunks(CHUNK));
+                for ((o, sa), ca) in chunks {
+                    let n = o.len();
+                    let mut gammas = [0.0f32; CHUNK];
+                    for i in 0..n {
+                        gammas[i] = kx * sa[i] + kz * ca[i] + k0;
+                    }
+                    let mut acc = [[0.0f32; 3]; CHUNK];
+                    for k in FIRST_USED_BAND..SPECTRAL_BANDS {
+                        let (band, row, m) = (&bands[k], &rows[k], &to_rgb[k]);
+                        for i in 0..n {
+                            let l = band.eval(row, &Gamma::new(gammas[i]));
+                            acc[i][0] += l * m[0];
+                            acc[i][1] += l * m[1];
+                            acc[i][2] += l * m[2];
+                        }
+                    }
+                    for i in 0..n {
+                        o[i] = clean(acc[i]);
+                    }
                 }
             }
         }
