@@ -52,9 +52,18 @@ fn models(c: &SkyConditions) -> Vec<(&'static str, Box<dyn SkyModel>)> {
     let mut overcast = c.clone();
     overcast.cie_type = 1;
     vec![
-        ("constant", Box::new(Constant(SunLight::dark(c.sun_direction, 1.0)))),
-        ("hosek", Box::new(HosekWilkie::new(c, HosekVariant::Rgb).unwrap())),
-        ("hosek-spectral", Box::new(HosekWilkie::new(c, HosekVariant::Spectral).unwrap())),
+        (
+            "constant",
+            Box::new(Constant(SunLight::dark(c.sun_direction, 1.0))),
+        ),
+        (
+            "hosek",
+            Box::new(HosekWilkie::new(c, HosekVariant::Rgb).unwrap()),
+        ),
+        (
+            "hosek-spectral",
+            Box::new(HosekWilkie::new(c, HosekVariant::Spectral).unwrap()),
+        ),
         ("preetham", Box::new(Preetham::new(c).unwrap())),
         ("cie-12", Box::new(CieSky::new(&clear).unwrap())),
         ("cie-1", Box::new(CieSky::new(&overcast).unwrap())),

@@ -95,7 +95,12 @@ fn hosek_sky_matches_independent_evaluation_of_the_published_formula() {
             let err = (f64::from(got[ch]) - want).abs() / want.abs().max(1.0);
             let slot = usize::from(variant == HosekVariant::Spectral);
             worst[slot] = worst[slot].max(err);
-            assert!(err < 3e-4, "{:?} {v:?} ch {ch}: {} vs {want}", variant, got[ch]);
+            assert!(
+                err < 3e-4,
+                "{:?} {v:?} ch {ch}: {} vs {want}",
+                variant,
+                got[ch]
+            );
         }
         n += 1;
     }
@@ -124,7 +129,11 @@ fn hosek_sun_matches_independent_evaluation_and_published_disc_luminance() {
                 );
             }
             let centre = model.sun_centre_luminance_cdm2();
-            assert!((centre - v[9]).abs() <= 1e-9 * v[9] + 1e-6, "{centre} vs {}", v[9]);
+            assert!(
+                (centre - v[9]).abs() <= 1e-9 * v[9] + 1e-6,
+                "{centre} vs {}",
+                v[9]
+            );
         }
         n += 1;
     }
@@ -195,7 +204,11 @@ fn clear_noon_at_aspendos_is_in_the_published_ranges() {
             m.sun().normal_illuminance_lux()
         );
         assert!((12e3..25e3).contains(&diffuse), "{diffuse}");
-        assert!((90e3..115e3).contains(&(diffuse + direct)), "{}", diffuse + direct);
+        assert!(
+            (90e3..115e3).contains(&(diffuse + direct)),
+            "{}",
+            diffuse + direct
+        );
         // Clear zenith at high sun: 3.3–6.5 kcd/m² at 60° (T 2–5), more at 76.5°.
         assert!((3.3e3..8e3).contains(&zenith), "{zenith}");
     }
@@ -237,7 +250,10 @@ fn preetham_is_normalised_to_the_hosek_sky_or_the_given_illuminance() {
         };
         assert!((target / eh - 1.0).abs() < 5e-3);
         // The paper's own zenith formula runs high: the scale brings it down.
-        println!("preetham {el}° T {t}: scale to the paper's level {:.3}", p.scale_to_paper());
+        println!(
+            "preetham {el}° T {t}: scale to the paper's level {:.3}",
+            p.scale_to_paper()
+        );
         assert!(p.scale_to_paper() < 1.0, "{}", p.scale_to_paper());
         // Sun from the paper's transmittance: plausible clear-sky disc.
         let sun = p.sun().luminance_cdm2();
@@ -306,7 +322,10 @@ fn cie_zenith_normalisation_and_level_for_all_types() {
             assert!(lz.is_finite() && lz > 0.0, "type {sky_type} el {el}: {lz}");
             // L(zenith) = L_z: f(χ = Z_s)·φ(0) over itself.
             let z = lum(sky.radiance(Vec3::Y));
-            assert!((z / lz - 1.0).abs() < 1e-5, "type {sky_type} el {el}: {z} vs {lz}");
+            assert!(
+                (z / lz - 1.0).abs() < 1e-5,
+                "type {sky_type} el {el}: {z} vs {lz}"
+            );
             // The sky delivers the diffuse illuminance it was scaled to (0.5 %).
             let e = sky_illuminance_lux(&sky, 512);
             let want = sky.diffuse_horizontal_lux();
@@ -335,7 +354,10 @@ fn cie_zenith_normalisation_and_level_for_all_types() {
         c.horizontal_illuminance_lux = Some(50_000.0);
         let sky = CieSky::new(&c).unwrap();
         let total = sky_illuminance_lux(&sky, 512) + sky.sun().horizontal_illuminance_lux();
-        assert!((total / 50_000.0 - 1.0).abs() < 5e-3, "type {sky_type}: {total}");
+        assert!(
+            (total / 50_000.0 - 1.0).abs() < 5e-3,
+            "type {sky_type}: {total}"
+        );
     }
 }
 
@@ -407,7 +429,11 @@ fn clear_skies_are_blue_at_the_zenith_and_bright_towards_the_sun() {
         let z = m.radiance(Vec3::Y);
         let near_sun = lum(m.radiance(dir(25.0, 100.0)));
         let opposite = lum(m.radiance(dir(25.0, 280.0)));
-        assert!(near_sun > opposite, "{}: {near_sun} vs {opposite}", m.name());
+        assert!(
+            near_sun > opposite,
+            "{}: {near_sun} vs {opposite}",
+            m.name()
+        );
         if m.name() != "cie" {
             assert!(z[2] > z[0], "{}: zenith {z:?}", m.name());
         }
@@ -446,9 +472,17 @@ fn extremes_render_finite_non_negative_skies() {
                     assert!(sun.radiance_rgb.iter().all(|v| v.is_finite() && *v >= 0.0));
                     // Directly at the horizon and at the sun itself.
                     for d in [dir(0.0, 10.0), dir(0.0, 300.0), sun.direction, Vec3::Y] {
-                        let d = if d.y < 0.0 { Vec3::new(d.x, 0.0, d.z).normalize() } else { d };
+                        let d = if d.y < 0.0 {
+                            Vec3::new(d.x, 0.0, d.z).normalize()
+                        } else {
+                            d
+                        };
                         let r = m.radiance(d);
-                        assert!(r.iter().all(|v| v.is_finite() && *v >= 0.0), "{} {r:?}", m.name());
+                        assert!(
+                            r.iter().all(|v| v.is_finite() && *v >= 0.0),
+                            "{} {r:?}",
+                            m.name()
+                        );
                     }
                     count += 1;
                 }
@@ -468,8 +502,12 @@ fn out_of_range_conditions_are_refused_with_the_parameter_named() {
     let spectral = |c: &SkyConditions| HosekWilkie::new(c, HosekVariant::Spectral).map(|_| ());
     let preetham = |c: &SkyConditions| Preetham::new(c).map(|_| ());
     let cie = |c: &SkyConditions| CieSky::new(c).map(|_| ());
-    for f in [&hosek as &dyn Fn(&SkyConditions) -> Result<(), SkyError>, &spectral, &preetham, &cie]
-    {
+    for f in [
+        &hosek as &dyn Fn(&SkyConditions) -> Result<(), SkyError>,
+        &spectral,
+        &preetham,
+        &cie,
+    ] {
         for el in [-0.1, -18.0, 90.1, f64::NAN] {
             check(f(&conditions(el, 0.0, 3.0, 0.2)), "sun_elevation_deg");
         }
@@ -493,7 +531,10 @@ fn out_of_range_conditions_are_refused_with_the_parameter_named() {
     // The message says what and why.
     let e = HosekWilkie::new(&conditions(-3.0, 0.0, 3.0, 0.2), HosekVariant::Rgb).unwrap_err();
     let text = e.to_string();
-    assert!(text.contains("hosek") && text.contains("[0, 90]") && text.contains("physical"), "{text}");
+    assert!(
+        text.contains("hosek") && text.contains("[0, 90]") && text.contains("physical"),
+        "{text}"
+    );
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -520,10 +561,23 @@ fn morning_panoramas_put_the_sun_where_it_is_and_look_like_skies() {
                 }
             }
         }
-        let (i_want, j_want) = (sun_az / 360.0 * w as f64, (90.0 - sun_el) / 180.0 * h as f64);
+        let (i_want, j_want) = (
+            sun_az / 360.0 * w as f64,
+            (90.0 - sun_el) / 180.0 * h as f64,
+        );
         if m.sun().luminance_cdm2() > 0.0 {
-            assert!((at.0 as f64 - i_want).abs() < 2.0, "{} column {}", m.name(), at.0);
-            assert!((at.1 as f64 - j_want).abs() < 2.0, "{} row {}", m.name(), at.1);
+            assert!(
+                (at.0 as f64 - i_want).abs() < 2.0,
+                "{} column {}",
+                m.name(),
+                at.0
+            );
+            assert!(
+                (at.1 as f64 - j_want).abs() < 2.0,
+                "{} row {}",
+                m.name(),
+                at.1
+            );
         }
         if let Ok(folder) = std::env::var("VELUM_PREVIEW_DIR") {
             let weights: Vec<f64> = (0..h)
@@ -572,7 +626,11 @@ fn row_rendering_equals_per_direction_radiance() {
                 let b = m.radiance(p.direction(i, j));
                 for ch in 0..3 {
                     let tol = 2e-5 * a[ch].abs().max(b[ch].abs()) + 1e-4;
-                    assert!((a[ch] - b[ch]).abs() <= tol, "{} ({i},{j}): {a:?} vs {b:?}", m.name());
+                    assert!(
+                        (a[ch] - b[ch]).abs() <= tol,
+                        "{} ({i},{j}): {a:?} vs {b:?}",
+                        m.name()
+                    );
                 }
             }
         }

@@ -76,7 +76,10 @@ mod tests {
         let ratio = kasten_young_1989(30.0) / kasten_young_1989(90.0);
         for i in 0..BINS {
             let want = t90[i].ln() * ratio;
-            assert!((t30[i].ln() - want).abs() < 1e-9 * (1.0 + want.abs()), "bin {i}");
+            assert!(
+                (t30[i].ln() - want).abs() < 1e-9 * (1.0 + want.abs()),
+                "bin {i}"
+            );
         }
     }
 
@@ -92,6 +95,10 @@ mod tests {
         assert!(e1 > e && e1 < 133.8e3, "{e1}");
         let e0 = spectrum_to_xyz(&clear_sky_sun_radiance(0.0, 3.0, 300.0))[1] * omega;
         assert!(e0 < 100.0, "{e0}");
-        assert!(clear_sky_sun_radiance(-1.0, 3.0, 300.0).iter().all(|v| *v == 0.0));
+        assert!(
+            clear_sky_sun_radiance(-1.0, 3.0, 300.0)
+                .iter()
+                .all(|v| *v == 0.0)
+        );
     }
 }

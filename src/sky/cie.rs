@@ -77,14 +77,38 @@ const INDICATRIX: [(f64, f64, f64); 6] = [
 /// ISO 15469:2004 Table 1: (gradation group, indicatrix group) of types 1–15, and the
 /// standard's description.
 const TYPES: [(usize, usize, &str); 15] = [
-    (1, 1, "CIE standard overcast sky, steep gradation, azimuthal uniformity"),
-    (1, 2, "overcast, steep gradation, slight brightening towards the sun"),
+    (
+        1,
+        1,
+        "CIE standard overcast sky, steep gradation, azimuthal uniformity",
+    ),
+    (
+        1,
+        2,
+        "overcast, steep gradation, slight brightening towards the sun",
+    ),
     (2, 1, "overcast, moderately graded, azimuthal uniformity"),
-    (2, 2, "overcast, moderately graded, slight brightening towards the sun"),
+    (
+        2,
+        2,
+        "overcast, moderately graded, slight brightening towards the sun",
+    ),
     (3, 1, "sky of uniform luminance"),
-    (3, 2, "partly cloudy, no gradation towards zenith, slight brightening towards the sun"),
-    (3, 3, "partly cloudy, no gradation towards zenith, brighter circumsolar region"),
-    (3, 4, "partly cloudy, no gradation towards zenith, distinct solar corona"),
+    (
+        3,
+        2,
+        "partly cloudy, no gradation towards zenith, slight brightening towards the sun",
+    ),
+    (
+        3,
+        3,
+        "partly cloudy, no gradation towards zenith, brighter circumsolar region",
+    ),
+    (
+        3,
+        4,
+        "partly cloudy, no gradation towards zenith, distinct solar corona",
+    ),
     (4, 2, "partly cloudy, with the obscured sun"),
     (4, 3, "partly cloudy, with brighter circumsolar region"),
     (4, 4, "white-blue sky with distinct solar corona"),
@@ -372,7 +396,10 @@ impl SkyModel for CieSky {
         let p = self.params;
         metadata
             .text("model", MODEL)
-            .text("model_reference", "ISO 15469:2004 / CIE S 011/E:2003, Table 1")
+            .text(
+                "model_reference",
+                "ISO 15469:2004 / CIE S 011/E:2003, Table 1",
+            )
             .number("cie_type", f64::from(self.sky_type))
             .text("cie_description", description(self.sky_type).unwrap_or(""))
             .number("cie_a", p.a)

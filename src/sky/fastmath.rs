@@ -9,15 +9,17 @@
 //! absolute error ≤ 2·10⁻⁸ rad, and `acos(−x) = π − acos x`. In f32 the error is f32 rounding
 //! (≈ 2·10⁻⁷ rad), several times cheaper than the library call.
 
-/// Hastings' coefficients a₀…a₇.
+/// Hastings' coefficients a₀…a₇ (published to 10 digits: 1.5707963050, −0.2145988016,
+/// 0.0889789874, −0.0501743046, 0.0308918810, −0.0170881256, 0.0066700901, −0.0012624911),
+/// rounded to f32 (a₀ is π/2 to f32 precision).
 const A: [f32; 8] = [
-    1.570_796_305_0,
-    -0.214_598_801_6,
-    0.088_978_987_4,
-    -0.050_174_304_6,
-    0.030_891_881_0,
-    -0.017_088_125_6,
-    0.006_670_090_1,
+    std::f32::consts::FRAC_PI_2,
+    -0.214_598_8,
+    0.088_978_99,
+    -0.050_174_303,
+    0.030_891_88,
+    -0.017_088_126,
+    0.006_670_09,
     -0.001_262_491_1,
 ];
 
@@ -46,7 +48,8 @@ pub fn acos(x: f32) -> f32 {
     let x = x.clamp(-1.0, 1.0);
     let ax = x.abs();
     let p = A[0]
-        + ax * (A[1] + ax * (A[2] + ax * (A[3] + ax * (A[4] + ax * (A[5] + ax * (A[6] + ax * A[7]))))));
+        + ax * (A[1]
+            + ax * (A[2] + ax * (A[3] + ax * (A[4] + ax * (A[5] + ax * (A[6] + ax * A[7]))))));
     let r = (1.0 - ax).sqrt() * p;
     if x < 0.0 { std::f32::consts::PI - r } else { r }
 }

@@ -245,6 +245,9 @@ struct State {
 }
 
 /// How the cooked channels become linear Rec.709 (Y in cd/m²).
+// One per model, never in a collection: boxing the larger variant would only add a pointer chase
+// to the pixel loop.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone)]
 enum Channels {
     /// R, G, B directly (683 and 1/r² folded into `scale`).
@@ -407,7 +410,10 @@ fn spectral_pixel(
 /// Checks `conditions` against the range of the fit (sun elevation 0–90°, turbidity 1–10,
 /// albedo 0–1, Earth–Sun distance 0.9–1.1 AU), naming `model` in the error. The models that take
 /// their level or their sun from this fit (Preetham, CIE) check with it first.
-pub fn validate_conditions(conditions: &SkyConditions, model: &'static str) -> Result<(), SkyError> {
+pub fn validate_conditions(
+    conditions: &SkyConditions,
+    model: &'static str,
+) -> Result<(), SkyError> {
     validate(conditions, model).map(|_| ())
 }
 
@@ -623,7 +629,10 @@ impl SkyModel for HosekWilkie {
     fn describe(&self, metadata: &mut Metadata) {
         metadata
             .text("model", self.name())
-            .text("model_reference", "Hosek & Wilkie 2012, solar disc 2013, data 1.4a")
+            .text(
+                "model_reference",
+                "Hosek & Wilkie 2012, solar disc 2013, data 1.4a",
+            )
             .number("turbidity", self.state.turbidity)
             .number("ground_albedo", self.state.albedo)
             .number("sun_elevation_deg", self.state.elevation_rad.to_degrees())
