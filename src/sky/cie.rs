@@ -33,7 +33,7 @@ use glam::Vec3;
 use super::beam::clear_sky_sun_radiance;
 use super::fastmath;
 use super::hosek::{HosekVariant, HosekWilkie};
-use super::quadrature::horizontal_integral;
+use super::quadrature::{horizontal_integral, sky_horizontal_illuminance_lux};
 use super::spectrum::{daylight_spd, spectrum_to_rec709};
 use super::{SkyConditions, SkyError, SkyModel, SunLight};
 use crate::color::luminance;
@@ -259,7 +259,7 @@ impl CieSky {
         let diffuse_model = match class {
             CieClass::Overcast => overcast_diffuse_lux(h),
             CieClass::Clear | CieClass::PartlyCloudy => {
-                let clear = horizontal_integral(|d| f64::from(luminance(hosek.radiance(d))));
+                let clear = sky_horizontal_illuminance_lux(&hosek);
                 if class == CieClass::Clear {
                     clear
                 } else {

@@ -26,10 +26,10 @@ use glam::Vec3;
 use super::beam::clear_sky_sun_radiance;
 use super::fastmath;
 use super::hosek::{HosekVariant, HosekWilkie};
-use super::quadrature::horizontal_integral;
+use super::quadrature::sky_horizontal_illuminance_lux;
 use super::spectrum::spectrum_to_rec709;
 use super::{SkyConditions, SkyError, SkyModel, SunLight};
-use crate::color::{XYZ_TO_REC709, luminance};
+use crate::color::XYZ_TO_REC709;
 use crate::io::metadata::Metadata;
 
 const MODEL: &str = "preetham";
@@ -220,10 +220,10 @@ impl Preetham {
             conditions.earth_sun_distance_au,
             spectrum_to_rec709(&sun_spectrum),
         );
-        let own_diffuse = horizontal_integral(|d| f64::from(luminance(model.radiance(d))));
+        let own_diffuse = sky_horizontal_illuminance_lux(&model);
         let (scale, level) = match conditions.horizontal_illuminance_lux {
             None => {
-                let target = horizontal_integral(|d| f64::from(luminance(hosek.radiance(d))));
+                let target = sky_horizontal_illuminance_lux(&hosek);
                 (target / own_diffuse, PreethamLevel::HosekDiffuse(target))
             }
             Some(global) => {
