@@ -336,12 +336,12 @@ fn cie_zenith_normalisation_and_level_for_all_types() {
             assert_eq!(sky.sun().luminance_cdm2() > 0.0, cie::has_sun(sky_type));
         }
     }
-    // Uniform sky (type 5): D = π L_z exactly, whatever the sun.
+    // Uniform sky (type 5): D = π L_z exactly, whatever the sun (to f32 rounding).
     let mut c = conditions(33.0, 10.0, 3.0, 0.2);
     c.cie_type = 5;
     let sky = CieSky::new(&c).unwrap();
     let ratio = sky.diffuse_horizontal_lux() / sky.zenith_luminance_cdm2();
-    assert!((ratio / pi - 1.0).abs() < 1e-9, "{ratio}");
+    assert!((ratio / pi - 1.0).abs() < 1e-6, "{ratio}");
     // Type 1: D/L_z = 2π ∫ φ(Z)/φ(0) cos Z sin Z dZ = 2.449541 (Simpson, 20 000 panels).
     c.cie_type = 1;
     let sky = CieSky::new(&c).unwrap();

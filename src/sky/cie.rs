@@ -15,7 +15,7 @@
 //!   overcast (1–5): Krochmann & Seidl 1974, `D_v = 300 + 21 000·sin h` lux; clear (12–15): the
 //!   Hosek–Wilkie RGB clear sky's diffuse horizontal illuminance at the same sun, turbidity and
 //!   albedo; partly cloudy (6–11): the mean of the two (an interpolation with no better footing).
-//!   Then `L_z = D_v / ∫ (L/L_z) cos Z dΩ`. A given `horizontal_illuminance_lux` (global) instead
+//!   Then `L_z = D_v / ∫ (L/L_z) cos Z dΩ`, the integral taken on the rendering path itself. A given `horizontal_illuminance_lux` (global) instead
 //!   scales sky and sun together so that `D_v + E_sun,h` equals it.
 //! - **Sun**: the types whose description has a visible sun (7, 8, 10–15: "brighter circumsolar
 //!   region", "solar corona", clear) get the clear-sky beam of [`super::beam`] (Preetham 1999's
@@ -33,7 +33,7 @@ use glam::Vec3;
 use super::beam::clear_sky_sun_radiance;
 use super::fastmath;
 use super::hosek::{HosekVariant, HosekWilkie};
-use super::quadrature::{horizontal_integral, sky_horizontal_illuminance_lux};
+use super::quadrature::sky_horizontal_illuminance_lux;
 use super::spectrum::{daylight_spd, spectrum_to_rec709};
 use super::{SkyConditions, SkyError, SkyModel, SunLight};
 use crate::color::luminance;
@@ -285,25 +285,21 @@ impl CieSky {
                 (diffuse_model * k, CieLevel::GlobalHorizontal(global))
             }
         };
-        let sun_vec = sun_direction.as_dvec3();
-        let integral = horizontal_integral(|d| {
-            let chi = d.as_dvec3().dot(sun_vec).clamp(-1.0, 1.0).acos();
-            relative_luminance(&params, f64::from(d.y).acos(), chi, zs)
-        });
-        let zenith_cdm2 = diffuse_lux / integral;
         let colour = spectrum_to_rec709(&daylight_spd(class.cct_k()));
         let colour_y = f64::from(luminance(colour.map(|c| c as f32)));
-        let norm = zenith_cdm2 / (indicatrix(&params, zs) * gradation(&params, 1.0));
-        Ok(CieSky {
+        // First with L_z = 1 cd/m²: its diffuse illuminance, measured on the very f32 path that
+        // renders, gives L_z = D_v / ∫ (L/L_z) cos Z dΩ.
+        let per_zenith = 1.0 / (indicatrix(&params, zs) * gradation(&params, 1.0));
+        let mut sky = CieSky {
             sky_type,
             params,
             sun_elevation_deg: h,
             sun_azimuth_deg: conditions.sun_azimuth_deg,
             sun_direction,
-            zenith_cdm2,
+            zenith_cdm2: 1.0,
             diffuse_lux,
             level,
-            rgb_scale: colour.map(|c| (c / colour_y * norm) as f32),
+            rgb_scale: colour.map(|c| (c / colour_y * per_zenith) as f32),
             a: params.a as f32,
             b: params.b as f32,
             c: params.c as f32,
@@ -311,7 +307,11 @@ impl CieSky {
             e: params.e as f32,
             c_exp_d_half_pi: (params.c * (params.d * std::f64::consts::FRAC_PI_2).exp()) as f32,
             sun,
-        })
+        };
+        let zenith_cdm2 = diffuse_lux / sky_horizontal_illuminance_lux(&sky);
+        sky.zenith_cdm2 = zenith_cdm2;
+        sky.rgb_scale = colour.map(|c| (c / colour_y * per_zenith * zenith_cdm2) as f32);
+        Ok(sky)
     }
 
     /// The standard type, 1–15.
