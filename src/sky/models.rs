@@ -1,6 +1,9 @@
 //! Choosing a sky model by name: the one place that knows every model.
 
+use super::cie::CieSky;
 use super::clouds::{CloudLayer, CloudySky};
+use super::hosek::{HosekVariant, HosekWilkie};
+use super::preetham::Preetham;
 use super::physical::{PhysicalQuality, PhysicalSky};
 use super::{SkyConditions, SkyError, SkyModel};
 
@@ -15,6 +18,10 @@ pub fn build_model(
 ) -> Result<Box<dyn SkyModel>, SkyError> {
     let clear: Box<dyn SkyModel> = match name {
         "physical" => Box::new(PhysicalSky::new(conditions, physical_quality)?),
+        "hosek" => Box::new(HosekWilkie::new(conditions, HosekVariant::Rgb)?),
+        "hosek-spectral" => Box::new(HosekWilkie::new(conditions, HosekVariant::Spectral)?),
+        "preetham" => Box::new(Preetham::new(conditions)?),
+        "cie" => Box::new(CieSky::new(conditions)?),
         other => {
             return Err(SkyError::Other(format!(
                 "unknown sky model `{other}`; expected one of {}",

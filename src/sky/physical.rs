@@ -31,7 +31,7 @@ use rayon::prelude::*;
 use super::atmosphere::{
     Atmosphere, Bands, GROUND_RADIUS_M, NL, TOP_RADIUS_M, mie_phase, rayleigh_phase,
 };
-use super::fast_exp::exp_neg;
+use super::fastmath::exp;
 use super::{SkyConditions, SkyError, SkyModel, SunLight};
 use crate::io::metadata::Metadata;
 
@@ -107,7 +107,7 @@ impl AtmosphereTables {
                 let x_r = j as f32 / (TRANSMITTANCE_H - 1) as f32;
                 let (r, mu) = transmittance_uv_to_r_mu(x_mu, x_r);
                 let depth = optical_depth_to_top(atm, r, mu);
-                std::array::from_fn(|k| exp_neg(-depth[k]))
+                std::array::from_fn(|k| exp(-depth[k]))
             })
             .collect();
         tables.transmittance = transmittance;
@@ -190,7 +190,7 @@ impl AtmosphereTables {
                     let tsun = self.sun_transmittance(rp, mu_sp);
                     for k in 0..NL {
                         let scat = atm.rayleigh_scattering[k] * dr + atm.mie_scattering[k] * dm;
-                        let step_t = exp_neg(-ext[k] * dt);
+                        let step_t = exp(-ext[k] * dt);
                         let integral = if ext[k] > 0.0 {
                             (1.0 - step_t) / ext[k]
                         } else {
@@ -425,7 +425,7 @@ impl PhysicalSky {
                 let sm = atm.mie_scattering[k] * dm;
                 let source =
                     atm.solar_irradiance[k] * tsun[k] * (sr * pr + sm * pm) + psi[k] * (sr + sm);
-                let step_t = exp_neg(-ext[k] * dt);
+                let step_t = exp(-ext[k] * dt);
                 let integral = if ext[k] > 0.0 {
                     (1.0 - step_t) / ext[k]
                 } else {

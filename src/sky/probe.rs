@@ -104,7 +104,7 @@ pub fn make_probe(request: &ProbeRequest) -> Result<Probe, SkyError> {
                 |d| if d.y >= 0.0 { half.sample(d) } else { [0.0; 3] },
             )
         }
-        _ => Panorama::from_fn(width, |d| sky_or_black(model.as_ref(), d)),
+        _ => super::render::render_sky(model.as_ref(), width),
     }
     .map_err(|e| SkyError::Other(e.to_string()))?;
     let sun = model.sun();
