@@ -9,7 +9,9 @@
 //! the sun. The nine coefficients (stored A, B, C, D, E, F, G, **I, H**) and `L_M` are quintic
 //! Bézier curves in `x = (h/(π/2))^{1/3}` of the solar elevation h, interpolated linearly in
 //! turbidity (integers 1…10) and ground albedo (fits at 0 and 1). They are cooked once per
-//! [`SkyConditions`]; a pixel then costs an `acos` and two `exp` per channel.
+//! [`SkyConditions`]. The elevation terms are computed once per panorama row
+//! ([`SkyModel::radiance_row`]); a pixel then costs one `acos` and, per channel, one `exp`, a
+//! square root and a division, with inlined kernels ([`super::fastmath`]) so the row vectorises.
 //!
 //! - [`HosekVariant::Rgb`] (`hosek`): the authors' separate linear-sRGB fit; R, G, B = 683 × its
 //!   radiance, so Y is in cd/m².
@@ -17,7 +19,8 @@
 //!   linearly between band centres onto Velum's 10 nm bins exactly as the authors' code does
 //!   (fading to zero between 720 and 760 nm), then integrated with the CIE 1931 matching
 //!   functions. Because the interpolation is linear in the bands, it is folded into one 11×3
-//!   matrix per model, so a pixel costs 11 Perez evaluations and a 11×3 product.
+//!   matrix per model, so a pixel costs 10 Perez evaluations (the 320 nm band never reaches
+//!   Velum's first bin) and a 10×3 product.
 //!
 //! The sun is the 2013 solar radiance function: disc-centre spectral radiance from the piecewise
 //! cubic tables (per turbidity and band), times the fifth-order limb-darkening polynomial, whose
