@@ -8,7 +8,8 @@ use velum::prt::offset::{OffsetMode, ray_origins};
 use velum::scene::generate::{TierOptions, stepped_tiers};
 
 fn brute_occluded(tris: &[Triangle], o: Vec3, d: Vec3) -> bool {
-    tris.iter().any(|t| t.intersect(o, d, f32::INFINITY).is_some())
+    tris.iter()
+        .any(|t| t.intersect(o, d, f32::INFINITY).is_some())
 }
 
 fn brute_closest(tris: &[Triangle], o: Vec3, d: Vec3) -> Option<(f32, u32)> {
@@ -33,7 +34,12 @@ fn hash(k: u32) -> f32 {
 
 #[test]
 fn bvh_grid_and_brute_force_agree_ray_for_ray() {
-    let mesh = stepped_tiers(&TierOptions { tiers: 6, segments: 40, ..Default::default() }).unwrap();
+    let mesh = stepped_tiers(&TierOptions {
+        tiers: 6,
+        segments: 40,
+        ..Default::default()
+    })
+    .unwrap();
     let tris = triangles_of(&mesh.positions, &mesh.triangles).unwrap();
     let bvh = Bvh::build(tris.clone()).unwrap();
     let grid = Grid::build(tris.clone(), 4.0).unwrap();
@@ -46,7 +52,11 @@ fn bvh_grid_and_brute_force_agree_ray_for_ray() {
         let dirs: Vec<Vec3> = (0..24)
             .map(|k| {
                 let s = (v * 24 + k) as u32;
-                let d = Vec3::new(hash(3 * s) * 2.0 - 1.0, hash(3 * s + 1) * 2.0 - 1.0, hash(3 * s + 2) * 2.0 - 1.0);
+                let d = Vec3::new(
+                    hash(3 * s) * 2.0 - 1.0,
+                    hash(3 * s + 1) * 2.0 - 1.0,
+                    hash(3 * s + 2) * 2.0 - 1.0,
+                );
                 let d = d.normalize_or(Vec3::Y);
                 if d.dot(mesh.normals[v]) < 0.0 { -d } else { d }
             })
@@ -57,15 +67,27 @@ fn bvh_grid_and_brute_force_agree_ray_for_ray() {
             let truth = brute_occluded(&tris, o, d);
             assert_eq!(bvh.occluded(o, d, f32::INFINITY), truth, "bvh v={v} k={k}");
             assert_eq!(packet[k], truth, "packet v={v} k={k}");
-            assert_eq!(grid.occluded(o, d, f32::INFINITY), truth, "grid v={v} k={k}");
+            assert_eq!(
+                grid.occluded(o, d, f32::INFINITY),
+                truth,
+                "grid v={v} k={k}"
+            );
             let want = brute_closest(&tris, o, d);
-            for (name, got) in [("bvh", bvh.closest_hit(o, d, f32::INFINITY)), ("grid", grid.closest_hit(o, d, f32::INFINITY))] {
+            for (name, got) in [
+                ("bvh", bvh.closest_hit(o, d, f32::INFINITY)),
+                ("grid", grid.closest_hit(o, d, f32::INFINITY)),
+            ] {
                 // Equal, except where two faces lie within float rounding of the origin (a
                 // crease vertex offset along its own normal): there the nearest may differ by
                 // less than 1e-7 m.
                 match (got, want) {
                     (None, None) => {}
-                    (Some(h), Some(w)) => assert!((h.t - w.0).abs() <= 1e-7 + 1e-6 * w.0, "{name} closest v={v} k={k}: {} vs {}", h.t, w.0),
+                    (Some(h), Some(w)) => assert!(
+                        (h.t - w.0).abs() <= 1e-7 + 1e-6 * w.0,
+                        "{name} closest v={v} k={k}: {} vs {}",
+                        h.t,
+                        w.0
+                    ),
                     _ => panic!("{name} closest v={v} k={k}: {got:?} vs {want:?}"),
                 }
             }
@@ -80,7 +102,11 @@ fn bvh_grid_and_brute_force_agree_ray_for_ray() {
 fn empty_and_non_finite_inputs_are_refused() {
     assert!(Bvh::build(Vec::new()).is_err());
     assert!(Grid::build(Vec::new(), 4.0).is_err());
-    let bad = vec![Triangle::new(Vec3::ZERO, Vec3::X, Vec3::new(f32::NAN, 0.0, 0.0))];
+    let bad = vec![Triangle::new(
+        Vec3::ZERO,
+        Vec3::X,
+        Vec3::new(f32::NAN, 0.0, 0.0),
+    )];
     assert!(Bvh::build(bad.clone()).is_err());
     assert!(Grid::build(bad, 4.0).is_err());
 }

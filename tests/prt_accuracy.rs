@@ -15,7 +15,11 @@ use velum::sh::{ShBasis, cosine_lobe_a, index};
 const Y00: f64 = 0.282_094_791_773_878_14;
 
 fn opts(rays: usize, transfer: TransferKind) -> PrtOptions {
-    PrtOptions { rays, transfer, ..PrtOptions::default() }
+    PrtOptions {
+        rays,
+        transfer,
+        ..PrtOptions::default()
+    }
 }
 
 fn visible_fraction(t: &[f32]) -> f64 {
@@ -36,7 +40,10 @@ fn duo_on_a_plane_is_the_cosine_lobe_and_dsr_agrees() {
     assert_eq!(report.rays, (m.positions.len() * 512) as u64);
     for v in 0..m.positions.len() {
         for i in 0..9 {
-            assert!((dsr.vertex(v, 0)[i] - duo.vertex(v, 0)[i]).abs() < 4e-3, "v={v} i={i}");
+            assert!(
+                (dsr.vertex(v, 0)[i] - duo.vertex(v, 0)[i]).abs() < 4e-3,
+                "v={v} i={i}"
+            );
         }
     }
 }
@@ -52,7 +59,10 @@ fn dsr_equals_duo_on_a_convex_sphere() {
             worst = worst.max((dsr.vertex(v, 0)[i] - duo.vertex(v, 0)[i]).abs());
         }
     }
-    eprintln!("sphere: max |DSR − DUO| = {worst:e} at 256 rays; mean visibility {}", report.mean_visibility);
+    eprintln!(
+        "sphere: max |DSR − DUO| = {worst:e} at 256 rays; mean visibility {}",
+        report.mean_visibility
+    );
     assert!(worst < 8e-3, "{worst}");
     assert!(report.mean_visibility > 0.995);
 }
@@ -69,7 +79,12 @@ fn bowl_bottom_sees_half_the_cosine_weighted_sky() {
 
 fn crease_vertex(m: &Mesh, normal: Vec3) -> usize {
     (0..m.positions.len())
-        .find(|&v| m.positions[v].y.abs() < 1e-6 && m.positions[v].z.abs() < 1e-6 && m.positions[v].x.abs() < 0.2 && m.normals[v].dot(normal) > 0.99)
+        .find(|&v| {
+            m.positions[v].y.abs() < 1e-6
+                && m.positions[v].z.abs() < 1e-6
+                && m.positions[v].x.abs() < 0.2
+                && m.normals[v].dot(normal) > 0.99
+        })
         .expect("crease vertex")
 }
 
@@ -80,7 +95,15 @@ fn concave_corner_crease_sees_exactly_half() {
     let floor_v = crease_vertex(&m, Vec3::Y);
     let wall_v = crease_vertex(&m, Vec3::Z);
     let (t, _) = compute(&m, &opts(rays, TransferKind::Dsr)).unwrap();
-    let naive = compute(&m, &PrtOptions { offset: OffsetMode::Normal, ..opts(rays, TransferKind::Dsr) }).unwrap().0;
+    let naive = compute(
+        &m,
+        &PrtOptions {
+            offset: OffsetMode::Normal,
+            ..opts(rays, TransferKind::Dsr)
+        },
+    )
+    .unwrap()
+    .0;
     let tol = 1.5 / (rays as f64).sqrt();
     for v in [floor_v, wall_v] {
         let f = visible_fraction(t.vertex(v, 0));
@@ -95,11 +118,24 @@ fn concave_corner_crease_sees_exactly_half() {
 
 #[test]
 fn monte_carlo_error_falls_with_the_ray_count() {
-    let m = stepped_tiers(&TierOptions { tiers: 4, segments: 12, ..Default::default() }).unwrap();
+    let m = stepped_tiers(&TierOptions {
+        tiers: 4,
+        segments: 12,
+        ..Default::default()
+    })
+    .unwrap();
     let reference = compute(&m, &opts(8192, TransferKind::Dsr)).unwrap().0;
     let mut errors = Vec::new();
     for rays in [32usize, 128, 512] {
-        let t = compute(&m, &PrtOptions { seed: 77, ..opts(rays, TransferKind::Dsr) }).unwrap().0;
+        let t = compute(
+            &m,
+            &PrtOptions {
+                seed: 77,
+                ..opts(rays, TransferKind::Dsr)
+            },
+        )
+        .unwrap()
+        .0;
         let mut sq = 0.0f64;
         for (a, b) in t.coefficients.iter().zip(&reference.coefficients) {
             sq += f64::from(a - b).powi(2);
@@ -109,36 +145,86 @@ fn monte_carlo_error_falls_with_the_ray_count() {
         errors.push(rms);
     }
     // 1/√N would give 2× per 4× rays; stratification does at least that.
-    assert!(errors[1] < errors[0] / 1.8 && errors[2] < errors[1] / 1.8, "{errors:?}");
+    assert!(
+        errors[1] < errors[0] / 1.8 && errors[2] < errors[1] / 1.8,
+        "{errors:?}"
+    );
 }
 
 #[test]
 fn one_and_two_threads_and_both_structures_give_the_same_bits() {
-    let m = stepped_tiers(&TierOptions { tiers: 4, segments: 16, ..Default::default() }).unwrap();
+    let m = stepped_tiers(&TierOptions {
+        tiers: 4,
+        segments: 16,
+        ..Default::default()
+    })
+    .unwrap();
     let run = |threads: usize, accel: AccelKind| {
-        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
-        pool.install(|| compute(&m, &PrtOptions { accel, ..opts(128, TransferKind::Dsr) }).unwrap().0)
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            compute(
+                &m,
+                &PrtOptions {
+                    accel,
+                    ..opts(128, TransferKind::Dsr)
+                },
+            )
+            .unwrap()
+            .0
+        })
     };
     let a = run(1, AccelKind::Bvh);
     let b = run(2, AccelKind::Bvh);
     assert_eq!(a.coefficients, b.coefficients);
     let g = run(2, AccelKind::Grid);
-    let differing = a.coefficients.chunks(9).zip(g.coefficients.chunks(9)).filter(|(x, y)| x != y).count();
-    assert_eq!(differing, 0, "{differing} vertices differ between BVH and grid");
+    let differing = a
+        .coefficients
+        .chunks(9)
+        .zip(g.coefficients.chunks(9))
+        .filter(|(x, y)| x != y)
+        .count();
+    assert_eq!(
+        differing, 0,
+        "{differing} vertices differ between BVH and grid"
+    );
 }
 
 #[test]
 fn interreflection_adds_light_and_vanishes_for_black_neighbours() {
     let mut m = corner(4.0, 6);
     let dsr = compute(&m, &opts(256, TransferKind::Dsr)).unwrap().0;
-    let dsi = compute(&m, &PrtOptions { bounces: 2, ..opts(256, TransferKind::Dsi) }).unwrap().0;
+    let dsi = compute(
+        &m,
+        &PrtOptions {
+            bounces: 2,
+            ..opts(256, TransferKind::Dsi)
+        },
+    )
+    .unwrap()
+    .0;
     assert_eq!(dsi.channels, 3);
     let v = crease_vertex(&m, Vec3::Y);
-    assert!(dsi.vertex(v, 0)[0] > dsr.vertex(v, 0)[0] * 1.05, "{} vs {}", dsi.vertex(v, 0)[0], dsr.vertex(v, 0)[0]);
+    assert!(
+        dsi.vertex(v, 0)[0] > dsr.vertex(v, 0)[0] * 1.05,
+        "{} vs {}",
+        dsi.vertex(v, 0)[0],
+        dsr.vertex(v, 0)[0]
+    );
     for p in &mut m.parts {
         p.albedo = [0.0; 3];
     }
-    let black = compute(&m, &PrtOptions { bounces: 1, ..opts(256, TransferKind::Dsi) }).unwrap().0;
+    let black = compute(
+        &m,
+        &PrtOptions {
+            bounces: 1,
+            ..opts(256, TransferKind::Dsi)
+        },
+    )
+    .unwrap()
+    .0;
     for vtx in 0..m.positions.len() {
         for c in 0..3 {
             assert_eq!(black.vertex(vtx, c), dsr.vertex(vtx, 0));
@@ -148,7 +234,12 @@ fn interreflection_adds_light_and_vanishes_for_black_neighbours() {
 
 #[test]
 fn relit_vertices_match_brute_force_sky_times_cosine_times_visibility() {
-    let m = stepped_tiers(&TierOptions { tiers: 5, segments: 16, ..Default::default() }).unwrap();
+    let m = stepped_tiers(&TierOptions {
+        tiers: 5,
+        segments: 16,
+        ..Default::default()
+    })
+    .unwrap();
     // A smooth sky with a bright region, and its exact SH to 6 bands by dense quadrature.
     let sky = |d: Vec3| -> [f64; 3] {
         if d.y < 0.0 {
@@ -164,7 +255,14 @@ fn relit_vertices_match_brute_force_sky_times_cosine_times_visibility() {
     })
     .unwrap();
     let sh = velum::sh::project_panorama(&pano, bands).unwrap();
-    let (transfer, _) = compute(&m, &PrtOptions { bands, ..opts(1024, TransferKind::Dsr) }).unwrap();
+    let (transfer, _) = compute(
+        &m,
+        &PrtOptions {
+            bands,
+            ..opts(1024, TransferKind::Dsr)
+        },
+    )
+    .unwrap();
     let tris = triangles_of(&m.positions, &m.triangles).unwrap();
     let bvh = Bvh::build(tris).unwrap();
     let origins = ray_origins(&m, OffsetMode::CornerAware);
@@ -185,13 +283,18 @@ fn relit_vertices_match_brute_force_sky_times_cosine_times_visibility() {
         }
         let t = transfer.vertex(v, 0);
         for c in 0..3 {
-            let relit: f64 = (0..bands * bands).map(|i| f64::from(t[i]) * sh.rgb[i][c]).sum();
+            let relit: f64 = (0..bands * bands)
+                .map(|i| f64::from(t[i]) * sh.rgb[i][c])
+                .sum();
             err += (relit - direct[c]).abs();
             sum += direct[c];
         }
     }
     let rel = err / sum;
-    eprintln!("relit vs brute force (6 bands, 1024 rays vs 4096): mean |error| {:.2}% of the mean", 100.0 * rel);
+    eprintln!(
+        "relit vs brute force (6 bands, 1024 rays vs 4096): mean |error| {:.2}% of the mean",
+        100.0 * rel
+    );
     assert!(rel < 0.03, "{rel}");
     let _ = index(0, 0);
 }

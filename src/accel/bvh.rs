@@ -29,14 +29,25 @@ struct Node4 {
 /// A 4-wide bounding volume hierarchy over triangles.
 #[derive(Debug, Clone)]
 pub struct Bvh {
+    /// Trace a vertex's rays as 8-ray packets (default) or one by one.
+    packets: bool,
     nodes: Vec<Node4>,
     tris: Vec<Triangle>,
     ids: Vec<u32>,
 }
 
 enum Build {
-    Leaf { min: Vec3, max: Vec3, start: usize, count: usize },
-    Inner { min: Vec3, max: Vec3, kids: Box<[Build; 2]> },
+    Leaf {
+        min: Vec3,
+        max: Vec3,
+        start: usize,
+        count: usize,
+    },
+    Inner {
+        min: Vec3,
+        max: Vec3,
+        kids: Box<[Build; 2]>,
+    },
 }
 
 impl Build {
@@ -70,7 +81,12 @@ impl Builder<'_> {
         }
         let n = idx.len();
         if n <= 2 {
-            return Build::Leaf { min, max, start: offset, count: n };
+            return Build::Leaf {
+                min,
+                max,
+                start: offset,
+                count: n,
+            };
         }
         // Binned SAH over the three axes.
         let mut best = (f32::INFINITY, 0usize, 0usize); // cost, axis, split bin
@@ -84,14 +100,19 @@ impl Builder<'_> {
             let mut bmins = [Vec3::splat(f32::INFINITY); BINS];
             let mut bmaxs = [Vec3::splat(f32::NEG_INFINITY); BINS];
             for &i in idx.iter() {
-                let b = (((self.cent[i as usize][axis] - cmin[axis]) * scale) as usize).min(BINS - 1);
+                let b =
+                    (((self.cent[i as usize][axis] - cmin[axis]) * scale) as usize).min(BINS - 1);
                 counts[b] += 1;
                 bmins[b] = bmins[b].min(self.bmin[i as usize]);
                 bmaxs[b] = bmaxs[b].max(self.bmax[i as usize]);
             }
             let mut right_area = [0.0f32; BINS];
             let mut right_count = [0usize; BINS];
-            let (mut rmin, mut rmax, mut rc) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY), 0);
+            let (mut rmin, mut rmax, mut rc) = (
+                Vec3::splat(f32::INFINITY),
+                Vec3::splat(f32::NEG_INFINITY),
+                0,
+            );
             for b in (1..BINS).rev() {
                 rmin = rmin.min(bmins[b]);
                 rmax = rmax.max(bmaxs[b]);
@@ -99,7 +120,11 @@ impl Builder<'_> {
                 right_area[b] = area(rmin, rmax);
                 right_count[b] = rc;
             }
-            let (mut lmin, mut lmax, mut lc) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY), 0);
+            let (mut lmin, mut lmax, mut lc) = (
+                Vec3::splat(f32::INFINITY),
+                Vec3::splat(f32::NEG_INFINITY),
+                0,
+            );
             for b in 1..BINS {
                 lmin = lmin.min(bmins[b - 1]);
                 lmax = lmax.max(bmaxs[b - 1]);
@@ -116,7 +141,12 @@ impl Builder<'_> {
         let leaf_cost = area(min, max) * n as f32;
         let split_cost = 0.3 * area(min, max) + best.0;
         if n <= MAX_LEAF && (leaf_cost <= split_cost || !best.0.is_finite()) {
-            return Build::Leaf { min, max, start: offset, count: n };
+            return Build::Leaf {
+                min,
+                max,
+                start: offset,
+                count: n,
+            };
         }
         let mid = if best.0.is_finite() {
             let (axis, b) = (best.1, best.2);
@@ -137,18 +167,27 @@ impl Builder<'_> {
         let mid = if mid == 0 || mid == n {
             // Centroids coincide: split by index, keeps the depth logarithmic.
             let axis = extent.max_position();
-            idx.sort_unstable_by(|a, b| self.cent[*a as usize][axis].total_cmp(&self.cent[*b as usize][axis]));
+            idx.sort_unstable_by(|a, b| {
+                self.cent[*a as usize][axis].total_cmp(&self.cent[*b as usize][axis])
+            });
             n / 2
         } else {
             mid
         };
         let (left, right) = idx.split_at_mut(mid);
         let (a, b) = if n > 4096 {
-            rayon::join(|| self.build(left, offset), || self.build(right, offset + mid))
+            rayon::join(
+                || self.build(left, offset),
+                || self.build(right, offset + mid),
+            )
         } else {
             (self.build(left, offset), self.build(right, offset + mid))
         };
-        Build::Inner { min, max, kids: Box::new([a, b]) }
+        Build::Inner {
+            min,
+            max,
+            kids: Box::new([a, b]),
+        }
     }
 }
 
@@ -164,13 +203,35 @@ impl Bvh {
             return Err(AccelError::NonFinite { triangle: k });
         }
         let mut idx: Vec<u32> = (0..triangles.len() as u32).collect();
-        let root = Builder { bmin: &bmin, bmax: &bmax, cent: &cent }.build(&mut idx, 0);
+        let root = Builder {
+            bmin: &bmin,
+            bmax: &bmax,
+            cent: &cent,
+        }
+        .build(&mut idx, 0);
         let tris = idx.iter().map(|&i| triangles[i as usize]).collect();
-        let mut bvh = Bvh { nodes: Vec::new(), tris, ids: idx };
+        let mut bvh = Bvh {
+            packets: true,
+            nodes: Vec::new(),
+            tris,
+            ids: idx,
+        };
         let root = match root {
             leaf @ Build::Leaf { .. } => {
                 let (min, max) = leaf.bounds();
-                Build::Inner { min, max, kids: Box::new([leaf, Build::Leaf { min: Vec3::splat(f32::INFINITY), max: Vec3::splat(f32::NEG_INFINITY), start: 0, count: 0 }]) }
+                Build::Inner {
+                    min,
+                    max,
+                    kids: Box::new([
+                        leaf,
+                        Build::Leaf {
+                            min: Vec3::splat(f32::INFINITY),
+                            max: Vec3::splat(f32::NEG_INFINITY),
+                            start: 0,
+                            count: 0,
+                        },
+                    ]),
+                }
             }
             inner => inner,
         };
@@ -180,7 +241,9 @@ impl Bvh {
 
     /// Writes `node` (an inner node) and its subtree; returns its index.
     fn flatten(&mut self, node: Build) -> u32 {
-        let Build::Inner { kids, .. } = node else { unreachable!("flatten takes inner nodes") };
+        let Build::Inner { kids, .. } = node else {
+            unreachable!("flatten takes inner nodes")
+        };
         let [ka, kb] = *kids;
         let mut children: Vec<Build> = vec![ka, kb];
         while children.len() < 4 {
@@ -195,7 +258,9 @@ impl Bvh {
                 })
                 .map(|(k, _)| k);
             let Some(k) = pick else { break };
-            let Build::Inner { kids, .. } = children.swap_remove(k) else { unreachable!() };
+            let Build::Inner { kids, .. } = children.swap_remove(k) else {
+                unreachable!()
+            };
             let [a, b] = *kids;
             children.push(a);
             children.push(b);
@@ -221,6 +286,12 @@ impl Bvh {
             n.child[lane] = code;
         }
         index
+    }
+
+    /// Turns 8-ray packets off (one ray at a time) or on, for comparison.
+    pub fn with_packets(mut self, packets: bool) -> Bvh {
+        self.packets = packets;
+        self
     }
 
     /// Number of 4-wide nodes.
@@ -414,7 +485,12 @@ impl RayCaster for Bvh {
                     for k in Self::leaf_range(code) {
                         if let Some((t, u, v)) = self.tris[k].intersect(o, d, t_best) {
                             t_best = t;
-                            best = Some(Hit { t, triangle: self.ids[k], u, v });
+                            best = Some(Hit {
+                                t,
+                                triangle: self.ids[k],
+                                u,
+                                v,
+                            });
                         }
                     }
                 } else if sp < stack.len() {
@@ -427,6 +503,12 @@ impl RayCaster for Bvh {
     }
 
     fn occluded_from(&self, origin: Vec3, directions: &[Vec3], t_max: f32, out: &mut [bool]) {
+        if !self.packets {
+            for (o, d) in out.iter_mut().zip(directions) {
+                *o = self.occluded(origin, *d, t_max);
+            }
+            return;
+        }
         for (dirs, o) in directions.chunks(8).zip(out.chunks_mut(8)) {
             o.fill(false);
             self.occluded8(origin, dirs, t_max, o);
@@ -434,6 +516,10 @@ impl RayCaster for Bvh {
     }
 
     fn name(&self) -> &'static str {
-        "bvh4"
+        if self.packets {
+            "bvh4-packets"
+        } else {
+            "bvh4-single"
+        }
     }
 }

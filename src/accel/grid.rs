@@ -41,10 +41,18 @@ impl Grid {
         let ext = max - min;
         let cells = (density.max(0.01) * tris.len() as f32).max(1.0);
         let side = (ext.x * ext.y * ext.z / cells).cbrt();
-        let dims = (ext / side).ceil().as_ivec3().clamp(IVec3::ONE, IVec3::splat(1024));
+        let dims = (ext / side)
+            .ceil()
+            .as_ivec3()
+            .clamp(IVec3::ONE, IVec3::splat(1024));
         let cell = ext / dims.as_vec3();
         let n_cells = (dims.x * dims.y * dims.z) as usize;
-        let cell_of = |p: Vec3| ((p - min) / cell).floor().as_ivec3().clamp(IVec3::ZERO, dims - 1);
+        let cell_of = |p: Vec3| {
+            ((p - min) / cell)
+                .floor()
+                .as_ivec3()
+                .clamp(IVec3::ZERO, dims - 1)
+        };
         let range = |t: &Triangle| {
             let (a, b) = t.bounds();
             let eps = cell * 1e-3;
@@ -79,7 +87,15 @@ impl Grid {
                 }
             }
         }
-        Ok(Grid { min, max, cell, dims, start, refs, tris })
+        Ok(Grid {
+            min,
+            max,
+            cell,
+            dims,
+            start,
+            refs,
+            tris,
+        })
     }
 
     /// Cells per axis.
@@ -104,7 +120,10 @@ impl Grid {
             return;
         }
         let p = o + d * t_enter;
-        let mut c = ((p - self.min) / self.cell).floor().as_ivec3().clamp(IVec3::ZERO, self.dims - 1);
+        let mut c = ((p - self.min) / self.cell)
+            .floor()
+            .as_ivec3()
+            .clamp(IVec3::ZERO, self.dims - 1);
         let step = IVec3::new(sign(d.x), sign(d.y), sign(d.z));
         let next_boundary = |c: IVec3, axis: usize| {
             let k = if step[axis] > 0 { c[axis] + 1 } else { c[axis] };
@@ -178,7 +197,12 @@ impl RayCaster for Grid {
             for &k in &self.refs[self.start[c] as usize..self.start[c + 1] as usize] {
                 if let Some((t, u, v)) = self.tris[k as usize].intersect(o, d, t_best) {
                     t_best = t;
-                    best = Some(Hit { t, triangle: k, u, v });
+                    best = Some(Hit {
+                        t,
+                        triangle: k,
+                        u,
+                        v,
+                    });
                 }
             }
             // A hit beyond this cell may be beaten by one in a later cell.

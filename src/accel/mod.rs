@@ -49,9 +49,11 @@ pub trait RayCaster: Sync {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum AccelKind {
-    /// Wide BVH (default).
+    /// Wide BVH, a vertex's rays as 8-ray packets (default).
     #[default]
     Bvh,
+    /// The same BVH, one ray at a time (for comparison).
+    BvhSingle,
     /// Uniform grid (the paper's).
     Grid,
 }
@@ -89,6 +91,7 @@ pub fn triangles_of(positions: &[Vec3], indices: &[[u32; 3]]) -> Result<Vec<Tria
 pub fn build(kind: AccelKind, triangles: Vec<Triangle>) -> Result<Box<dyn RayCaster>, AccelError> {
     Ok(match kind {
         AccelKind::Bvh => Box::new(Bvh::build(triangles)?),
+        AccelKind::BvhSingle => Box::new(Bvh::build(triangles)?.with_packets(false)),
         AccelKind::Grid => Box::new(Grid::build(triangles, 4.0)?),
     })
 }

@@ -17,7 +17,11 @@ pub struct Triangle {
 impl Triangle {
     /// From three vertices.
     pub fn new(a: Vec3, b: Vec3, c: Vec3) -> Triangle {
-        Triangle { v0: a, e1: b - a, e2: c - a }
+        Triangle {
+            v0: a,
+            e1: b - a,
+            e2: c - a,
+        }
     }
 
     /// Bounds (min, max).

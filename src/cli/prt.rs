@@ -68,12 +68,16 @@ pub fn run(args: &PrtArgs) -> Result<()> {
         channels: transfer.channels,
         rays: report.rays_per_vertex as u32,
         bounces: report.bounces as u32,
-        convention: format!("{CONVENTION}; transfer T_i = (1/pi) int Y_i max(0, n.s) V ds excluding own albedo; exit radiance = albedo * sum_i T_i L_i"),
+        convention: format!(
+            "{CONVENTION}; transfer T_i = (1/pi) int Y_i max(0, n.s) V ds excluding own albedo; exit radiance = albedo * sum_i T_i L_i"
+        ),
         positions: mesh.positions.clone(),
         normals: mesh.normals.clone(),
         albedo: (0..mesh.positions.len()).map(|v| mesh.albedo(v)).collect(),
         kind: transfer.kind_per_vertex.clone(),
-        role: (0..mesh.positions.len()).map(|v| u8::from(mesh.role(v) == Role::Occluder)).collect(),
+        role: (0..mesh.positions.len())
+            .map(|v| u8::from(mesh.role(v) == Role::Occluder))
+            .collect(),
         triangles: mesh.triangles.clone(),
         coefficients: transfer.coefficients,
     };
@@ -87,7 +91,15 @@ pub fn run(args: &PrtArgs) -> Result<()> {
     } else {
         eprintln!(
             "{} vertices ({} receivers), {} triangles: {} rays in {:.3} s ({:.2} M rays/s, {}), total {:.3} s → {}",
-            report.vertices, report.receivers, report.triangles, report.rays, report.cast_s, report.rays_per_s / 1e6, report.accel, report.total_s, args.output.display()
+            report.vertices,
+            report.receivers,
+            report.triangles,
+            report.rays,
+            report.cast_s,
+            report.rays_per_s / 1e6,
+            report.accel,
+            report.total_s,
+            args.output.display()
         );
     }
     Ok(())
@@ -109,24 +121,47 @@ pub struct RelightArgs {
 /// Runs `velum relight`.
 pub fn relight(args: &RelightArgs) -> Result<()> {
     let prt = PrtFile::read(&args.prt)?;
-    let text = std::fs::read_to_string(&args.sh).with_context(|| format!("reading {}", args.sh.display()))?;
-    let json: serde_json::Value = serde_json::from_str(&text).with_context(|| format!("{}: not JSON", args.sh.display()))?;
-    let list = json["coefficients"].as_array().ok_or_else(|| anyhow!("{}: no \"coefficients\" array (expected the output of `velum sh project`)", args.sh.display()))?;
+    let text = std::fs::read_to_string(&args.sh)
+        .with_context(|| format!("reading {}", args.sh.display()))?;
+    let json: serde_json::Value =
+        serde_json::from_str(&text).with_context(|| format!("{}: not JSON", args.sh.display()))?;
+    let list = json["coefficients"].as_array().ok_or_else(|| {
+        anyhow!(
+            "{}: no \"coefficients\" array (expected the output of `velum sh project`)",
+            args.sh.display()
+        )
+    })?;
     let mut rgb = Vec::with_capacity(list.len());
     for (k, c) in list.iter().enumerate() {
-        let v: Option<Vec<f64>> = c.as_array().map(|a| a.iter().filter_map(|x| x.as_f64()).collect());
+        let v: Option<Vec<f64>> = c
+            .as_array()
+            .map(|a| a.iter().filter_map(|x| x.as_f64()).collect());
         match v {
             Some(v) if v.len() == 3 => rgb.push([v[0], v[1], v[2]]),
-            _ => bail!("{}: coefficient {k} is {c}: expected [r, g, b]", args.sh.display()),
+            _ => bail!(
+                "{}: coefficient {k} is {c}: expected [r, g, b]",
+                args.sh.display()
+            ),
         }
     }
     let bands = (rgb.len() as f64).sqrt() as usize;
     if bands == 0 || bands * bands != rgb.len() {
-        bail!("{}: {} coefficients: expected a square number (bands²)", args.sh.display(), rgb.len());
+        bail!(
+            "{}: {} coefficients: expected a square number (bands²)",
+            args.sh.display(),
+            rgb.len()
+        );
     }
     let sky = ShCoefficients::from_rgb(bands, rgb)?;
     let colours = relight_vertices(&prt, &sky);
-    write_colours(&args.output, &prt, &colours).with_context(|| format!("writing {}", args.output.display()))?;
-    eprintln!("{} vertices relit ({} of {} bands used) → {}", colours.len(), bands.min(prt.bands), prt.bands, args.output.display());
+    write_colours(&args.output, &prt, &colours)
+        .with_context(|| format!("writing {}", args.output.display()))?;
+    eprintln!(
+        "{} vertices relit ({} of {} bands used) → {}",
+        colours.len(),
+        bands.min(prt.bands),
+        prt.bands,
+        args.output.display()
+    );
     Ok(())
 }

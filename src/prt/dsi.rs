@@ -31,7 +31,8 @@ pub fn interreflect(
     let mut total = vec![0.0f32; nv * 3 * n];
     for v in 0..nv {
         for c in 0..3 {
-            total[(v * 3 + c) * n..(v * 3 + c + 1) * n].copy_from_slice(&transfer.coefficients[v * n..(v + 1) * n]);
+            total[(v * 3 + c) * n..(v * 3 + c + 1) * n]
+                .copy_from_slice(&transfer.coefficients[v * n..(v + 1) * n]);
         }
     }
     let mut previous = total.clone();
@@ -47,9 +48,16 @@ pub fn interreflect(
                     if !shadowed[v] {
                         return out;
                     }
-                    cosine_directions(mesh.normals[v], options.seed ^ (0xB0_u64 + bounce as u64), v as u64, dirs);
+                    cosine_directions(
+                        mesh.normals[v],
+                        options.seed ^ (0xB0_u64 + bounce as u64),
+                        v as u64,
+                        dirs,
+                    );
                     for d in dirs.iter() {
-                        let Some(hit) = caster.closest_hit(origins[v], *d, f32::INFINITY) else { continue };
+                        let Some(hit) = caster.closest_hit(origins[v], *d, f32::INFINITY) else {
+                            continue;
+                        };
                         let tri = mesh.triangles[hit.triangle as usize];
                         let [a, b, c] = tri.map(|i| mesh.positions[i as usize]);
                         if (b - a).cross(c - a).dot(*d) > 0.0 {
@@ -59,7 +67,8 @@ pub fn interreflect(
                         let albedo = mesh.albedo(tri[0] as usize);
                         for ch in 0..3 {
                             for k in 0..3 {
-                                let src = &previous[(tri[k] as usize * 3 + ch) * n..(tri[k] as usize * 3 + ch + 1) * n];
+                                let src = &previous[(tri[k] as usize * 3 + ch) * n
+                                    ..(tri[k] as usize * 3 + ch + 1) * n];
                                 for i in 0..n {
                                     out[ch * n + i] += albedo[ch] * w[k] * src[i];
                                 }

@@ -66,13 +66,32 @@ pub fn dsr_transfer(
         .zip(transfer.kind_per_vertex.par_iter_mut())
         .enumerate()
         .map_init(
-            || (vec![Vec3::ZERO; rays], vec![false; rays], vec![0.0f64; n], vec![0.0f64; n]),
+            || {
+                (
+                    vec![Vec3::ZERO; rays],
+                    vec![false; rays],
+                    vec![0.0f64; n],
+                    vec![0.0f64; n],
+                )
+            },
             |(dirs, occ, y, acc), (v, (t, kind))| {
                 if !shadowed[v] {
                     return 0;
                 }
                 *kind = 1;
-                vertex_transfer(caster, &basis, origins[v], mesh.normals[v], v as u64, options.seed, dirs, occ, y, acc, t)
+                vertex_transfer(
+                    caster,
+                    &basis,
+                    origins[v],
+                    mesh.normals[v],
+                    v as u64,
+                    options.seed,
+                    dirs,
+                    occ,
+                    y,
+                    acc,
+                    t,
+                )
             },
         )
         .collect();

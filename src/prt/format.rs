@@ -55,7 +55,10 @@ pub struct PrtFile {
 #[derive(Debug, thiserror::Error)]
 pub enum PrtFileError {
     #[error("{file}: {source}")]
-    Io { file: String, source: std::io::Error },
+    Io {
+        file: String,
+        source: std::io::Error,
+    },
     #[error("{file}: {what}")]
     Format { file: String, what: String },
 }
@@ -63,12 +66,18 @@ pub enum PrtFileError {
 impl PrtFile {
     /// Transfer view of the coefficients.
     pub fn transfer(&self) -> Transfer {
-        Transfer { bands: self.bands, channels: self.channels, coefficients: self.coefficients.clone(), kind_per_vertex: self.kind.clone() }
+        Transfer {
+            bands: self.bands,
+            channels: self.channels,
+            coefficients: self.coefficients.clone(),
+            kind_per_vertex: self.kind.clone(),
+        }
     }
 
     /// Serialises to bytes.
     pub fn to_bytes(&self) -> Vec<u8> {
-        let mut b = Vec::with_capacity(64 + self.coefficients.len() * 4 + self.positions.len() * 40);
+        let mut b =
+            Vec::with_capacity(64 + self.coefficients.len() * 4 + self.positions.len() * 40);
         b.extend_from_slice(MAGIC);
         for x in [
             VERSION,
@@ -111,22 +120,41 @@ impl PrtFile {
     /// Writes atomically.
     pub fn write(&self, path: &Path) -> Result<(), PrtFileError> {
         let bytes = self.to_bytes();
-        write_atomically(path, |w| w.write_all(&bytes)).map_err(|source| PrtFileError::Io { file: path.display().to_string(), source })
+        write_atomically(path, |w| w.write_all(&bytes)).map_err(|source| PrtFileError::Io {
+            file: path.display().to_string(),
+            source,
+        })
     }
 
     /// Parses bytes (`file` names the source in errors).
     pub fn from_bytes(b: &[u8], file: &str) -> Result<PrtFile, PrtFileError> {
-        let bad = |what: String| PrtFileError::Format { file: file.into(), what };
+        let bad = |what: String| PrtFileError::Format {
+            file: file.into(),
+            what,
+        };
         if b.len() < 40 || &b[..8] != MAGIC {
-            return Err(bad("not a Velum .prt file (magic \"VELUMPRT\" missing)".into()));
+            return Err(bad(
+                "not a Velum .prt file (magic \"VELUMPRT\" missing)".into()
+            ));
         }
         let u = |k: usize| u32::from_le_bytes(b[8 + 4 * k..12 + 4 * k].try_into().unwrap());
-        let (version, bands, nv, nf, channels, rays, bounces, clen) = (u(0), u(1) as usize, u(2) as usize, u(3) as usize, u(4) as usize, u(5), u(6), u(7) as usize);
+        let (version, bands, nv, nf, channels, rays, bounces, clen) = (
+            u(0),
+            u(1) as usize,
+            u(2) as usize,
+            u(3) as usize,
+            u(4) as usize,
+            u(5),
+            u(6),
+            u(7) as usize,
+        );
         if version != VERSION {
             return Err(bad(format!("version {version}: expected {VERSION}")));
         }
         if !(1..=64).contains(&bands) || !(channels == 1 || channels == 3) {
-            return Err(bad(format!("bands {bands}, channels {channels}: expected 1–64 bands and 1 or 3 channels")));
+            return Err(bad(format!(
+                "bands {bands}, channels {channels}: expected 1–64 bands and 1 or 3 channels"
+            )));
         }
         let n = bands * bands;
         let need = 40usize
@@ -136,20 +164,34 @@ impl PrtFile {
             .and_then(|x| x.checked_add(nv.checked_mul(channels * n * 4)?))
             .ok_or_else(|| bad("sizes overflow".into()))?;
         if b.len() != need {
-            return Err(bad(format!("{} bytes: expected {need} for {nv} vertices, {nf} triangles, {bands} bands, {channels} channels", b.len())));
+            return Err(bad(format!(
+                "{} bytes: expected {need} for {nv} vertices, {nf} triangles, {bands} bands, {channels} channels",
+                b.len()
+            )));
         }
         let mut at = 40;
-        let convention = String::from_utf8(b[at..at + clen].to_vec()).map_err(|_| bad("convention text is not UTF-8".into()))?;
+        let convention = String::from_utf8(b[at..at + clen].to_vec())
+            .map_err(|_| bad("convention text is not UTF-8".into()))?;
         at += clen;
         let mut f32s = |count: usize| {
-            let v: Vec<f32> = b[at..at + 4 * count].chunks_exact(4).map(|c| f32::from_le_bytes(c.try_into().unwrap())).collect();
+            let v: Vec<f32> = b[at..at + 4 * count]
+                .chunks_exact(4)
+                .map(|c| f32::from_le_bytes(c.try_into().unwrap()))
+                .collect();
             at += 4 * count;
             v
         };
-        let vec3 = |v: Vec<f32>| v.chunks_exact(3).map(|c| Vec3::new(c[0], c[1], c[2])).collect::<Vec<_>>();
+        let vec3 = |v: Vec<f32>| {
+            v.chunks_exact(3)
+                .map(|c| Vec3::new(c[0], c[1], c[2]))
+                .collect::<Vec<_>>()
+        };
         let positions = vec3(f32s(3 * nv));
         let normals = vec3(f32s(3 * nv));
-        let albedo = f32s(3 * nv).chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect();
+        let albedo = f32s(3 * nv)
+            .chunks_exact(3)
+            .map(|c| [c[0], c[1], c[2]])
+            .collect();
         let kind = b[at..at + nv].to_vec();
         let role = b[at + nv..at + 2 * nv].to_vec();
         at += 2 * nv;
@@ -158,20 +200,45 @@ impl PrtFile {
             .map(|c| [0, 1, 2].map(|k| u32::from_le_bytes(c[4 * k..4 * k + 4].try_into().unwrap())))
             .collect();
         at += 12 * nf;
-        if let Some((k, t)) = triangles.iter().enumerate().find(|(_, t)| t.iter().any(|&i| i as usize >= nv)) {
-            return Err(bad(format!("triangle {k} has indices {t:?}: expected < {nv}")));
+        if let Some((k, t)) = triangles
+            .iter()
+            .enumerate()
+            .find(|(_, t)| t.iter().any(|&i| i as usize >= nv))
+        {
+            return Err(bad(format!(
+                "triangle {k} has indices {t:?}: expected < {nv}"
+            )));
         }
-        let coefficients: Vec<f32> = b[at..].chunks_exact(4).map(|c| f32::from_le_bytes(c.try_into().unwrap())).collect();
+        let coefficients: Vec<f32> = b[at..]
+            .chunks_exact(4)
+            .map(|c| f32::from_le_bytes(c.try_into().unwrap()))
+            .collect();
         if let Some(k) = coefficients.iter().position(|c| !c.is_finite()) {
             return Err(bad(format!("coefficient {k} is not finite")));
         }
-        Ok(PrtFile { bands, channels, rays, bounces, convention, positions, normals, albedo, kind, role, triangles, coefficients })
+        Ok(PrtFile {
+            bands,
+            channels,
+            rays,
+            bounces,
+            convention,
+            positions,
+            normals,
+            albedo,
+            kind,
+            role,
+            triangles,
+            coefficients,
+        })
     }
 
     /// Reads a file.
     pub fn read(path: &Path) -> Result<PrtFile, PrtFileError> {
         let file = path.display().to_string();
-        let b = std::fs::read(path).map_err(|source| PrtFileError::Io { file: file.clone(), source })?;
+        let b = std::fs::read(path).map_err(|source| PrtFileError::Io {
+            file: file.clone(),
+            source,
+        })?;
         PrtFile::from_bytes(&b, &file)
     }
 }

@@ -140,11 +140,17 @@ pub struct PrtReport {
 pub fn compute(mesh: &Mesh, options: &PrtOptions) -> Result<(Transfer, PrtReport), PrtError> {
     let start = Instant::now();
     if options.bands == 0 || options.bands > 16 {
-        return Err(PrtError::Option(format!("bands {}: expected 1 to 16", options.bands)));
+        return Err(PrtError::Option(format!(
+            "bands {}: expected 1 to 16",
+            options.bands
+        )));
     }
     let needs_rays = options.transfer != TransferKind::Duo;
     if needs_rays && (options.rays == 0 || options.rays > 1 << 20) {
-        return Err(PrtError::Option(format!("rays {}: expected 1 to 1048576 per vertex", options.rays)));
+        return Err(PrtError::Option(format!(
+            "rays {}: expected 1 to 1048576 per vertex",
+            options.rays
+        )));
     }
     let bounces = match options.transfer {
         TransferKind::Dsi => options.bounces.max(1),
@@ -174,16 +180,34 @@ pub fn compute(mesh: &Mesh, options: &PrtOptions) -> Result<(Transfer, PrtReport
     let mut transfer = duo::duo_transfer(&mesh.normals, options.bands);
     if shadowed.iter().any(|&s| s) {
         let t0 = Instant::now();
-        let caster: Box<dyn RayCaster> = build(options.accel, triangles_of(&mesh.positions, &mesh.triangles)?)?;
+        let caster: Box<dyn RayCaster> = build(
+            options.accel,
+            triangles_of(&mesh.positions, &mesh.triangles)?,
+        )?;
         report.build_s = t0.elapsed().as_secs_f64();
         report.accel = caster.name().to_string();
         let t1 = Instant::now();
         let origins = offset::ray_origins(mesh, options.offset);
-        let (vis, mean) = dsr::dsr_transfer(caster.as_ref(), mesh, &origins, &shadowed, options, &mut transfer);
+        let (vis, mean) = dsr::dsr_transfer(
+            caster.as_ref(),
+            mesh,
+            &origins,
+            &shadowed,
+            options,
+            &mut transfer,
+        );
         report.mean_visibility = mean;
         report.rays = vis;
         if bounces > 0 {
-            report.rays += dsi::interreflect(caster.as_ref(), mesh, &origins, &shadowed, options, bounces, &mut transfer);
+            report.rays += dsi::interreflect(
+                caster.as_ref(),
+                mesh,
+                &origins,
+                &shadowed,
+                options,
+                bounces,
+                &mut transfer,
+            );
         }
         report.cast_s = t1.elapsed().as_secs_f64();
         report.rays_per_s = report.rays as f64 / report.cast_s.max(1e-9);

@@ -31,7 +31,12 @@ pub fn epsilon_m(mesh: &Mesh) -> f32 {
 pub fn ray_origins(mesh: &Mesh, mode: OffsetMode) -> Vec<Vec3> {
     let eps = epsilon_m(mesh);
     match mode {
-        OffsetMode::Normal => mesh.positions.iter().zip(&mesh.normals).map(|(p, n)| *p + *n * eps).collect(),
+        OffsetMode::Normal => mesh
+            .positions
+            .iter()
+            .zip(&mesh.normals)
+            .map(|(p, n)| *p + *n * eps)
+            .collect(),
         OffsetMode::CornerAware => {
             let (ids, count) = weld(&mesh.positions, eps * 0.25);
             let m = welded_face_normals(&mesh.positions, &mesh.triangles, &ids, count);

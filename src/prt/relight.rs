@@ -35,17 +35,30 @@ pub fn relight(prt: &PrtFile, sky: &ShCoefficients) -> Vec<[f32; 3]> {
 
 /// Writes vertex colours as PLY (by extension `.ply`) or CSV (anything else), atomically.
 pub fn write_colours(path: &Path, prt: &PrtFile, colours: &[[f32; 3]]) -> std::io::Result<()> {
-    let ply = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("ply"));
+    let ply = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("ply"));
     write_atomically(path, |w| {
         if ply {
-            writeln!(w, "ply\nformat ascii 1.0\ncomment Velum relight: linear RGB exit radiance (Y in cd/m2), albedo * sum T_i L_i")?;
+            writeln!(
+                w,
+                "ply\nformat ascii 1.0\ncomment Velum relight: linear RGB exit radiance (Y in cd/m2), albedo * sum T_i L_i"
+            )?;
             writeln!(w, "element vertex {}", prt.positions.len())?;
             for p in ["x", "y", "z", "nx", "ny", "nz", "red", "green", "blue"] {
                 writeln!(w, "property float {p}")?;
             }
-            writeln!(w, "element face {}\nproperty list uchar uint vertex_indices\nend_header", prt.triangles.len())?;
+            writeln!(
+                w,
+                "element face {}\nproperty list uchar uint vertex_indices\nend_header",
+                prt.triangles.len()
+            )?;
             for ((p, n), c) in prt.positions.iter().zip(&prt.normals).zip(colours) {
-                writeln!(w, "{} {} {} {} {} {} {} {} {}", p.x, p.y, p.z, n.x, n.y, n.z, c[0], c[1], c[2])?;
+                writeln!(
+                    w,
+                    "{} {} {} {} {} {} {} {} {}",
+                    p.x, p.y, p.z, n.x, n.y, n.z, c[0], c[1], c[2]
+                )?;
             }
             for t in &prt.triangles {
                 writeln!(w, "3 {} {} {}", t[0], t[1], t[2])?;

@@ -25,7 +25,13 @@ pub struct TierOptions {
 impl Default for TierOptions {
     /// 38 tiers × 480 segments: 4·480·(38 + 2) = 76,800 triangles (tiers, floor, back wall).
     fn default() -> Self {
-        TierOptions { tiers: 38, segments: 480, inner_radius_m: 10.0, tread_m: 0.8, riser_m: 0.4 }
+        TierOptions {
+            tiers: 38,
+            segments: 480,
+            inner_radius_m: 10.0,
+            tread_m: 0.8,
+            riser_m: 0.4,
+        }
     }
 }
 
@@ -58,7 +64,12 @@ fn strip(
     let w = segments as u32 + 1;
     for r in 0..rows as u32 {
         for s in 0..segments as u32 {
-            let (a, b, c, d) = (base + r * w + s, base + r * w + s + 1, base + (r + 1) * w + s, base + (r + 1) * w + s + 1);
+            let (a, b, c, d) = (
+                base + r * w + s,
+                base + r * w + s + 1,
+                base + (r + 1) * w + s,
+                base + (r + 1) * w + s + 1,
+            );
             for t in [[a, b, d], [a, d, c]] {
                 push_facing(mesh, t);
             }
@@ -71,19 +82,32 @@ fn push_facing(mesh: &mut Mesh, t: [u32; 3]) {
     let [p0, p1, p2] = t.map(|i| mesh.positions[i as usize]);
     let f = (p1 - p0).cross(p2 - p0);
     let n = mesh.normals[t[0] as usize];
-    mesh.triangles.push(if f.dot(n) >= 0.0 { t } else { [t[0], t[2], t[1]] });
+    mesh.triangles.push(if f.dot(n) >= 0.0 {
+        t
+    } else {
+        [t[0], t[2], t[1]]
+    });
 }
 
 fn part(mesh: &mut Mesh, name: &str, role: Role) -> u32 {
-    mesh.parts.push(Part { name: name.into(), role, albedo: [0.6, 0.55, 0.5] });
+    mesh.parts.push(Part {
+        name: name.into(),
+        role,
+        albedo: [0.6, 0.55, 0.5],
+    });
     (mesh.parts.len() - 1) as u32
 }
 
 /// The stepped-tier mesh: risers face the centre, treads face up, a floor under everything
 /// out to the back wall, the wall facing the centre. Every crease has split vertices.
 pub fn stepped_tiers(o: &TierOptions) -> Result<Mesh, String> {
-    if o.tiers == 0 || o.segments < 2 || !(o.inner_radius_m > 0.0 && o.tread_m > 0.0 && o.riser_m > 0.0) {
-        return Err(format!("tier mesh {o:?}: expected ≥ 1 tier, ≥ 2 segments and positive sizes"));
+    if o.tiers == 0
+        || o.segments < 2
+        || !(o.inner_radius_m > 0.0 && o.tread_m > 0.0 && o.riser_m > 0.0)
+    {
+        return Err(format!(
+            "tier mesh {o:?}: expected ≥ 1 tier, ≥ 2 segments and positive sizes"
+        ));
     }
     let mut m = Mesh::default();
     let pi = std::f32::consts::PI;
@@ -93,15 +117,43 @@ pub fn stepped_tiers(o: &TierOptions) -> Result<Mesh, String> {
     for k in 0..o.tiers {
         let r = o.inner_radius_m + k as f32 * o.tread_m;
         let (y0, y1) = (k as f32 * o.riser_m, (k + 1) as f32 * o.riser_m);
-        strip(&mut m, tiers, 1, o.segments, |t, a| at(r, y0 + t * (y1 - y0), a), inward);
-        strip(&mut m, tiers, 1, o.segments, |t, a| at(r + t * o.tread_m, y1, a), |_| Vec3::Y);
+        strip(
+            &mut m,
+            tiers,
+            1,
+            o.segments,
+            |t, a| at(r, y0 + t * (y1 - y0), a),
+            inward,
+        );
+        strip(
+            &mut m,
+            tiers,
+            1,
+            o.segments,
+            |t, a| at(r + t * o.tread_m, y1, a),
+            |_| Vec3::Y,
+        );
     }
     let back = o.inner_radius_m + o.tiers as f32 * o.tread_m;
     let top = (o.tiers + 2) as f32 * o.riser_m;
     let floor = part(&mut m, "floor", Role::Receiver);
-    strip(&mut m, floor, 2, o.segments, |t, a| at(0.02 * back + t * 0.98 * back, 0.0, a), |_| Vec3::Y);
+    strip(
+        &mut m,
+        floor,
+        2,
+        o.segments,
+        |t, a| at(0.02 * back + t * 0.98 * back, 0.0, a),
+        |_| Vec3::Y,
+    );
     let wall = part(&mut m, "wall", Role::Receiver);
-    strip(&mut m, wall, 2, o.segments, |t, a| at(back, t * top, a), inward);
+    strip(
+        &mut m,
+        wall,
+        2,
+        o.segments,
+        |t, a| at(back, t * top, a),
+        inward,
+    );
     m.finish("stepped tiers").map_err(|e| e.to_string())?;
     Ok(m)
 }
@@ -111,7 +163,14 @@ pub fn plane(size_m: f32, n: usize) -> Mesh {
     let mut m = Mesh::default();
     let p = part(&mut m, "plane", Role::Receiver);
     let h = size_m / 2.0;
-    strip(&mut m, p, n.max(1), n.max(1), |t, a| Vec3::new(-h + a * size_m, 0.0, -h + t * size_m), |_| Vec3::Y);
+    strip(
+        &mut m,
+        p,
+        n.max(1),
+        n.max(1),
+        |t, a| Vec3::new(-h + a * size_m, 0.0, -h + t * size_m),
+        |_| Vec3::Y,
+    );
     let _ = m.finish("plane");
     m
 }
@@ -166,9 +225,23 @@ pub fn corner(size_m: f32, n: usize) -> Mesh {
     let mut m = Mesh::default();
     let f = part(&mut m, "floor", Role::Receiver);
     let h = size_m / 2.0;
-    strip(&mut m, f, n, n, |t, a| Vec3::new(-h + a * size_m, 0.0, t * size_m), |_| Vec3::Y);
+    strip(
+        &mut m,
+        f,
+        n,
+        n,
+        |t, a| Vec3::new(-h + a * size_m, 0.0, t * size_m),
+        |_| Vec3::Y,
+    );
     let w = part(&mut m, "wall", Role::Receiver);
-    strip(&mut m, w, n, n, |t, a| Vec3::new(-h + a * size_m, t * size_m, 0.0), |_| Vec3::Z);
+    strip(
+        &mut m,
+        w,
+        n,
+        n,
+        |t, a| Vec3::new(-h + a * size_m, t * size_m, 0.0),
+        |_| Vec3::Z,
+    );
     let _ = m.finish("corner");
     m
 }
@@ -181,7 +254,11 @@ mod tests {
     fn default_tier_mesh_has_76800_triangles() {
         let o = TierOptions::default();
         assert_eq!(o.triangle_count(), 76_800);
-        let small = TierOptions { tiers: 3, segments: 8, ..o };
+        let small = TierOptions {
+            tiers: 3,
+            segments: 8,
+            ..o
+        };
         let m = stepped_tiers(&small).unwrap();
         assert_eq!(m.triangles.len(), small.triangle_count());
         // Every face agrees with its vertex normals.

@@ -64,7 +64,8 @@ pub fn load(path: &Path, options: &LoadOptions) -> Result<Mesh, SceneError> {
         None => doc.nodes().collect(),
     };
     let base = options.transform.unwrap_or(Mat4::IDENTITY);
-    let mut stack: Vec<(gltf::Node, Mat4, Option<Role>)> = roots.into_iter().map(|n| (n, base, None)).collect();
+    let mut stack: Vec<(gltf::Node, Mat4, Option<Role>)> =
+        roots.into_iter().map(|n| (n, base, None)).collect();
     while let Some((node, parent, inherited)) = stack.pop() {
         let local = Mat4::from_cols_array_2d(&node.transform().matrix());
         let world = parent * local;
@@ -80,23 +81,32 @@ pub fn load(path: &Path, options: &LoadOptions) -> Result<Mesh, SceneError> {
                     continue;
                 }
                 let reader = prim.reader(|b| buffers.get(b.index()).map(|d| &d.0[..]));
-                let Some(pos) = reader.read_positions() else { continue };
-                let positions: Vec<Vec3> = pos.map(|p| world.transform_point3(Vec3::from(p))).collect();
-                let normals = reader
-                    .read_normals()
-                    .map(|n| n.map(|v| (normal_matrix * Vec3::from(v)).normalize_or_zero()).collect());
+                let Some(pos) = reader.read_positions() else {
+                    continue;
+                };
+                let positions: Vec<Vec3> =
+                    pos.map(|p| world.transform_point3(Vec3::from(p))).collect();
+                let normals = reader.read_normals().map(|n| {
+                    n.map(|v| (normal_matrix * Vec3::from(v)).normalize_or_zero())
+                        .collect()
+                });
                 let uvs = reader.read_tex_coords(0).map(|t| t.into_f32().collect());
                 let idx: Vec<u32> = match reader.read_indices() {
                     Some(i) => i.into_u32().collect(),
                     None => (0..positions.len() as u32).collect(),
                 };
-                let mut triangles: Vec<[u32; 3]> = idx.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect();
+                let mut triangles: Vec<[u32; 3]> =
+                    idx.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect();
                 if world.determinant() < 0.0 {
                     for t in &mut triangles {
                         t.swap(1, 2);
                     }
                 }
-                let name = if node_name.is_empty() { format!("{mesh_name}#{k}") } else { format!("{node_name}#{k}") };
+                let name = if node_name.is_empty() {
+                    format!("{mesh_name}#{k}")
+                } else {
+                    format!("{node_name}#{k}")
+                };
                 let role = options.role_for(&[&node_name, &mesh_name, &name], node_role);
                 let f = prim.material().pbr_metallic_roughness().base_color_factor();
                 let albedo = if prim.material().index().is_some() {
@@ -104,7 +114,14 @@ pub fn load(path: &Path, options: &LoadOptions) -> Result<Mesh, SceneError> {
                 } else {
                     options.default_albedo.unwrap_or([0.5; 3])
                 };
-                mesh.push_part(&file, Part { name, role, albedo }, positions, normals, uvs, triangles)?;
+                mesh.push_part(
+                    &file,
+                    Part { name, role, albedo },
+                    positions,
+                    normals,
+                    uvs,
+                    triangles,
+                )?;
             }
         }
         for c in node.children() {

@@ -83,19 +83,34 @@ impl Mesh {
         if let Some((i, p)) = positions.iter().enumerate().find(|(_, p)| !p.is_finite()) {
             return Err(SceneError::Invalid {
                 file: file.into(),
-                what: format!("part '{}' vertex {i} has position {p}: expected finite coordinates", part.name),
+                what: format!(
+                    "part '{}' vertex {i} has position {p}: expected finite coordinates",
+                    part.name
+                ),
             });
         }
-        if let Some((k, t)) = triangles.iter().enumerate().find(|(_, t)| t.iter().any(|&i| i as usize >= nv)) {
+        if let Some((k, t)) = triangles
+            .iter()
+            .enumerate()
+            .find(|(_, t)| t.iter().any(|&i| i as usize >= nv))
+        {
             return Err(SceneError::Invalid {
                 file: file.into(),
-                what: format!("part '{}' triangle {k} has indices {t:?}: expected < {nv} vertices", part.name),
+                what: format!(
+                    "part '{}' triangle {k} has indices {t:?}: expected < {nv} vertices",
+                    part.name
+                ),
             });
         }
-        if normals.as_ref().is_some_and(|n| n.len() != nv) || uvs.as_ref().is_some_and(|u| u.len() != nv) {
+        if normals.as_ref().is_some_and(|n| n.len() != nv)
+            || uvs.as_ref().is_some_and(|u| u.len() != nv)
+        {
             return Err(SceneError::Invalid {
                 file: file.into(),
-                what: format!("part '{}' has attribute arrays of different lengths", part.name),
+                what: format!(
+                    "part '{}' has attribute arrays of different lengths",
+                    part.name
+                ),
             });
         }
         let had_uvs = self.uvs.is_some() || self.positions.is_empty();
@@ -106,9 +121,11 @@ impl Mesh {
         let part_index = self.parts.len() as u32;
         self.parts.push(part);
         self.positions.extend(&positions);
-        self.normals.extend(normals.unwrap_or_else(|| vec![Vec3::ZERO; nv]));
+        self.normals
+            .extend(normals.unwrap_or_else(|| vec![Vec3::ZERO; nv]));
         self.vertex_part.extend(std::iter::repeat_n(part_index, nv));
-        self.triangles.extend(triangles.into_iter().map(|t| t.map(|i| i + base)));
+        self.triangles
+            .extend(triangles.into_iter().map(|t| t.map(|i| i + base)));
         Ok(())
     }
 
@@ -121,7 +138,11 @@ impl Mesh {
         self.triangles.retain(|t| {
             let [a, b, c] = t.map(|i| p[i as usize]);
             let area2 = (b - a).cross(c - a).length();
-            t[0] != t[1] && t[1] != t[2] && t[0] != t[2] && area2 > 1e-12 * (b - a).length_squared().max((c - a).length_squared()) && area2 > 0.0
+            t[0] != t[1]
+                && t[1] != t[2]
+                && t[0] != t[2]
+                && area2 > 1e-12 * (b - a).length_squared().max((c - a).length_squared())
+                && area2 > 0.0
         });
         stats.degenerate_dropped = before - self.triangles.len();
         if self.triangles.is_empty() {
@@ -152,6 +173,8 @@ impl Mesh {
 
     /// Largest absolute coordinate (for float-error-aware offsets).
     pub fn max_abs_coordinate(&self) -> f32 {
-        self.positions.iter().fold(0.0f32, |m, p| m.max(p.abs().max_element()))
+        self.positions
+            .iter()
+            .fold(0.0f32, |m, p| m.max(p.abs().max_element()))
     }
 }

@@ -40,7 +40,11 @@ pub fn load(path: &Path, options: &LoadOptions) -> Result<Mesh, SceneError> {
         });
         let uvs = (m.texcoords.len() / 2 == positions.len() && !m.texcoords.is_empty())
             .then(|| m.texcoords.chunks_exact(2).map(|t| [t[0], t[1]]).collect());
-        let triangles = m.indices.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect();
+        let triangles = m
+            .indices
+            .chunks_exact(3)
+            .map(|c| [c[0], c[1], c[2]])
+            .collect();
         let albedo = m
             .material_id
             .and_then(|i| materials.get(i))
@@ -48,7 +52,18 @@ pub fn load(path: &Path, options: &LoadOptions) -> Result<Mesh, SceneError> {
             .or(options.default_albedo)
             .unwrap_or([0.5; 3]);
         let role = options.role_for(&[&model.name], None);
-        mesh.push_part(&file, Part { name: model.name.clone(), role, albedo }, positions, normals, uvs, triangles)?;
+        mesh.push_part(
+            &file,
+            Part {
+                name: model.name.clone(),
+                role,
+                albedo,
+            },
+            positions,
+            normals,
+            uvs,
+            triangles,
+        )?;
     }
     mesh.finish(&file)?;
     Ok(mesh)

@@ -59,16 +59,26 @@ pub fn load(path: &Path) -> Result<Mesh, SceneError> {
         message: e.to_string(),
     })?;
     if scene.part.is_empty() {
-        return Err(SceneError::Invalid { file, what: "no [[part]] entries: expected at least one".into() });
+        return Err(SceneError::Invalid {
+            file,
+            what: "no [[part]] entries: expected at least one".into(),
+        });
     }
     let dir = path.parent().unwrap_or(Path::new("."));
     let mut out = Mesh::default();
     for (k, p) in scene.part.iter().enumerate() {
         let scale = p.scale.unwrap_or(1.0);
         if !(scale.is_finite() && scale > 0.0) || !p.translate.iter().all(|v| v.is_finite()) {
-            return Err(SceneError::Invalid { file, what: format!("part {k}: scale {scale} / translate {:?}: expected a positive scale and finite offsets", p.translate) });
+            return Err(SceneError::Invalid {
+                file,
+                what: format!(
+                    "part {k}: scale {scale} / translate {:?}: expected a positive scale and finite offsets",
+                    p.translate
+                ),
+            });
         }
-        let transform = Mat4::from_translation(Vec3::from(p.translate)) * Mat4::from_scale(Vec3::splat(scale));
+        let transform =
+            Mat4::from_translation(Vec3::from(p.translate)) * Mat4::from_scale(Vec3::splat(scale));
         let options = LoadOptions {
             roles: scene.roles.clone(),
             default_role: p.role,
@@ -82,18 +92,34 @@ pub fn load(path: &Path) -> Result<Mesh, SceneError> {
             }
             (None, Some(g)) if g == "tiers" => {
                 let mut o = TierOptions::default();
-                if let Some(s) = p.segments { o.segments = s; }
-                if let Some(t) = p.tiers { o.tiers = t; }
-                let mut m = stepped_tiers(&o).map_err(|what| SceneError::Invalid { file: file.clone(), what })?;
+                if let Some(s) = p.segments {
+                    o.segments = s;
+                }
+                if let Some(t) = p.tiers {
+                    o.tiers = t;
+                }
+                let mut m = stepped_tiers(&o).map_err(|what| SceneError::Invalid {
+                    file: file.clone(),
+                    what,
+                })?;
                 for part in &mut m.parts {
                     part.role = options.role_for(&[&part.name], None);
-                    if let Some(a) = p.albedo { part.albedo = a; }
+                    if let Some(a) = p.albedo {
+                        part.albedo = a;
+                    }
                 }
-                for q in &mut m.positions { *q = transform.transform_point3(*q); }
+                for q in &mut m.positions {
+                    *q = transform.transform_point3(*q);
+                }
                 m
             }
             _ => {
-                return Err(SceneError::Invalid { file, what: format!("part {k}: expected exactly one of file = \"…\" or generate = \"tiers\"") });
+                return Err(SceneError::Invalid {
+                    file,
+                    what: format!(
+                        "part {k}: expected exactly one of file = \"…\" or generate = \"tiers\""
+                    ),
+                });
             }
         };
         append(&mut out, mesh);
@@ -114,7 +140,9 @@ pub fn append(out: &mut Mesh, m: Mesh) {
     }
     out.positions.extend(m.positions);
     out.normals.extend(m.normals);
-    out.vertex_part.extend(m.vertex_part.into_iter().map(|p| p + part_base));
+    out.vertex_part
+        .extend(m.vertex_part.into_iter().map(|p| p + part_base));
     out.parts.extend(m.parts);
-    out.triangles.extend(m.triangles.into_iter().map(|t| t.map(|i| i + base)));
+    out.triangles
+        .extend(m.triangles.into_iter().map(|t| t.map(|i| i + base)));
 }

@@ -47,7 +47,12 @@ pub fn weld(positions: &[Vec3], tolerance: f32) -> (Vec<u32>, usize) {
 
 /// Normalised sum of the unit face normals of every triangle touching each welded position,
 /// per vertex (zero where the faces cancel).
-pub fn welded_face_normals(positions: &[Vec3], triangles: &[[u32; 3]], ids: &[u32], count: usize) -> Vec<Vec3> {
+pub fn welded_face_normals(
+    positions: &[Vec3],
+    triangles: &[[u32; 3]],
+    ids: &[u32],
+    count: usize,
+) -> Vec<Vec3> {
     let mut sum = vec![Vec3::ZERO; count];
     for t in triangles {
         let [a, b, c] = t.map(|i| positions[i as usize]);
@@ -60,7 +65,9 @@ pub fn welded_face_normals(positions: &[Vec3], triangles: &[[u32; 3]], ids: &[u3
             }
         }
     }
-    ids.iter().map(|&id| sum[id as usize].normalize_or_zero()).collect()
+    ids.iter()
+        .map(|&id| sum[id as usize].normalize_or_zero())
+        .collect()
 }
 
 #[cfg(test)]
@@ -69,7 +76,12 @@ mod tests {
 
     #[test]
     fn split_vertices_weld() {
-        let p = [Vec3::ZERO, Vec3::new(1e-7, 0.0, 0.0), Vec3::X, Vec3::new(1.0, 0.0, 1e-7)];
+        let p = [
+            Vec3::ZERO,
+            Vec3::new(1e-7, 0.0, 0.0),
+            Vec3::X,
+            Vec3::new(1.0, 0.0, 1e-7),
+        ];
         let (ids, n) = weld(&p, 1e-5);
         assert_eq!(n, 2);
         assert_eq!(ids[0], ids[1]);
