@@ -2,6 +2,7 @@
 //! 512 rays per vertex on the 76,800-triangle mesh for a fixed subset of vertices (every 64th:
 //! the full run is in BENCHMARKS.md from `velum prt --json`), BVH packets vs single rays vs the
 //! uniform grid on the same rays, structure builds, and relighting.
+#![allow(clippy::needless_range_loop)]
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use glam::Vec3;

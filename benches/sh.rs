@@ -1,5 +1,6 @@
 //! SH throughput: projection of a 2048×1024 probe (3 and 9 bands), basis evaluation at l = 100,
 //! rotation of 9 bands. Figures go to BENCHMARKS.md.
+#![allow(clippy::needless_range_loop)]
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use std::hint::black_box;

@@ -1,6 +1,7 @@
 //! The BVH (single rays and 8-ray packets) and the uniform grid against brute force over every
 //! triangle, on the stepped-tier mesh: the same occlusion answer for every ray, the same
 //! closest hit.
+#![allow(clippy::needless_range_loop)]
 
 use glam::Vec3;
 use velum::accel::{Bvh, Grid, RayCaster, Triangle, triangles_of};

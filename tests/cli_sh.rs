@@ -1,5 +1,6 @@
 //! `velum sh project` as a user runs it: documented keys, the sun excluded from metadata, and
 //! refusals that name the problem.
+#![allow(clippy::needless_range_loop)]
 
 use std::process::Command;
 use velum::io::exr::{ExrPrecision, write_rgb};

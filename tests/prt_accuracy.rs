@@ -2,6 +2,7 @@
 //! the visible fraction is 0.5 at the bottom of a hemispherical bowl and on a 90° crease, Monte
 //! Carlo error falls with the ray count, threads and structures do not change a bit, interreflection
 //! adds light, and relighting matches brute-force integration of sky × cosine × visibility.
+#![allow(clippy::needless_range_loop)]
 
 use glam::Vec3;
 use velum::accel::{AccelKind, Bvh, RayCaster, triangles_of};

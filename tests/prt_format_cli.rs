@@ -1,5 +1,6 @@
 //! The `.prt` file round-trips and refuses damage by name; `velum prt` and `velum relight` as a
 //! user runs them (documented JSON keys, PLY/CSV output, bad input refused without output).
+#![allow(clippy::needless_range_loop)]
 
 use std::process::Command;
 use velum::prt::format::PrtFile;

@@ -1,6 +1,7 @@
 //! Scene input as users give it: OBJ with roles by object name and MTL albedo, glTF with node
 //! extras and transforms, a scene TOML, missing normals generated, degenerate input refused or
 //! cleaned with the count, welding of split vertices.
+#![allow(clippy::needless_range_loop)]
 
 use std::io::Write;
 use velum::scene::weld::weld;

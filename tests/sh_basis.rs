@@ -1,6 +1,7 @@
 //! The SH basis against independent truth: a 60-digit mpmath reference (tests/data/
 //! make_sh_reference.py, from mpmath's complex spherharm, not Velum's recurrence) up to l = 100
 //! near both poles, and orthonormality by Gauss–Legendre × uniform-φ quadrature.
+#![allow(clippy::needless_range_loop)]
 
 use velum::sh::{ShBasis, index};
 

@@ -1,6 +1,7 @@
 //! Projection, reconstruction, rotation, irradiance and exports against independent truth:
 //! known closed-form coefficients, direct integration over the panorama, re-projection of a
 //! rotated map, and the three.js / Unity evaluation formulas written out independently.
+#![allow(clippy::needless_range_loop)]
 
 use glam::Vec3;
 use std::f64::consts::PI;
