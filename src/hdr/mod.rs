@@ -1,7 +1,26 @@
 //! High dynamic range: exposure (the physical camera's EV100), tone mapping to displayable
-//! 8-bit images, and (in later files) merging LDR brackets into radiance maps.
+//! 8-bit images, and LDR brackets ↔ radiance maps.
 //!
-//! Works on plain linear-RGB pixel slices; knows nothing of skies or meshes.
+//! - [`exposure`]: EV100 ↔ luminance, the physical camera, log-average metering.
+//! - [`tonemap`]: operators (linear, Reinhard, ACES, AgX) and 8-bit sRGB output.
+//! - [`response`]: camera response curves `g(z) = ln X`, Debevec–Malik recovery, CSV.
+//! - [`ldr`]: bracket images as 8/16-bit integer codes; [`exif`]: their camera settings.
+//! - [`sidecar`]: the JSON list of brackets and exposures.
+//! - [`align`]: median-threshold-bitmap alignment of hand-held brackets (Ward 2003).
+//! - [`merge`]: the per-channel weighted merge with clip handling and flags.
+//! - [`absolute`]: scaling a merge to cd/m² from EV100 or a reference luminance.
+//! - [`brackets`]: virtual brackets of an HDR probe through a response (also exposure matching:
+//!   what a camera at a given EV100 would record).
+//!
+//! Works on plain pixel slices; knows nothing of skies or meshes.
 
+pub mod absolute;
+pub mod align;
+pub mod brackets;
+pub mod exif;
 pub mod exposure;
+pub mod ldr;
+pub mod merge;
+pub mod response;
+pub mod sidecar;
 pub mod tonemap;

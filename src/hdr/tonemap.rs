@@ -2,7 +2,8 @@
 //!
 //! The same operators run in the studio's shader (`shaders/`), so a PNG preview and the studio
 //! agree. All operators take the exposed signal `x = L · exposure_scale(EV100)` (1.0 = sensor
-//! saturation) per channel and return display-linear values in [0, 1].
+//! saturation) per channel and return display-linear values in [0, 1]. AgX works on the RGB
+//! triple (its inset matrix mixes channels); the others channel by channel.
 
 use rayon::prelude::*;
 
@@ -21,6 +22,45 @@ pub enum Operator {
     /// ACES filmic fit (Narkowicz 2015), applied to 0.6 × x as in the original fit.
     #[default]
     Aces,
+    /// AgX (Troy Sobotka's, as in Blender 4), in Benjamin Wrensch's polynomial fit ("Minimal
+    /// AgX", 2023): inset matrix, log2 encoding over [−12.47, +4.03] stops around middle grey
+    /// 0.18, the base-contrast sigmoid, outset matrix, and a 2.2 display EOTF. Desaturates
+    /// bright colours towards white instead of skewing their hue, so a sun stays white.
+    Agx,
+}
+
+/// AgX inset matrix (rows), Rec.709 → AgX working space.
+const AGX_INSET: [[f32; 3]; 3] = [
+    [0.842_479_06, 0.078_433_6, 0.079_223_745],
+    [0.042_328_242, 0.878_468_6, 0.079_166_13],
+    [0.042_375_655, 0.078_433_6, 0.879_142_97],
+];
+/// AgX outset matrix (rows), the inverse of the inset.
+const AGX_OUTSET: [[f32; 3]; 3] = [
+    [1.196_879, -0.098_020_88, -0.099_029_74],
+    [-0.052_896_85, 1.151_903_1, -0.098_961_18],
+    [-0.052_971_635, -0.098_043_45, 1.151_073_7],
+];
+const AGX_MIN_EV: f32 = -12.473_93;
+const AGX_MAX_EV: f32 = 4.026_069;
+
+#[inline]
+fn mat3(m: &[[f32; 3]; 3], v: [f32; 3]) -> [f32; 3] {
+    std::array::from_fn(|r| m[r][0] * v[0] + m[r][1] * v[1] + m[r][2] * v[2])
+}
+
+/// AgX of an exposed RGB triple → display-linear [0, 1].
+fn agx(rgb: [f32; 3]) -> [f32; 3] {
+    let v = mat3(&AGX_INSET, rgb.map(|x| if x.is_finite() { x.max(0.0) } else { f32::MAX }));
+    let v = v.map(|x| {
+        let e = x.max(1e-30).log2().clamp(AGX_MIN_EV, AGX_MAX_EV);
+        let t = (e - AGX_MIN_EV) / (AGX_MAX_EV - AGX_MIN_EV);
+        let t2 = t * t;
+        let t4 = t2 * t2;
+        15.5 * t4 * t2 - 40.14 * t4 * t + 31.96 * t4 - 6.868 * t2 * t + 0.4298 * t2 + 0.1191 * t
+            - 0.002_32
+    });
+    mat3(&AGX_OUTSET, v).map(|x| x.clamp(0.0, 1.0).powf(2.2))
 }
 
 impl Operator {
@@ -39,11 +79,21 @@ impl Operator {
                 let x = 0.6 * x;
                 (x * (2.51 * x + 0.03)) / (x * (2.43 * x + 0.59) + 0.14)
             }
+            Operator::Agx => agx([x; 3])[1],
         };
         if y.is_finite() {
             y.clamp(0.0, 1.0)
         } else {
             1.0
+        }
+    }
+
+    /// Maps one exposed RGB triple to display-linear [0, 1] (channel-mixing operators need it).
+    #[inline]
+    pub fn apply_rgb(self, rgb: [f32; 3]) -> [f32; 3] {
+        match self {
+            Operator::Agx => agx(rgb),
+            op => rgb.map(|x| op.apply(x)),
         }
     }
 
@@ -54,6 +104,7 @@ impl Operator {
             Operator::Reinhard => "reinhard",
             Operator::ReinhardExtended { .. } => "reinhard-extended",
             Operator::Aces => "aces",
+            Operator::Agx => "agx",
         }
     }
 }
@@ -64,9 +115,9 @@ pub fn tonemap_to_srgb8(pixels: &[[f32; 3]], exposure_scale: f32, operator: Oper
     out.par_chunks_mut(3)
         .zip(pixels.par_iter())
         .for_each(|(o, p)| {
+            let d = operator.apply_rgb(p.map(|v| v * exposure_scale));
             for c in 0..3 {
-                let v = srgb_encode(operator.apply(p[c] * exposure_scale));
-                o[c] = (v * 255.0 + 0.5) as u8;
+                o[c] = (srgb_encode(d[c]) * 255.0 + 0.5) as u8;
             }
         });
     out
@@ -83,6 +134,7 @@ mod tests {
             Operator::Reinhard,
             Operator::ReinhardExtended { white: 4.0 },
             Operator::Aces,
+            Operator::Agx,
         ] {
             assert_eq!(op.apply(0.0), 0.0, "{op:?}");
             let mut last = 0.0;
@@ -94,6 +146,18 @@ mod tests {
             assert!(op.apply(f32::INFINITY) <= 1.0 && op.apply(f32::NAN).is_finite());
         }
         assert!((Operator::ReinhardExtended { white: 4.0 }.apply(4.0) - 1.0).abs() < 1e-6);
+    }
+
+    #[test]
+    fn agx_keeps_grey_grey_and_desaturates_highlights() {
+        // Middle grey lands mid-range; a bright saturated red tends to white, not to pure red.
+        let g = Operator::Agx.apply_rgb([0.18; 3]);
+        assert!((g[0] - g[1]).abs() < 2e-3 && (g[1] - g[2]).abs() < 2e-3, "{g:?}");
+        assert!(g[1] > 0.1 && g[1] < 0.4, "{g:?}");
+        let hot = Operator::Agx.apply_rgb([50.0, 1.0, 1.0]);
+        assert!(hot[1] > 0.3 && hot[0] > 0.9, "{hot:?}");
+        let out = tonemap_to_srgb8(&[[1e12, 1e12, 1e12], [f32::NAN, 0.0, f32::INFINITY]], 1.0, Operator::Agx);
+        assert!(out[0] > 240 && out[1] > 240);
     }
 
     #[test]

@@ -1,0 +1,128 @@
+//! LDR bracket images as integer code values: 8- or 16-bit RGB read from PNG, JPEG or TIFF
+//! without conversion to float (the response curve is a function of the code), grey and alpha
+//! images folded to RGB, and the camera settings found in the file's EXIF.
+
+use std::path::Path;
+
+use super::exif::{CameraSettings, read_camera_settings};
+
+/// Integer code values of one image, interleaved RGB, row-major.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Codes {
+    /// 8-bit codes 0–255.
+    U8(Vec<u8>),
+    /// 16-bit codes 0–65535.
+    U16(Vec<u16>),
+}
+
+/// One bracket: its codes, size, source and camera settings.
+#[derive(Debug, Clone)]
+pub struct LdrImage {
+    /// Where it came from (for messages).
+    pub source: String,
+    /// Width in pixels.
+    pub width: usize,
+    /// Height in pixels.
+    pub height: usize,
+    /// Interleaved RGB code values.
+    pub codes: Codes,
+    /// EXIF exposure time, f-number and ISO, where the file has them.
+    pub camera: CameraSettings,
+}
+
+/// Why a bracket image could not be read.
+#[derive(Debug, thiserror::Error)]
+pub enum LdrError {
+    /// Filesystem error.
+    #[error("{file}: {source}")]
+    Io {
+        file: String,
+        source: std::io::Error,
+    },
+    /// Decoding failed (corrupt or unsupported file).
+    #[error("{file}: cannot decode image: {message}")]
+    Decode { file: String, message: String },
+    /// The file holds floating-point data: not a bracket.
+    #[error(
+        "{file}: holds {kind} samples; a bracket must be 8- or 16-bit integer codes (PNG, JPEG, TIFF)"
+    )]
+    NotIntegral { file: String, kind: String },
+}
+
+impl LdrImage {
+    /// 8-bit image from interleaved RGB codes.
+    pub fn from_u8(source: &str, width: usize, height: usize, rgb: Vec<u8>) -> LdrImage {
+        LdrImage {
+            source: source.into(),
+            width,
+            height,
+            codes: Codes::U8(rgb),
+            camera: CameraSettings::default(),
+        }
+    }
+
+    /// Bits per sample (8 or 16).
+    pub fn bits(&self) -> u32 {
+        match self.codes {
+            Codes::U8(_) => 8,
+            Codes::U16(_) => 16,
+        }
+    }
+
+    /// The codes reduced to 8 bits (16-bit values rounded to the nearest of 256 levels), as
+    /// response recovery works on 256 knots.
+    pub fn codes_u8(&self) -> std::borrow::Cow<'_, [u8]> {
+        match &self.codes {
+            Codes::U8(v) => std::borrow::Cow::Borrowed(v),
+            Codes::U16(v) => std::borrow::Cow::Owned(
+                v.iter()
+                    .map(|&x| ((u32::from(x) + 128) / 257) as u8)
+                    .collect(),
+            ),
+        }
+    }
+
+    /// Reads a PNG, JPEG or TIFF bracket, keeping its integer codes and its EXIF settings.
+    pub fn read(path: &Path) -> Result<LdrImage, LdrError> {
+        let file = path.display().to_string();
+        let img = image::ImageReader::open(path)
+            .map_err(|source| LdrError::Io {
+                file: file.clone(),
+                source,
+            })?
+            .with_guessed_format()
+            .map_err(|source| LdrError::Io {
+                file: file.clone(),
+                source,
+            })?
+            .decode()
+            .map_err(|e| LdrError::Decode {
+                file: file.clone(),
+                message: e.to_string(),
+            })?;
+        use image::DynamicImage as D;
+        let (width, height) = (img.width() as usize, img.height() as usize);
+        let codes = match img {
+            D::ImageLuma8(_) | D::ImageLumaA8(_) | D::ImageRgb8(_) | D::ImageRgba8(_) => {
+                Codes::U8(img.to_rgb8().into_raw())
+            }
+            D::ImageLuma16(_) | D::ImageLumaA16(_) | D::ImageRgb16(_) | D::ImageRgba16(_) => {
+                Codes::U16(img.to_rgb16().into_raw())
+            }
+            other => {
+                return Err(LdrError::NotIntegral {
+                    file,
+                    kind: format!("{:?}", other.color()),
+                });
+            }
+        };
+        let camera = read_camera_settings(path);
+        Ok(LdrImage {
+            source: file,
+            width,
+            height,
+            codes,
+            camera,
+        })
+    }
+}
