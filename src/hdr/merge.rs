@@ -9,10 +9,11 @@
 //!   takes the shortest exposure's ceiling (a lower bound), one black in every bracket the
 //!   longest exposure's floor (an upper bound); such pixels are counted and flagged in a mask.
 //!
-//! Weighting: the hat of the paper (`Weighting::Hat`), or the paper's hat times the squared
-//! slope `(dZ/d ln E)²` (`Weighting::Noise`, the default): with noise of constant size in code
-//! values, the variance of `g(Z)` is proportional to `g'(Z)²`, so this is the inverse-variance
-//! weight, and the hat keeps it falling to zero at the clip codes.
+//! Weighting: the hat of the paper (`Weighting::Hat`, the default), or the hat times the
+//! squared slope `(dZ/d ln E)²` (`Weighting::Noise`): with noise of constant size in code
+//! values the variance of `g(Z)` is proportional to `g'(Z)²`, so that is the inverse-variance
+//! weight. With shot noise, which grows with the signal, the plain hat did better in
+//! `tests/hdr_merge.rs` (0.016 vs 0.018 stop median at 1 EV spacing), hence the default.
 //!
 //! 16-bit inputs use the 256-knot curve interpolated at `code / 257`.
 
@@ -30,9 +31,9 @@ pub const MASK_BLACK: u8 = 2;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
 pub enum Weighting {
     /// Debevec & Malik's hat, `min(z, 255 − z)`.
+    #[default]
     Hat,
     /// The hat times `(dZ/d ln E)²`: inverse-variance under constant code noise.
-    #[default]
     Noise,
 }
 

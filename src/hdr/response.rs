@@ -314,6 +314,7 @@ pub fn hat_weight(z: usize) -> f64 {
 pub struct RecoverOptions {
     /// Smoothness weight λ on `g''` (relative to the data term averaged over 50 samples, so
     /// that the same λ means the same curve whatever `samples`; OpenCV's default is 10).
+    /// The default 30 gave the best merges on 1–3 EV spacings in `tests/hdr_merge.rs`.
     pub lambda: f64,
     /// Number of sample pixels per channel.
     pub samples: usize,
@@ -322,7 +323,7 @@ pub struct RecoverOptions {
 impl Default for RecoverOptions {
     fn default() -> Self {
         RecoverOptions {
-            lambda: 10.0,
+            lambda: 30.0,
             samples: 2000,
         }
     }
