@@ -2,8 +2,11 @@
 //! subcommand calls library code; nothing is computed here. This file holds the arguments that
 //! several subcommands share (where: [`PlaceArgs`], when: [`WhenArgs`]).
 
+pub mod brackets;
+pub mod merge;
 pub mod sites;
 pub mod sun;
+pub mod tonemap;
 
 use anyhow::{Result, bail};
 use chrono::{DateTime, NaiveDate, Utc};
@@ -28,6 +31,12 @@ pub enum Command {
     Sun(Box<sun::SunArgs>),
     /// List the bundled site presets.
     Sites(sites::SitesArgs),
+    /// Merge LDR brackets into an HDR radiance map (Debevec–Malik response recovery).
+    Merge(Box<merge::MergeArgs>),
+    /// Render virtual LDR brackets of an HDR probe, with the side-car `merge` reads.
+    Brackets(Box<brackets::BracketsArgs>),
+    /// Expose and tone-map an HDR image to an 8-bit PNG (or match a camera's exposure).
+    Tonemap(Box<tonemap::TonemapArgs>),
 }
 
 /// Where: a preset site, optionally overridden, or a bare latitude/longitude.
@@ -145,5 +154,8 @@ pub fn run() -> Result<()> {
     match cli.command {
         Command::Sun(args) => sun::run(&args),
         Command::Sites(args) => sites::run(&args),
+        Command::Merge(args) => merge::run(&args),
+        Command::Brackets(args) => brackets::run(&args),
+        Command::Tonemap(args) => tonemap::run(&args),
     }
 }

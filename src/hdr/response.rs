@@ -137,6 +137,15 @@ impl Response {
         ResponseCurve { g }
     }
 
+    /// A response by name (`srgb`, `filmic`) or a CSV file written by `--response-out`.
+    pub fn from_name_or_file(text: &str) -> Result<Response, ResponseError> {
+        match text.to_ascii_lowercase().as_str() {
+            "srgb" => Ok(Response::Srgb),
+            "filmic" => Ok(Response::FILMIC),
+            _ => Ok(Response::Table(ResponseCurve::read_csv(Path::new(text))?)),
+        }
+    }
+
     /// Short name for metadata.
     pub fn name(&self) -> String {
         match self {

@@ -1,0 +1,168 @@
+//! `velum brackets`: virtual LDR exposures of an HDR probe and the side-car `merge` reads.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result, bail};
+use clap::{Args, ValueEnum};
+
+use crate::hdr::brackets::{parse_ev_range, render_bracket, shutter_time_s};
+use crate::hdr::exif::{CameraSettings, insert_exif_into_jpeg};
+use crate::hdr::exposure::auto_ev100;
+use crate::hdr::response::Response;
+use crate::hdr::sidecar::{BracketEntry, FORMAT, Sidecar};
+use crate::io::atomic::write_bytes_atomically;
+use crate::io::ldr::write_png_rgb8;
+
+/// Image format of the brackets.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum BracketFormat {
+    /// 8-bit PNG (lossless: what a renderer writes).
+    Png,
+    /// JPEG (quality 95) with EXIF ExposureTime, FNumber and ISO, like a camera's.
+    Jpeg,
+}
+
+/// `velum brackets`.
+#[derive(Debug, Args)]
+pub struct BracketsArgs {
+    /// HDR probe (EXR, or Radiance .hdr), linear RGB in cd/m².
+    pub probe: PathBuf,
+    /// Exposure offsets in stops from the metered exposure: START:END:STEP or a list (−10 = 10 stops darker).
+    #[arg(long, allow_hyphen_values = true, default_value = "-10:+4:2")]
+    pub ev: String,
+    /// Camera response: `srgb`, `filmic` or a CSV curve (from `velum merge --response-out`).
+    #[arg(long, default_value = "srgb")]
+    pub response: String,
+    /// EV100 of offset 0 (default: metered from the probe's log-average luminance).
+    #[arg(long = "base-ev100", allow_negative_numbers = true)]
+    pub base_ev100: Option<f64>,
+    /// Aperture f-number recorded for the brackets (sets the shutter times).
+    #[arg(long = "f-number", default_value_t = 8.0)]
+    pub f_number: f64,
+    /// ISO recorded for the brackets.
+    #[arg(long, default_value_t = 100.0)]
+    pub iso: f64,
+    /// Image format.
+    #[arg(long, value_enum, default_value_t = BracketFormat::Png)]
+    pub format: BracketFormat,
+    /// Output folder (created if missing): one image per exposure and brackets.json.
+    #[arg(short = 'o', long)]
+    pub output: PathBuf,
+}
+
+/// Reads an HDR probe (EXR or .hdr), refusing non-finite pixels.
+pub fn read_hdr(path: &Path) -> Result<(usize, usize, Vec<[f32; 3]>)> {
+    let ext = path
+        .extension()
+        .map(|e| e.to_string_lossy().to_ascii_lowercase())
+        .unwrap_or_default();
+    if ext == "hdr" || ext == "pic" {
+        let (w, h, px) = crate::io::ldr::read_rgb_f32(path)?;
+        for (k, p) in px.iter().enumerate() {
+            if p.iter().any(|v| !v.is_finite() || *v < 0.0) {
+                bail!("{}: pixel ({}, {}) is {:?}: expected finite non-negative radiance", path.display(), k % w, k / w, p);
+            }
+        }
+        return Ok((w, h, px));
+    }
+    let img = crate::io::exr::read_rgb(path)?;
+    if let Some((k, p)) = img.pixels.iter().enumerate().find(|(_, p)| p.iter().any(|v| *v < 0.0)) {
+        bail!(
+            "{}: pixel ({}, {}) is {:?}: expected non-negative radiance",
+            path.display(),
+            k % img.width,
+            k / img.width,
+            p
+        );
+    }
+    Ok((img.width, img.height, img.pixels))
+}
+
+fn name_of(offset: f64) -> String {
+    if offset == offset.round() {
+        format!("ev{:+}", offset as i64)
+    } else {
+        format!("ev{offset:+}")
+    }
+}
+
+/// Runs `velum brackets`.
+pub fn run(args: &BracketsArgs) -> Result<()> {
+    let offsets = parse_ev_range(&args.ev)?;
+    let response = Response::from_name_or_file(&args.response)?;
+    if !(args.f_number > 0.0 && args.iso > 0.0) {
+        bail!("--f-number {} and --iso {} must be positive", args.f_number, args.iso);
+    }
+    let (w, h, pixels) = read_hdr(&args.probe)?;
+    let base = match args.base_ev100 {
+        Some(ev) => ev,
+        None => auto_ev100(&pixels, w),
+    };
+    std::fs::create_dir_all(&args.output)
+        .with_context(|| format!("{}: cannot create the output folder", args.output.display()))?;
+    let ext = match args.format {
+        BracketFormat::Png => "png",
+        BracketFormat::Jpeg => "jpg",
+    };
+    let mut entries = Vec::new();
+    for &offset in &offsets {
+        // +1 stop of exposure = one EV100 lower.
+        let ev100 = base - offset;
+        let codes = render_bracket(&pixels, ev100, &response);
+        let t = shutter_time_s(ev100, args.f_number, args.iso);
+        let file = format!("{}.{ext}", name_of(offset));
+        let path = args.output.join(&file);
+        match args.format {
+            BracketFormat::Png => write_png_rgb8(&path, w, h, &codes)?,
+            BracketFormat::Jpeg => {
+                let mut jpeg = Vec::new();
+                image::codecs::jpeg::JpegEncoder::new_with_quality(&mut jpeg, 95)
+                    .encode(&codes, w as u32, h as u32, image::ExtendedColorType::Rgb8)
+                    .with_context(|| format!("{}: JPEG encoding", path.display()))?;
+                let settings = CameraSettings {
+                    exposure_time_s: Some(t),
+                    f_number: Some(args.f_number),
+                    iso: Some(args.iso),
+                };
+                let bytes = insert_exif_into_jpeg(&jpeg, &settings)
+                    .with_context(|| format!("{}: EXIF", path.display()))?;
+                write_bytes_atomically(&path, &bytes)
+                    .with_context(|| format!("writing {}", path.display()))?;
+            }
+        }
+        let saturated = codes.iter().filter(|c| **c == 255).count() as f64 / codes.len() as f64;
+        println!(
+            "{file}: EV100 {ev100:.2}, {t:.6} s at f/{} ISO {}, {:.1} % of samples at 255",
+            args.f_number,
+            args.iso,
+            100.0 * saturated
+        );
+        entries.push(BracketEntry {
+            file,
+            exposure_time_s: t,
+            ev100: Some(ev100),
+            ev_offset: Some(offset),
+        });
+    }
+    let sidecar = Sidecar {
+        format: FORMAT.to_string(),
+        response: Some(match &response {
+            Response::Table(_) => args.response.clone(),
+            r => r.name(),
+        }),
+        f_number: Some(args.f_number),
+        iso: Some(args.iso),
+        source: Some(args.probe.display().to_string()),
+        brackets: entries,
+    };
+    let sc_path = args.output.join("brackets.json");
+    sidecar.write(&sc_path)?;
+    println!(
+        "{} brackets of {} (base EV100 {base:.2}, response {}) → {}",
+        offsets.len(),
+        args.probe.display(),
+        args.response,
+        sc_path.display()
+    );
+    Ok(())
+}
