@@ -59,17 +59,24 @@ pub fn read_camera_settings(path: &Path) -> CameraSettings {
 }
 
 fn rational(x: f64) -> exif::Rational {
-    // Shutter times are written as 1/n when short, like cameras do.
-    if x < 1.0 && (1.0 / x - (1.0 / x).round()).abs() < 1e-6 {
-        exif::Rational {
+    // Shutter times are written as 1/n when they are, like cameras do; otherwise with the
+    // largest denominator that keeps about six significant digits within u32.
+    if x > 0.0 && x < 1.0 && (1.0 / x - (1.0 / x).round()).abs() < 1e-6 && 1.0 / x < 4e9 {
+        return exif::Rational {
             num: 1,
             denom: (1.0 / x).round() as u32,
-        }
-    } else {
-        exif::Rational {
-            num: (x * 10_000.0).round() as u32,
-            denom: 10_000,
-        }
+        };
+    }
+    if x >= 1.0 {
+        return exif::Rational {
+            num: (x * 1000.0).round().min(f64::from(u32::MAX)) as u32,
+            denom: 1000,
+        };
+    }
+    let denom = (1e6 / x).round().min(f64::from(u32::MAX));
+    exif::Rational {
+        num: (x * denom).round().max(1.0) as u32,
+        denom: denom as u32,
     }
 }
 
@@ -145,6 +152,10 @@ mod tests {
         assert_eq!(got.f_number, Some(8.0));
         assert_eq!(got.iso, Some(200.0));
         assert!((got.ev100().unwrap() - (64.0f64 * 250.0 * 0.5).log2()).abs() < 1e-9);
+        for t in [1.0 / 3.0, 2.5, 1.5e-8, 0.0123] {
+            let r = rational(t);
+            assert!((r.to_f64() / t - 1.0).abs() < 1e-2, "{t}: {r:?}");
+        }
         // Still a valid JPEG.
         assert!(image::open(&path).is_ok());
     }

@@ -26,6 +26,8 @@ pub struct LdrImage {
     pub height: usize,
     /// Interleaved RGB code values.
     pub codes: Codes,
+    /// Channels in the file (1 grey, 2 grey + alpha, 3 RGB, 4 RGBA); alpha is dropped.
+    pub channels: u8,
     /// EXIF exposure time, f-number and ISO, where the file has them.
     pub camera: CameraSettings,
 }
@@ -57,6 +59,7 @@ impl LdrImage {
             width,
             height,
             codes: Codes::U8(rgb),
+            channels: 3,
             camera: CameraSettings::default(),
         }
     }
@@ -102,6 +105,7 @@ impl LdrImage {
             })?;
         use image::DynamicImage as D;
         let (width, height) = (img.width() as usize, img.height() as usize);
+        let channels = img.color().channel_count();
         let codes = match img {
             D::ImageLuma8(_) | D::ImageLumaA8(_) | D::ImageRgb8(_) | D::ImageRgba8(_) => {
                 Codes::U8(img.to_rgb8().into_raw())
@@ -122,6 +126,7 @@ impl LdrImage {
             width,
             height,
             codes,
+            channels,
             camera,
         })
     }

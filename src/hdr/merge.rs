@@ -61,6 +61,14 @@ pub enum MergeError {
         want: u32,
         first: String,
     },
+    /// Channel counts differ (e.g. a grey image among RGB brackets).
+    #[error("{file}: has {got} channel(s), expected {want} like {first}")]
+    ChannelMismatch {
+        file: String,
+        got: u8,
+        want: u8,
+        first: String,
+    },
     /// Code buffer length does not match the size.
     #[error("{file}: holds {got} samples, expected {want} (width × height × 3)")]
     SampleCount { file: String, got: usize, want: usize },
@@ -127,6 +135,14 @@ pub fn validate(images: &[&LdrImage], times_s: &[f64]) -> Result<(), MergeError>
                 file: img.source.clone(),
                 got: img.bits(),
                 want: first.bits(),
+                first: first.source.clone(),
+            });
+        }
+        if img.channels != first.channels {
+            return Err(MergeError::ChannelMismatch {
+                file: img.source.clone(),
+                got: img.channels,
+                want: first.channels,
                 first: first.source.clone(),
             });
         }
