@@ -23,12 +23,20 @@ fn velum(args: &[&str]) -> Output {
 }
 
 fn ok(o: &Output) -> String {
-    assert!(o.status.success(), "stderr: {}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        o.status.success(),
+        "stderr: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
     String::from_utf8_lossy(&o.stdout).into_owned()
 }
 
 fn fails(o: &Output) -> String {
-    assert!(!o.status.success(), "expected failure, stdout: {}", String::from_utf8_lossy(&o.stdout));
+    assert!(
+        !o.status.success(),
+        "expected failure, stdout: {}",
+        String::from_utf8_lossy(&o.stdout)
+    );
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
@@ -39,7 +47,16 @@ fn s(p: &Path) -> &str {
 fn write_probe(dir: &Path) -> (PathBuf, Vec<[f32; 3]>) {
     let probe = sky_probe(W);
     let path = dir.join("probe.exr");
-    write_rgb(&path, W, W / 2, &probe, &Metadata::velum(), ExrPrecision::F32, true).unwrap();
+    write_rgb(
+        &path,
+        W,
+        W / 2,
+        &probe,
+        &Metadata::velum(),
+        ExrPrecision::F32,
+        true,
+    )
+    .unwrap();
     (path, probe)
 }
 
@@ -61,7 +78,14 @@ fn probe_brackets_merge_round_trip() {
     let dir = tempfile::tempdir().unwrap();
     let (probe_path, probe) = write_probe(dir.path());
     let bdir = dir.path().join("brackets");
-    let out = ok(&velum(&["brackets", s(&probe_path), "--ev", "-18:+4:2", "-o", s(&bdir)]));
+    let out = ok(&velum(&[
+        "brackets",
+        s(&probe_path),
+        "--ev",
+        "-18:+4:2",
+        "-o",
+        s(&bdir),
+    ]));
     assert!(out.contains("12 brackets"), "{out}");
     let sidecar = bdir.join("brackets.json");
     assert!(sidecar.exists());
@@ -71,11 +95,23 @@ fn probe_brackets_merge_round_trip() {
     let known = dir.path().join("known.exr");
     let preview = dir.path().join("known.png");
     let out = ok(&velum(&[
-        "merge", "--sidecar", s(&sidecar), "--response-in", "srgb", "-o", s(&known), "--png", s(&preview),
+        "merge",
+        "--sidecar",
+        s(&sidecar),
+        "--response-in",
+        "srgb",
+        "-o",
+        s(&known),
+        "--png",
+        s(&preview),
     ]));
     assert!(out.contains("cd/m2") && out.contains("side-car"), "{out}");
     let merged = read_rgb(&known).unwrap();
-    assert_eq!(merged.metadata.get("units").is_some(), true);
+    assert!(
+        matches!(merged.metadata.get("units"), Some(velum::io::metadata::MetaValue::Text(u)) if u.starts_with("cd/m2")),
+        "{:?}",
+        merged.metadata
+    );
     let abs = log_error(&merged.pixels, &probe, &brackets, false);
     let fit = log_error(&merged.pixels, &probe, &brackets, true);
     eprintln!(
@@ -88,7 +124,13 @@ fn probe_brackets_merge_round_trip() {
     let rec = dir.path().join("recovered.exr");
     let curve = dir.path().join("curve.csv");
     let out = ok(&velum(&[
-        "merge", "--sidecar", s(&sidecar), "-o", s(&rec), "--response-out", s(&curve),
+        "merge",
+        "--sidecar",
+        s(&sidecar),
+        "-o",
+        s(&rec),
+        "--response-out",
+        s(&curve),
     ]));
     assert!(out.contains("recovered"), "{out}");
     let merged = read_rgb(&rec).unwrap();
@@ -102,7 +144,15 @@ fn probe_brackets_merge_round_trip() {
     assert!(abs.median_stop < 0.35, "{abs:?}");
     // The curve written is reusable.
     let again = dir.path().join("again.exr");
-    ok(&velum(&["merge", "--sidecar", s(&sidecar), "--response-in", s(&curve), "-o", s(&again)]));
+    ok(&velum(&[
+        "merge",
+        "--sidecar",
+        s(&sidecar),
+        "--response-in",
+        s(&curve),
+        "-o",
+        s(&again),
+    ]));
     assert_eq!(read_rgb(&again).unwrap().pixels, merged.pixels);
 }
 
@@ -114,7 +164,15 @@ fn jpegs_with_exif_merge_without_flags() {
     let (probe_path, probe) = write_probe(dir.path());
     let bdir = dir.path().join("jpg");
     ok(&velum(&[
-        "brackets", s(&probe_path), "--ev=-18:+4:2", "--response", "filmic", "--format", "jpeg", "-o", s(&bdir),
+        "brackets",
+        s(&probe_path),
+        "--ev=-18:+4:2",
+        "--response",
+        "filmic",
+        "--format",
+        "jpeg",
+        "-o",
+        s(&bdir),
     ]));
     let mut jpgs: Vec<PathBuf> = std::fs::read_dir(&bdir)
         .unwrap()
@@ -131,7 +189,10 @@ fn jpegs_with_exif_merge_without_flags() {
     let merged = read_rgb(&out_path).unwrap();
     let brackets: Vec<LdrImage> = jpgs.iter().map(|p| LdrImage::read(p).unwrap()).collect();
     let fit = log_error(&merged.pixels, &probe, &brackets, true);
-    eprintln!("JPEG + EXIF, recovered filmic: median {:.4} p99 {:.4} stop", fit.median_stop, fit.p99_stop);
+    eprintln!(
+        "JPEG + EXIF, recovered filmic: median {:.4} p99 {:.4} stop",
+        fit.median_stop, fit.p99_stop
+    );
     assert!(fit.median_stop < 0.06 && fit.p99_stop < 0.3, "{fit:?}");
 }
 
@@ -147,9 +208,15 @@ fn sixteen_bit_brackets() {
         let scale = 1.0 / velum::hdr::exposure::saturation_luminance(*ev);
         let raw: Vec<u16> = probe
             .iter()
-            .flat_map(|p| p.map(|v| (65535.0 * velum::color::srgb_encode((f64::from(v) * scale) as f32)).round() as u16))
+            .flat_map(|p| {
+                p.map(|v| {
+                    (65535.0 * velum::color::srgb_encode((f64::from(v) * scale) as f32)).round()
+                        as u16
+                })
+            })
             .collect();
-        let img = image::ImageBuffer::<image::Rgb<u16>, _>::from_raw(W as u32, (W / 2) as u32, raw).unwrap();
+        let img = image::ImageBuffer::<image::Rgb<u16>, _>::from_raw(W as u32, (W / 2) as u32, raw)
+            .unwrap();
         let p = dir.path().join(format!("b{k}.png"));
         img.save(&p).unwrap();
         paths.push(p);
@@ -158,20 +225,35 @@ fn sixteen_bit_brackets() {
     let out_path = dir.path().join("m16.exr");
     let mut args = vec!["merge".to_string()];
     args.extend(paths.iter().map(|p| s(p).to_string()));
-    args.extend(["--exposures".into(), exposures.join(","), "--response-in".into(), "srgb".into()]);
-    args.extend(["--absolute-ev100".into(), format!("{}", evs[0]), "-o".into(), s(&out_path).into()]);
+    args.extend([
+        "--exposures".into(),
+        exposures.join(","),
+        "--response-in".into(),
+        "srgb".into(),
+    ]);
+    args.extend([
+        "--absolute-ev100".into(),
+        format!("{}", evs[0]),
+        "-o".into(),
+        s(&out_path).into(),
+    ]);
     let args: Vec<&str> = args.iter().map(String::as_str).collect();
     let out = ok(&velum(&args));
     assert!(out.contains("16-bit"), "{out}");
     let merged = read_rgb(&out_path).unwrap();
     let brackets: Vec<LdrImage> = paths.iter().map(|p| LdrImage::read(p).unwrap()).collect();
     let abs = log_error(&merged.pixels, &probe, &brackets, false);
-    eprintln!("16-bit sRGB, 3 EV: absolute median {:.5} p99 {:.5} stop", abs.median_stop, abs.p99_stop);
+    eprintln!(
+        "16-bit sRGB, 3 EV: absolute median {:.5} p99 {:.5} stop",
+        abs.median_stop, abs.p99_stop
+    );
     assert!(abs.median_stop < 0.005 && abs.p99_stop < 0.02, "{abs:?}");
 }
 
 fn png(path: &Path, w: u32, h: u32, v: u8) {
-    image::RgbImage::from_pixel(w, h, image::Rgb([v, v, v])).save(path).unwrap();
+    image::RgbImage::from_pixel(w, h, image::Rgb([v, v, v]))
+        .save(path)
+        .unwrap();
 }
 
 #[test]
@@ -192,48 +274,148 @@ fn bad_inputs_are_refused_with_the_file_named_and_no_output() {
     let e = fails(&velum(&["merge", s(&a), "--exposures", "1/100", "-o", o]));
     assert!(e.contains("one bracket") && e.contains("a.png"), "{e}");
     assert!(!out.exists());
-    ok(&velum(&["merge", s(&a), "--exposures", "1/100", "--response-in", "srgb", "-o", o]));
+    ok(&velum(&[
+        "merge",
+        s(&a),
+        "--exposures",
+        "1/100",
+        "--response-in",
+        "srgb",
+        "-o",
+        o,
+    ]));
     std::fs::remove_file(&out).unwrap();
     // Duplicate exposure times only.
-    let e = fails(&velum(&["merge", s(&a), s(&b), "--exposures", "1/100,1/100", "-o", o]));
+    let e = fails(&velum(&[
+        "merge",
+        s(&a),
+        s(&b),
+        "--exposures",
+        "1/100,1/100",
+        "-o",
+        o,
+    ]));
     assert!(e.contains("same exposure time"), "{e}");
     // Wrong count, bad value.
-    let e = fails(&velum(&["merge", s(&a), s(&b), "--exposures", "1/100", "-o", o]));
+    let e = fails(&velum(&[
+        "merge",
+        s(&a),
+        s(&b),
+        "--exposures",
+        "1/100",
+        "-o",
+        o,
+    ]));
     assert!(e.contains("1 times for 2 images"), "{e}");
-    let e = fails(&velum(&["merge", s(&a), s(&b), "--exposures", "1/100,fast", "-o", o]));
+    let e = fails(&velum(&[
+        "merge",
+        s(&a),
+        s(&b),
+        "--exposures",
+        "1/100,fast",
+        "-o",
+        o,
+    ]));
     assert!(e.contains("\"fast\""), "{e}");
     // Mismatched sizes.
-    let e = fails(&velum(&["merge", s(&a), s(&c), "--exposures", "1/100,1/25", "-o", o]));
-    assert!(e.contains("c.png") && e.contains("6×4") && e.contains("8×4"), "{e}");
+    let e = fails(&velum(&[
+        "merge",
+        s(&a),
+        s(&c),
+        "--exposures",
+        "1/100,1/25",
+        "-o",
+        o,
+    ]));
+    assert!(
+        e.contains("c.png") && e.contains("6×4") && e.contains("8×4"),
+        "{e}"
+    );
     // Mismatched channel counts (a grey image among RGB).
     let grey = d.join("grey.png");
-    image::GrayImage::from_pixel(8, 4, image::Luma([90])).save(&grey).unwrap();
-    let e = fails(&velum(&["merge", s(&a), s(&grey), "--exposures", "1/100,1/25", "-o", o]));
+    image::GrayImage::from_pixel(8, 4, image::Luma([90]))
+        .save(&grey)
+        .unwrap();
+    let e = fails(&velum(&[
+        "merge",
+        s(&a),
+        s(&grey),
+        "--exposures",
+        "1/100,1/25",
+        "-o",
+        o,
+    ]));
     assert!(e.contains("grey.png") && e.contains("1 channel"), "{e}");
     // Mixed 8- and 16-bit.
     let deep = d.join("deep.png");
-    image::ImageBuffer::<image::Rgb<u16>, _>::from_pixel(8, 4, image::Rgb([9000u16; 3])).save(&deep).unwrap();
-    let e = fails(&velum(&["merge", s(&a), s(&deep), "--exposures", "1/100,1/25", "-o", o]));
+    image::ImageBuffer::<image::Rgb<u16>, _>::from_pixel(8, 4, image::Rgb([9000u16; 3]))
+        .save(&deep)
+        .unwrap();
+    let e = fails(&velum(&[
+        "merge",
+        s(&a),
+        s(&deep),
+        "--exposures",
+        "1/100,1/25",
+        "-o",
+        o,
+    ]));
     assert!(e.contains("deep.png") && e.contains("16-bit"), "{e}");
     // Corrupt and missing files.
     let bad = d.join("bad.jpg");
     std::fs::write(&bad, b"\xFF\xD8\xFFnot really a jpeg").unwrap();
-    let e = fails(&velum(&["merge", s(&a), s(&bad), "--exposures", "1/100,1/25", "-o", o]));
+    let e = fails(&velum(&[
+        "merge",
+        s(&a),
+        s(&bad),
+        "--exposures",
+        "1/100,1/25",
+        "-o",
+        o,
+    ]));
     assert!(e.contains("bad.jpg"), "{e}");
-    let e = fails(&velum(&["merge", s(&a), s(&d.join("nope.png")), "--exposures", "1/100,1/25", "-o", o]));
+    let e = fails(&velum(&[
+        "merge",
+        s(&a),
+        s(&d.join("nope.png")),
+        "--exposures",
+        "1/100,1/25",
+        "-o",
+        o,
+    ]));
     assert!(e.contains("nope.png"), "{e}");
     // A float image is not a bracket.
     let hdr = d.join("f.hdr");
     velum::io::ldr::write_radiance_hdr(&hdr, 8, 4, &[[1.0; 3]; 32]).unwrap();
-    let e = fails(&velum(&["merge", s(&a), s(&hdr), "--exposures", "1/100,1/25", "-o", o]));
+    let e = fails(&velum(&[
+        "merge",
+        s(&a),
+        s(&hdr),
+        "--exposures",
+        "1/100,1/25",
+        "-o",
+        o,
+    ]));
     assert!(e.contains("f.hdr") && e.contains("8- or 16-bit"), "{e}");
     // Flat images carry no response information.
-    let e = fails(&velum(&["merge", s(&a), s(&b), "--exposures", "1/100,1/25", "-o", o]));
+    let e = fails(&velum(&[
+        "merge",
+        s(&a),
+        s(&b),
+        "--exposures",
+        "1/100,1/25",
+        "-o",
+        o,
+    ]));
     assert!(e.contains("channel"), "{e}");
     assert!(!out.exists());
     // Bad side-car.
     let sc = d.join("brackets.json");
-    std::fs::write(&sc, r#"{"format":"velum-brackets/1","brackets":[{"file":"a.png","exposure_time_s":-1}]}"#).unwrap();
+    std::fs::write(
+        &sc,
+        r#"{"format":"velum-brackets/1","brackets":[{"file":"a.png","exposure_time_s":-1}]}"#,
+    )
+    .unwrap();
     let e = fails(&velum(&["merge", "--sidecar", s(&sc), "-o", o]));
     assert!(e.contains("brackets.json") && e.contains("-1"), "{e}");
     // No temporary files left behind.
@@ -269,11 +451,30 @@ fn saturated_and_black_regions_are_flagged_not_nan() {
     let out = d.join("o.exr");
     let mask = d.join("mask.png");
     let text = ok(&velum(&[
-        "merge", s(&a), s(&b), "--exposures", "1/100,1/50", "--response-in", "srgb", "-o", s(&out), "--mask", s(&mask),
+        "merge",
+        s(&a),
+        s(&b),
+        "--exposures",
+        "1/100,1/50",
+        "--response-in",
+        "srgb",
+        "-o",
+        s(&out),
+        "--mask",
+        s(&mask),
     ]));
-    assert!(text.contains("saturated in every bracket: 64 pixels") && text.contains("black in every bracket: 32 pixels"), "{text}");
+    assert!(
+        text.contains("saturated in every bracket: 64 pixels")
+            && text.contains("black in every bracket: 32 pixels"),
+        "{text}"
+    );
     let m = read_rgb(&out).unwrap();
-    assert!(m.pixels.iter().flatten().all(|v| v.is_finite() && *v >= 0.0));
+    assert!(
+        m.pixels
+            .iter()
+            .flatten()
+            .all(|v| v.is_finite() && *v >= 0.0)
+    );
     let mk = image::open(&mask).unwrap().to_rgb8();
     assert_eq!(mk.get_pixel(0, 0).0, [255, 0, 0]);
     assert_eq!(mk.get_pixel(15, 0).0, [0, 0, 255]);
@@ -297,19 +498,52 @@ fn non_finite_exr_is_refused_and_tonemap_works() {
 
     let (probe_path, _) = write_probe(d);
     for op in ["linear", "reinhard", "reinhard-extended", "aces", "agx"] {
-        let out = ok(&velum(&["tonemap", s(&probe_path), "--auto", "--operator", op, "-o", s(&png)]));
+        let out = ok(&velum(&[
+            "tonemap",
+            s(&probe_path),
+            "--auto",
+            "--operator",
+            op,
+            "-o",
+            s(&png),
+        ]));
         assert!(out.contains("EV100"), "{out}");
         let img = image::open(&png).unwrap().to_rgb8();
         assert_eq!(img.dimensions(), (W as u32, (W / 2) as u32));
     }
     // Exposure matching: a camera at EV100 14 with the sRGB response records exactly a bracket.
-    ok(&velum(&["tonemap", s(&probe_path), "--ev100", "14", "--operator", "camera", "-o", s(&png)]));
+    ok(&velum(&[
+        "tonemap",
+        s(&probe_path),
+        "--ev100",
+        "14",
+        "--operator",
+        "camera",
+        "-o",
+        s(&png),
+    ]));
     let bdir = d.join("b14");
-    ok(&velum(&["brackets", s(&probe_path), "--base-ev100", "14", "--ev", "0", "-o", s(&bdir)]));
+    ok(&velum(&[
+        "brackets",
+        s(&probe_path),
+        "--base-ev100",
+        "14",
+        "--ev",
+        "0",
+        "-o",
+        s(&bdir),
+    ]));
     let a = image::open(&png).unwrap().to_rgb8();
     let b = image::open(bdir.join("ev+0.png")).unwrap().to_rgb8();
     assert_eq!(a, b);
     // A photo without EXIF cannot give its exposure.
-    let e = fails(&velum(&["tonemap", s(&probe_path), "--exif", s(&bdir.join("ev+0.png")), "-o", s(&png)]));
+    let e = fails(&velum(&[
+        "tonemap",
+        s(&probe_path),
+        "--exif",
+        s(&bdir.join("ev+0.png")),
+        "-o",
+        s(&png),
+    ]));
     assert!(e.contains("ev+0.png") && e.contains("ExposureTime"), "{e}");
 }

@@ -39,7 +39,9 @@ fn recover(brackets: &[LdrImage], times: &[f64]) -> ResponseCurve {
 fn curve_error_stop(rec: &ResponseCurve) -> f64 {
     let mut worst: f64 = 0.0;
     for c in 0..3 {
-        let diffs: Vec<f64> = (10..=245).map(|z| rec.g[c][z] - true_g(z as f64, c)).collect();
+        let diffs: Vec<f64> = (10..=245)
+            .map(|z| rec.g[c][z] - true_g(z as f64, c))
+            .collect();
         let mean = diffs.iter().sum::<f64>() / diffs.len() as f64;
         for d in diffs {
             worst = worst.max((d - mean).abs() / std::f64::consts::LN_2);
@@ -47,7 +49,6 @@ fn curve_error_stop(rec: &ResponseCurve) -> f64 {
     }
     worst
 }
-
 
 fn sun_energy_ratio(merged: &[[f32; 3]], probe: &[[f32; 3]], scale: [f64; 3]) -> [f64; 3] {
     let sun = probe.iter().map(|p| p[0]).fold(0.0f32, f32::max);
@@ -80,7 +81,13 @@ fn recovered_response_meets_the_goals_at_1_2_3_ev() {
         let g_err = curve_error_stop(&curve);
         for weighting in [Weighting::Hat, Weighting::Noise] {
             let merged = merge(&refs, &t, &curve, weighting).unwrap();
-            assert!(merged.pixels.iter().flatten().all(|v| v.is_finite() && *v >= 0.0));
+            assert!(
+                merged
+                    .pixels
+                    .iter()
+                    .flatten()
+                    .all(|v| v.is_finite() && *v >= 0.0)
+            );
             assert_eq!(merged.saturated_pixels, 0);
             let rec = log_error(&merged.pixels, &probe, &brackets, true);
             let sun = sun_energy_ratio(&merged.pixels, &probe, rec.scale);
@@ -101,7 +108,11 @@ fn recovered_response_meets_the_goals_at_1_2_3_ev() {
                 sun[2]
             );
             if weighting == Weighting::Hat {
-                assert!(rec.median_stop <= 0.03, "{spacing} EV: median {}", rec.median_stop);
+                assert!(
+                    rec.median_stop <= 0.03,
+                    "{spacing} EV: median {}",
+                    rec.median_stop
+                );
                 assert!(rec.p99_stop <= 0.16, "{spacing} EV: p99 {}", rec.p99_stop);
                 assert!(g_err <= 0.1, "{spacing} EV: g error {g_err}");
                 let tol = if spacing > 2.0 { 0.04 } else { 0.03 };

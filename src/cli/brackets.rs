@@ -60,13 +60,24 @@ pub fn read_hdr(path: &Path) -> Result<(usize, usize, Vec<[f32; 3]>)> {
         let (w, h, px) = crate::io::ldr::read_rgb_f32(path)?;
         for (k, p) in px.iter().enumerate() {
             if p.iter().any(|v| !v.is_finite() || *v < 0.0) {
-                bail!("{}: pixel ({}, {}) is {:?}: expected finite non-negative radiance", path.display(), k % w, k / w, p);
+                bail!(
+                    "{}: pixel ({}, {}) is {:?}: expected finite non-negative radiance",
+                    path.display(),
+                    k % w,
+                    k / w,
+                    p
+                );
             }
         }
         return Ok((w, h, px));
     }
     let img = crate::io::exr::read_rgb(path)?;
-    if let Some((k, p)) = img.pixels.iter().enumerate().find(|(_, p)| p.iter().any(|v| *v < 0.0)) {
+    if let Some((k, p)) = img
+        .pixels
+        .iter()
+        .enumerate()
+        .find(|(_, p)| p.iter().any(|v| *v < 0.0))
+    {
         bail!(
             "{}: pixel ({}, {}) is {:?}: expected non-negative radiance",
             path.display(),
@@ -86,12 +97,25 @@ fn name_of(offset: f64) -> String {
     }
 }
 
+/// A shutter time as photographers write it: `1/4000 s`, `2.5 s`.
+fn shutter_text(t: f64) -> String {
+    if t < 1.0 {
+        format!("1/{:.0} s", 1.0 / t)
+    } else {
+        format!("{t:.3} s")
+    }
+}
+
 /// Runs `velum brackets`.
 pub fn run(args: &BracketsArgs) -> Result<()> {
     let offsets = parse_ev_range(&args.ev)?;
     let response = Response::from_name_or_file(&args.response)?;
     if !(args.f_number > 0.0 && args.iso > 0.0) {
-        bail!("--f-number {} and --iso {} must be positive", args.f_number, args.iso);
+        bail!(
+            "--f-number {} and --iso {} must be positive",
+            args.f_number,
+            args.iso
+        );
     }
     let (w, h, pixels) = read_hdr(&args.probe)?;
     let base = match args.base_ev100 {
@@ -132,7 +156,8 @@ pub fn run(args: &BracketsArgs) -> Result<()> {
         }
         let saturated = codes.iter().filter(|c| **c == 255).count() as f64 / codes.len() as f64;
         println!(
-            "{file}: EV100 {ev100:.2}, {t:.6} s at f/{} ISO {}, {:.1} % of samples at 255",
+            "{file}: EV100 {ev100:.2}, {} at f/{} ISO {}, {:.1} % of samples at 255",
+            shutter_text(t),
             args.f_number,
             args.iso,
             100.0 * saturated

@@ -48,13 +48,22 @@ pub struct MergeArgs {
     #[arg(long)]
     pub align: bool,
     /// Absolute scale: the camera's EV100 for the first image (cd/m² output).
-    #[arg(long = "absolute-ev100", allow_negative_numbers = true, conflicts_with = "absolute_ref_cdm2")]
+    #[arg(
+        long = "absolute-ev100",
+        allow_negative_numbers = true,
+        conflicts_with = "absolute_ref_cdm2"
+    )]
     pub absolute_ev100: Option<f64>,
     /// Absolute scale: the known mean luminance (cd/m²) of --ref-region (default the whole image).
     #[arg(long = "absolute-ref-cdm2")]
     pub absolute_ref_cdm2: Option<f64>,
     /// Region X,Y,W,H (pixels) whose mean luminance --absolute-ref-cdm2 gives.
-    #[arg(long = "ref-region", value_delimiter = ',', num_args = 4, requires = "absolute_ref_cdm2")]
+    #[arg(
+        long = "ref-region",
+        value_delimiter = ',',
+        num_args = 4,
+        requires = "absolute_ref_cdm2"
+    )]
     pub ref_region: Option<Vec<usize>>,
     /// Output EXR (f32). Written atomically.
     #[arg(short = 'o', long)]
@@ -72,13 +81,21 @@ pub fn parse_seconds(text: &str) -> Result<f64> {
     let t = text.trim().trim_end_matches('s');
     let v = match t.split_once('/') {
         Some((a, b)) => {
-            let a: f64 = a.trim().parse().ok().ok_or_else(|| anyhow!("exposure {text:?}: {a:?} is not a number"))?;
-            let b: f64 = b.trim().parse().ok().ok_or_else(|| anyhow!("exposure {text:?}: {b:?} is not a number"))?;
+            let a: f64 = a
+                .trim()
+                .parse()
+                .ok()
+                .ok_or_else(|| anyhow!("exposure {text:?}: {a:?} is not a number"))?;
+            let b: f64 = b
+                .trim()
+                .parse()
+                .ok()
+                .ok_or_else(|| anyhow!("exposure {text:?}: {b:?} is not a number"))?;
             a / b
         }
-        None => t
-            .parse::<f64>()
-            .map_err(|_| anyhow!("exposure {text:?} is not a time in seconds (e.g. 1/250 or 0.004)"))?,
+        None => t.parse::<f64>().map_err(|_| {
+            anyhow!("exposure {text:?} is not a time in seconds (e.g. 1/250 or 0.004)")
+        })?,
     };
     if !(v.is_finite() && v > 0.0) {
         bail!("exposure {text:?} must be a positive number of seconds");
@@ -92,21 +109,39 @@ struct Exposures {
     source: &'static str,
 }
 
-fn exposures(args: &MergeArgs, paths: &[PathBuf], images: &[LdrImage], sidecar: Option<&Sidecar>) -> Result<Exposures> {
+fn exposures(
+    args: &MergeArgs,
+    paths: &[PathBuf],
+    images: &[LdrImage],
+    sidecar: Option<&Sidecar>,
+) -> Result<Exposures> {
     let mut ev100: Vec<Option<f64>> = images.iter().map(|i| i.camera.ev100()).collect();
     if let Some(list) = &args.exposures {
         if list.len() != images.len() {
-            bail!("--exposures gives {} times for {} images", list.len(), images.len());
+            bail!(
+                "--exposures gives {} times for {} images",
+                list.len(),
+                images.len()
+            );
         }
-        let times_s = list.iter().map(|t| parse_seconds(t)).collect::<Result<Vec<_>>>()?;
+        let times_s = list
+            .iter()
+            .map(|t| parse_seconds(t))
+            .collect::<Result<Vec<_>>>()?;
         // EXIF aperture and ISO still give EV100 with the stated times.
         for (k, img) in images.iter().enumerate() {
             ev100[k] = match (img.camera.f_number, img.camera.iso) {
-                (Some(n), Some(s)) => Some(crate::hdr::exposure::ev100_from_camera(n, times_s[k], s)),
+                (Some(n), Some(s)) => {
+                    Some(crate::hdr::exposure::ev100_from_camera(n, times_s[k], s))
+                }
                 _ => None,
             };
         }
-        return Ok(Exposures { times_s, ev100, source: "--exposures" });
+        return Ok(Exposures {
+            times_s,
+            ev100,
+            source: "--exposures",
+        });
     }
     let mut times_s = Vec::with_capacity(images.len());
     let mut from_sidecar = false;
@@ -115,7 +150,11 @@ fn exposures(args: &MergeArgs, paths: &[PathBuf], images: &[LdrImage], sidecar: 
             let sc = sidecar.expect("entry from a side-car");
             times_s.push(entry.exposure_time_s);
             ev100[k] = entry.ev100.or_else(|| match (sc.f_number, sc.iso) {
-                (Some(n), Some(s)) => Some(crate::hdr::exposure::ev100_from_camera(n, entry.exposure_time_s, s)),
+                (Some(n), Some(s)) => Some(crate::hdr::exposure::ev100_from_camera(
+                    n,
+                    entry.exposure_time_s,
+                    s,
+                )),
                 _ => img.camera.ev100(),
             });
             from_sidecar = true;
@@ -212,7 +251,13 @@ pub fn run(args: &MergeArgs) -> Result<()> {
                 samples: args.samples,
             };
             let curve = recover_debevec(&crefs, times, &options)?;
-            (curve, format!("recovered (Debevec-Malik, lambda {}, {} samples)", args.lambda, args.samples))
+            (
+                curve,
+                format!(
+                    "recovered (Debevec-Malik, lambda {}, {} samples)",
+                    args.lambda, args.samples
+                ),
+            )
         }
     };
     if let Some(out) = &args.response_out {
@@ -230,7 +275,11 @@ pub fn run(args: &MergeArgs) -> Result<()> {
         .number("black_pixels", merged.black_pixels as f64)
         .text(
             "sources",
-            paths.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(";"),
+            paths
+                .iter()
+                .map(|p| p.display().to_string())
+                .collect::<Vec<_>>()
+                .join(";"),
         );
     let units = if let Some(ev) = args.absolute_ev100 {
         merged.scale(scale_from_ev100(&curve, ev, times[0]));
@@ -238,8 +287,9 @@ pub fn run(args: &MergeArgs) -> Result<()> {
         "cd/m2 (from --absolute-ev100)".to_string()
     } else if let Some(l) = args.absolute_ref_cdm2 {
         let region = args.ref_region.as_ref().map(|r| [r[0], r[1], r[2], r[3]]);
-        let s = scale_from_reference(&merged.pixels, w, region, l)
-            .ok_or_else(|| anyhow!("--absolute-ref-cdm2: the reference region is black or empty"))?;
+        let s = scale_from_reference(&merged.pixels, w, region, l).ok_or_else(|| {
+            anyhow!("--absolute-ref-cdm2: the reference region is black or empty")
+        })?;
         merged.scale([s; 3]);
         meta.number("absolute_ref_cdm2", l);
         "cd/m2 (from --absolute-ref-cdm2)".to_string()
@@ -258,8 +308,16 @@ pub fn run(args: &MergeArgs) -> Result<()> {
         "relative".to_string()
     };
     meta.text("units", units.as_str());
-    write_rgb(&args.output, w, h, &merged.pixels, &meta, ExrPrecision::F32, w == 2 * h)
-        .with_context(|| format!("writing {}", args.output.display()))?;
+    write_rgb(
+        &args.output,
+        w,
+        h,
+        &merged.pixels,
+        &meta,
+        ExrPrecision::F32,
+        w == 2 * h,
+    )
+    .with_context(|| format!("writing {}", args.output.display()))?;
     if let Some(png) = &args.png {
         write_preview(png, w, &merged.pixels)?;
     }
@@ -277,7 +335,11 @@ pub fn run(args: &MergeArgs) -> Result<()> {
             .collect();
         write_png_rgb8(mask, w, h, &rgb)?;
     }
-    let max = merged.pixels.iter().flatten().fold(0.0f32, |m, v| m.max(*v));
+    let max = merged
+        .pixels
+        .iter()
+        .flatten()
+        .fold(0.0f32, |m, v| m.max(*v));
     println!(
         "merged {} brackets ({w}×{h}, {}-bit, exposures from {}) → {}",
         images.len(),

@@ -83,7 +83,10 @@ fn xor_count(a: &Bitmaps, b: &Bitmaps, w: usize, h: usize, dx: i64, dy: i64) -> 
             if xs < 0 || xs >= w as i64 {
                 continue;
             }
-            let (i, j) = ((y as usize) * w + x as usize, (ys as usize) * w + xs as usize);
+            let (i, j) = (
+                (y as usize) * w + x as usize,
+                (ys as usize) * w + xs as usize,
+            );
             if a.exclusion[i] && b.exclusion[j] && a.threshold[i] != b.threshold[j] {
                 n += 1;
             }
@@ -166,7 +169,11 @@ pub fn shift(image: &LdrImage, dx: i64, dy: i64) -> LdrImage {
 }
 
 /// Aligns every image to `images[reference]`; returns the aligned images and their shifts.
-pub fn align_all(images: &[LdrImage], reference: usize, levels: u32) -> (Vec<LdrImage>, Vec<(i64, i64)>) {
+pub fn align_all(
+    images: &[LdrImage],
+    reference: usize,
+    levels: u32,
+) -> (Vec<LdrImage>, Vec<(i64, i64)>) {
     let mut out = Vec::with_capacity(images.len());
     let mut shifts = Vec::with_capacity(images.len());
     for (j, img) in images.iter().enumerate() {
@@ -191,7 +198,9 @@ mod tests {
         for y in 0..h {
             for x in 0..w {
                 let (xs, ys) = (x as f64 - dx as f64, y as f64 - dy as f64);
-                let s = 0.5 + 0.25 * (xs * 0.21).sin() * (ys * 0.13).cos() + 0.2 * ((xs + ys) * 0.05).sin();
+                let s = 0.5
+                    + 0.25 * (xs * 0.21).sin() * (ys * 0.13).cos()
+                    + 0.2 * ((xs + ys) * 0.05).sin();
                 let z = (255.0 * (s * gain).clamp(0.0, 1.0)).round() as u8;
                 v[3 * (y * w + x)..3 * (y * w + x) + 3].fill(z);
             }

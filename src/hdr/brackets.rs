@@ -15,7 +15,9 @@ use super::response::Response;
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum EvRangeError {
     /// Not `START:END:STEP` or a comma list.
-    #[error("EV range {text:?}: {message} (expected START:END:STEP, e.g. -10:+4:2, or a list -2,0,2)")]
+    #[error(
+        "EV range {text:?}: {message} (expected START:END:STEP, e.g. -10:+4:2, or a list -2,0,2)"
+    )]
     Bad { text: String, message: String },
 }
 
@@ -39,7 +41,11 @@ pub fn parse_ev_range(text: &str) -> Result<Vec<f64>, EvRangeError> {
         1 => text.split(',').map(num).collect::<Result<Vec<_>, _>>()?,
         2 | 3 => {
             let (a, b) = (num(parts[0])?, num(parts[1])?);
-            let step = if parts.len() == 3 { num(parts[2])? } else { 1.0 };
+            let step = if parts.len() == 3 {
+                num(parts[2])?
+            } else {
+                1.0
+            };
             if step <= 0.0 {
                 return Err(bad("STEP must be positive"));
             }
@@ -90,7 +96,12 @@ mod tests {
         );
         assert_eq!(parse_ev_range("-2,0,2").unwrap(), vec![-2.0, 0.0, 2.0]);
         assert!(parse_ev_range("1:2:0").is_err());
-        assert!(parse_ev_range("a:2").unwrap_err().to_string().contains("\"a\""));
+        assert!(
+            parse_ev_range("a:2")
+                .unwrap_err()
+                .to_string()
+                .contains("\"a\"")
+        );
     }
 
     #[test]

@@ -120,7 +120,10 @@ pub fn exif_app1_segment(settings: &CameraSettings) -> Result<Vec<u8>, exif::Err
 }
 
 /// Inserts an EXIF APP1 segment right after a JPEG's SOI marker.
-pub fn insert_exif_into_jpeg(jpeg: &[u8], settings: &CameraSettings) -> Result<Vec<u8>, exif::Error> {
+pub fn insert_exif_into_jpeg(
+    jpeg: &[u8],
+    settings: &CameraSettings,
+) -> Result<Vec<u8>, exif::Error> {
     let seg = exif_app1_segment(settings)?;
     let mut out = Vec::with_capacity(jpeg.len() + seg.len());
     out.extend_from_slice(&jpeg[..2.min(jpeg.len())]);

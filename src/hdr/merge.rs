@@ -71,7 +71,11 @@ pub enum MergeError {
     },
     /// Code buffer length does not match the size.
     #[error("{file}: holds {got} samples, expected {want} (width × height × 3)")]
-    SampleCount { file: String, got: usize, want: usize },
+    SampleCount {
+        file: String,
+        got: usize,
+        want: usize,
+    },
     /// Exposure times do not match the images.
     #[error("{images} images but {times} exposure times")]
     TimeCount { images: usize, times: usize },
@@ -348,10 +352,23 @@ mod tests {
         assert_eq!(m.mask[1], 0);
         assert_eq!((m.saturated_pixels, m.black_pixels), (1, 1));
         // Red: ceiling of the shortest exposure, just below signal 1.
-        assert!(m.pixels[0][0] > 0.95 && m.pixels[0][0] < 1.0, "{:?}", m.pixels[0]);
+        assert!(
+            m.pixels[0][0] > 0.95 && m.pixels[0][0] < 1.0,
+            "{:?}",
+            m.pixels[0]
+        );
         // Green: both brackets agree on a signal of decode(128) ≈ 0.2159 at 1 s.
-        assert!((m.pixels[0][1] / 0.2159 - 1.0).abs() < 0.02, "{:?}", m.pixels[0]);
-        assert!(m.pixels.iter().flatten().all(|v| v.is_finite() && *v >= 0.0));
+        assert!(
+            (m.pixels[0][1] / 0.2159 - 1.0).abs() < 0.02,
+            "{:?}",
+            m.pixels[0]
+        );
+        assert!(
+            m.pixels
+                .iter()
+                .flatten()
+                .all(|v| v.is_finite() && *v >= 0.0)
+        );
     }
 
     #[test]
@@ -360,7 +377,10 @@ mod tests {
         let b = img("b.png", vec![1; 9]);
         let curve = Response::Srgb.table();
         let e = merge(&[&a, &b], &[1.0, 2.0], &curve, Weighting::Hat).unwrap_err();
-        assert!(e.to_string().contains("b.png") && e.to_string().contains("3×1"), "{e}");
+        assert!(
+            e.to_string().contains("b.png") && e.to_string().contains("3×1"),
+            "{e}"
+        );
         let e = merge(&[&a, &a], &[1.0, -2.0], &curve, Weighting::Hat).unwrap_err();
         assert!(e.to_string().contains("-2"), "{e}");
     }

@@ -241,10 +241,11 @@ impl ResponseCurve {
             line,
             message,
         };
-        let mut g: [Vec<f64>; 3] = [vec![f64::NAN; LEVELS], vec![f64::NAN; LEVELS], vec![
-            f64::NAN;
-            LEVELS
-        ]];
+        let mut g: [Vec<f64>; 3] = [
+            vec![f64::NAN; LEVELS],
+            vec![f64::NAN; LEVELS],
+            vec![f64::NAN; LEVELS],
+        ];
         let mut rows = 0;
         for (n, line) in text.lines().enumerate() {
             let line_no = n + 1;
@@ -257,7 +258,10 @@ impl ResponseCurve {
                 if rows == 0 {
                     continue; // header
                 }
-                return Err(err(line_no, format!("expected a code value, got {:?}", fields[0])));
+                return Err(err(
+                    line_no,
+                    format!("expected a code value, got {:?}", fields[0]),
+                ));
             }
             let z: usize = fields[0]
                 .parse()
@@ -563,7 +567,7 @@ fn cholesky_solve(a: &mut [f64], b: &mut [f64], m: usize) -> Option<Vec<f64>> {
         for k in 0..j {
             d -= a[j * m + k] * a[j * m + k];
         }
-        if !(d > 0.0) || !d.is_finite() {
+        if d.is_nan() || d <= 0.0 || !d.is_finite() {
             return None;
         }
         let d = d.sqrt();

@@ -64,7 +64,9 @@ pub enum SidecarError {
     #[error("{file}: not a brackets side-car: {message}")]
     Parse { file: String, message: String },
     /// A bracket's exposure time is not a positive number.
-    #[error("{file}: bracket {entry:?} has exposure_time_s {value}: expected a positive number of seconds")]
+    #[error(
+        "{file}: bracket {entry:?} has exposure_time_s {value}: expected a positive number of seconds"
+    )]
     BadTime {
         file: String,
         entry: String,
@@ -128,7 +130,11 @@ impl Sidecar {
             .iter()
             .map(|b| {
                 let p = Path::new(&b.file);
-                if p.is_absolute() { p.to_path_buf() } else { dir.join(p) }
+                if p.is_absolute() {
+                    p.to_path_buf()
+                } else {
+                    dir.join(p)
+                }
             })
             .collect()
     }

@@ -33,7 +33,7 @@ pub enum Operator {
 const AGX_INSET: [[f32; 3]; 3] = [
     [0.842_479_06, 0.078_433_6, 0.079_223_745],
     [0.042_328_242, 0.878_468_6, 0.079_166_13],
-    [0.042_375_655, 0.078_433_6, 0.879_142_97],
+    [0.042_375_655, 0.078_433_6, 0.879_143],
 ];
 /// AgX outset matrix (rows), the inverse of the inset.
 const AGX_OUTSET: [[f32; 3]; 3] = [
@@ -51,7 +51,10 @@ fn mat3(m: &[[f32; 3]; 3], v: [f32; 3]) -> [f32; 3] {
 
 /// AgX of an exposed RGB triple → display-linear [0, 1].
 fn agx(rgb: [f32; 3]) -> [f32; 3] {
-    let v = mat3(&AGX_INSET, rgb.map(|x| if x.is_finite() { x.max(0.0) } else { f32::MAX }));
+    let v = mat3(
+        &AGX_INSET,
+        rgb.map(|x| if x.is_finite() { x.max(0.0) } else { f32::MAX }),
+    );
     let v = v.map(|x| {
         let e = x.max(1e-30).log2().clamp(AGX_MIN_EV, AGX_MAX_EV);
         let t = (e - AGX_MIN_EV) / (AGX_MAX_EV - AGX_MIN_EV);
@@ -152,11 +155,18 @@ mod tests {
     fn agx_keeps_grey_grey_and_desaturates_highlights() {
         // Middle grey lands mid-range; a bright saturated red tends to white, not to pure red.
         let g = Operator::Agx.apply_rgb([0.18; 3]);
-        assert!((g[0] - g[1]).abs() < 2e-3 && (g[1] - g[2]).abs() < 2e-3, "{g:?}");
+        assert!(
+            (g[0] - g[1]).abs() < 2e-3 && (g[1] - g[2]).abs() < 2e-3,
+            "{g:?}"
+        );
         assert!(g[1] > 0.1 && g[1] < 0.4, "{g:?}");
         let hot = Operator::Agx.apply_rgb([50.0, 1.0, 1.0]);
         assert!(hot[1] > 0.3 && hot[0] > 0.9, "{hot:?}");
-        let out = tonemap_to_srgb8(&[[1e12, 1e12, 1e12], [f32::NAN, 0.0, f32::INFINITY]], 1.0, Operator::Agx);
+        let out = tonemap_to_srgb8(
+            &[[1e12, 1e12, 1e12], [f32::NAN, 0.0, f32::INFINITY]],
+            1.0,
+            Operator::Agx,
+        );
         assert!(out[0] > 240 && out[1] > 240);
     }
 

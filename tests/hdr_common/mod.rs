@@ -59,9 +59,14 @@ pub fn sky_probe(w: usize) -> Vec<[f32; 3]> {
                 let (u, v) = (i as f64 / w as f64, j as f64 / h as f64);
                 let tex = 1.0 + 0.35 * (u * 97.0).sin() * (v * 61.0).cos();
                 let shadow = if (u * 9.0).fract() < 0.35 { 0.08 } else { 1.0 };
-                let mut l = [2600.0 * tex * shadow, 2300.0 * tex * shadow, 1900.0 * tex * shadow];
+                let mut l = [
+                    2600.0 * tex * shadow,
+                    2300.0 * tex * shadow,
+                    1900.0 * tex * shadow,
+                ];
                 if (0.55..0.7).contains(&u) && (0.6..0.75).contains(&v) {
-                    let spec: f64 = 1.0 + 300.0 * (-((u - 0.62).powi(2) + (v - 0.66).powi(2)) / 2e-4).exp();
+                    let spec: f64 =
+                        1.0 + 300.0 * (-((u - 0.62).powi(2) + (v - 0.66).powi(2)) / 2e-4).exp();
                     l = [3000.0 * spec, 300.0 * spec.sqrt(), 200.0 * spec.sqrt()];
                 }
                 l.map(|x| x.max(150.0))
@@ -135,7 +140,12 @@ pub struct Figures {
 
 /// |log2(merged / truth)| after a per-channel scale fit (the median log ratio), over the
 /// pixel-channels with a code in [10, 245] in at least one bracket.
-pub fn log_error(merged: &[[f32; 3]], truth: &[[f32; 3]], brackets: &[LdrImage], fit: bool) -> Figures {
+pub fn log_error(
+    merged: &[[f32; 3]],
+    truth: &[[f32; 3]],
+    brackets: &[LdrImage],
+    fit: bool,
+) -> Figures {
     let well = |k: usize, c: usize| {
         brackets.iter().any(|b| match &b.codes {
             velum::hdr::ldr::Codes::U8(v) => (10..=245).contains(&v[3 * k + c]),
