@@ -301,26 +301,30 @@ fn merge_rows<T: Copy + Into<usize> + Sync>(
                     let ln_e = if den > 0.0 {
                         num / den
                     } else {
-                        // No informative bracket (brackets sorted from the shortest).
-                        let z0: usize = codes[0][3 * k + c].into();
-                        let zl: usize = codes[p - 1][3 * k + c].into();
-                        if z0 == top || (zl == top && z0 != 0) {
-                            // Saturated even in the shortest exposure: its ceiling.
-                            m |= MASK_SATURATED;
-                            let j = (0..p)
-                                .find(|&j| codes[j][3 * k + c].into() == top)
-                                .unwrap_or(0);
-                            g[top - 1] - ln_t[j]
-                        } else {
-                            // Black even in the longest exposure (or only clip codes): floor.
-                            if zl == 0 {
-                                m |= MASK_BLACK;
+                        // No informative bracket (brackets sorted from the shortest): every
+                        // code is 0 or the top. Bounds: the longest black exposure's floor and
+                        // the shortest saturated exposure's ceiling.
+                        let black = (0..p).rev().find(|&j| codes[j][3 * k + c].into() == 0);
+                        let sat = (0..p).find(|&j| codes[j][3 * k + c].into() == top);
+                        let floor = black.map(|j| g[0] - ln_t[j]);
+                        let ceiling = sat.map(|j| g[top - 1] - ln_t[j]);
+                        match (floor, ceiling) {
+                            (None, Some(up)) => {
+                                m |= MASK_SATURATED;
+                                up
                             }
-                            let j = (0..p)
-                                .rev()
-                                .find(|&j| codes[j][3 * k + c].into() == 0)
-                                .unwrap_or(p - 1);
-                            g[0] - ln_t[j]
+                            (Some(down), None) => {
+                                m |= MASK_BLACK;
+                                down
+                            }
+                            // Black in the longer exposures, saturated in the shorter ones
+                            // (impossible for a monotonic camera) or a gap between brackets
+                            // (black in one, saturated in the next): between the bounds.
+                            (Some(down), Some(up)) => {
+                                m |= MASK_SATURATED | MASK_BLACK;
+                                0.5 * (down + up)
+                            }
+                            (None, None) => 0.0,
                         }
                     };
                     let e = ln_e.exp();

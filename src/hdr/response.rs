@@ -346,36 +346,26 @@ impl Default for RecoverOptions {
 ///
 /// Each pixel's sum of codes over the brackets rises monotonically with its radiance and spans
 /// the whole range any bracket sees, so pixels are binned by it (64 bins between the darkest and
-/// the brightest informative pixel) and each bin contributes the same number of samples, drawn
-/// evenly along a fixed pseudo-random permutation of the image so they spread spatially. Pixels
+/// the brightest informative pixel) and each bin contributes the same number of samples, taken
+/// in a fixed pseudo-random order so they spread over the image. Candidates are a regular
+/// subsample of at most 2¹⁸ pixels, visited in memory order (cheap on large images). Pixels
 /// black or saturated in every bracket carry nothing and are skipped; so are pixels whose codes
 /// go down while exposure goes up (motion, noise at the clip), which would only bend `g`.
 pub fn select_samples(codes: &[&[u8]], times_order: &[usize], c: usize, n: usize) -> Vec<usize> {
-    let pixels = codes[0].len() / 3;
     const BINS: usize = 64;
+    const MAX_CANDIDATES: usize = 1 << 18;
+    let pixels = codes[0].len() / 3;
     let p = codes.len();
     let max_sum = 255 * p;
-    let mut by_bin: Vec<Vec<usize>> = vec![Vec::new(); BINS];
-    // Visit pixels in a fixed scrambled order (multiplicative hash) for spatial spread.
-    let stride = {
-        let mut s = (pixels as f64 * 0.618_033_988_75) as usize | 1;
-        while gcd(s, pixels) != 1 {
-            s += 2;
-        }
-        s
-    };
-    let per_bin_cap = n.div_ceil(BINS) * 8;
-    let mut k = 0usize;
-    for _ in 0..pixels {
-        k = (k + stride) % pixels.max(1);
+    let step = pixels.div_ceil(MAX_CANDIDATES).max(1);
+    let mut by_bin: Vec<Vec<(u64, usize)>> = vec![Vec::new(); BINS];
+    for k in (0..pixels).step_by(step) {
         let mut sum = 0usize;
         let mut monotone = true;
         let mut last = 0u8;
         for &j in times_order {
             let z = codes[j][3 * k + c];
-            if z < last {
-                monotone = false;
-            }
+            monotone &= z >= last;
             last = z;
             sum += usize::from(z);
         }
@@ -383,9 +373,14 @@ pub fn select_samples(codes: &[&[u8]], times_order: &[usize], c: usize, n: usize
             continue;
         }
         let bin = (sum * BINS / (max_sum + 1)).min(BINS - 1);
-        if by_bin[bin].len() < per_bin_cap {
-            by_bin[bin].push(k);
-        }
+        // A fixed scramble of the pixel index (splitmix64) orders each bin.
+        let mut h = (k as u64).wrapping_add(0x9E37_79B9_7F4A_7C15);
+        h = (h ^ (h >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        h = (h ^ (h >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        by_bin[bin].push((h ^ (h >> 31), k));
+    }
+    for bin in &mut by_bin {
+        bin.sort_unstable();
     }
     // Round-robin over bins so sparse bins give all they have and dense bins share the rest.
     let mut out = Vec::with_capacity(n);
@@ -393,7 +388,7 @@ pub fn select_samples(codes: &[&[u8]], times_order: &[usize], c: usize, n: usize
     while out.len() < n {
         let mut took = false;
         for bin in &by_bin {
-            if let Some(&k) = bin.get(round) {
+            if let Some(&(_, k)) = bin.get(round) {
                 out.push(k);
                 took = true;
                 if out.len() == n {
@@ -407,13 +402,6 @@ pub fn select_samples(codes: &[&[u8]], times_order: &[usize], c: usize, n: usize
         round += 1;
     }
     out
-}
-
-fn gcd(mut a: usize, mut b: usize) -> usize {
-    while b != 0 {
-        (a, b) = (b, a % b);
-    }
-    a
 }
 
 /// Recovers the inverse response `g` per channel from 8-bit brackets (interleaved RGB codes,
@@ -598,7 +586,7 @@ fn cholesky_solve(a: &mut [f64], b: &mut [f64], m: usize) -> Option<Vec<f64>> {
 }
 
 /// Pool-adjacent-violators: the least-squares non-decreasing fit, in place.
-fn make_non_decreasing(g: &mut [f64]) {
+pub(crate) fn make_non_decreasing(g: &mut [f64]) {
     if g.windows(2).all(|w| w[1] >= w[0]) {
         return;
     }
