@@ -7,8 +7,6 @@
 
 use rayon::prelude::*;
 
-use crate::color::srgb_encode;
-
 /// A tone-mapping operator.
 #[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -51,6 +49,11 @@ fn mat3(m: &[[f32; 3]; 3], v: [f32; 3]) -> [f32; 3] {
 
 /// AgX of an exposed RGB triple → display-linear [0, 1].
 fn agx(rgb: [f32; 3]) -> [f32; 3] {
+    agx_display_encoded(rgb).map(|x| x.powf(2.2))
+}
+
+/// AgX up to (not including) its 2.2 display EOTF: display-encoded values in [0, 1].
+fn agx_display_encoded(rgb: [f32; 3]) -> [f32; 3] {
     let v = mat3(
         &AGX_INSET,
         rgb.map(|x| if x.is_finite() { x.max(0.0) } else { f32::MAX }),
@@ -63,7 +66,7 @@ fn agx(rgb: [f32; 3]) -> [f32; 3] {
         15.5 * t4 * t2 - 40.14 * t4 * t + 31.96 * t4 - 6.868 * t2 * t + 0.4298 * t2 + 0.1191 * t
             - 0.002_32
     });
-    mat3(&AGX_OUTSET, v).map(|x| x.clamp(0.0, 1.0).powf(2.2))
+    mat3(&AGX_OUTSET, v).map(|x| x.clamp(0.0, 1.0))
 }
 
 impl Operator {
@@ -112,15 +115,54 @@ impl Operator {
     }
 }
 
+/// For each 8-bit code k = 1..255, the smallest display-linear value that rounds to it,
+/// `srgb_decode((k − ½)/255)`: encoding becomes a binary search instead of a `powf`. With
+/// `pre_eotf`, the thresholds are taken to the 1/2.2 power, for AgX's display-encoded values.
+fn srgb8_thresholds(pre_eotf: bool) -> &'static [f32; 255] {
+    static LINEAR: std::sync::OnceLock<[f32; 255]> = std::sync::OnceLock::new();
+    static AGX: std::sync::OnceLock<[f32; 255]> = std::sync::OnceLock::new();
+    let make = move || {
+        std::array::from_fn(|i| {
+            let e = (i as f64 + 0.5) / 255.0;
+            let lin = if e <= 0.040_45 {
+                e / 12.92
+            } else {
+                ((e + 0.055) / 1.055).powf(2.4)
+            };
+            (if pre_eotf { lin.powf(1.0 / 2.2) } else { lin }) as f32
+        })
+    };
+    if pre_eotf {
+        AGX.get_or_init(make)
+    } else {
+        LINEAR.get_or_init(make)
+    }
+}
+
+#[inline]
+fn code8(v: f32, thresholds: &[f32; 255]) -> u8 {
+    thresholds.partition_point(|t| *t <= v) as u8
+}
+
 /// Tone-maps linear RGB pixels to 8-bit sRGB (row-major RGB bytes), in parallel.
 pub fn tonemap_to_srgb8(pixels: &[[f32; 3]], exposure_scale: f32, operator: Operator) -> Vec<u8> {
+    const BLOCK: usize = 4096;
     let mut out = vec![0u8; pixels.len() * 3];
-    out.par_chunks_mut(3)
-        .zip(pixels.par_iter())
-        .for_each(|(o, p)| {
-            let d = operator.apply_rgb(p.map(|v| v * exposure_scale));
-            for c in 0..3 {
-                o[c] = (srgb_encode(d[c]) * 255.0 + 0.5) as u8;
+    let agx_path = operator == Operator::Agx;
+    let thresholds = srgb8_thresholds(agx_path);
+    out.par_chunks_mut(3 * BLOCK)
+        .zip(pixels.par_chunks(BLOCK))
+        .for_each(|(o, px)| {
+            for (o, p) in o.chunks_exact_mut(3).zip(px) {
+                let x = p.map(|v| v * exposure_scale);
+                let d = if agx_path {
+                    agx_display_encoded(x)
+                } else {
+                    operator.apply_rgb(x)
+                };
+                for c in 0..3 {
+                    o[c] = code8(d[c], thresholds);
+                }
             }
         });
     out
@@ -168,6 +210,25 @@ mod tests {
             Operator::Agx,
         );
         assert!(out[0] > 240 && out[1] > 240);
+    }
+
+    #[test]
+    fn threshold_encoding_matches_the_formula() {
+        for op in [Operator::Linear, Operator::Aces, Operator::Agx] {
+            for k in 0..20_000 {
+                let x = (k as f32 * 1e-3).powi(3) * 1e-2;
+                let d = op.apply_rgb([x, 0.5 * x, 2.0 * x]);
+                let got = tonemap_to_srgb8(&[[x, 0.5 * x, 2.0 * x]], 1.0, op);
+                for c in 0..3 {
+                    let want = (crate::color::srgb_encode(d[c]) * 255.0 + 0.5) as u8;
+                    assert!(
+                        got[c].abs_diff(want) <= 1,
+                        "{op:?} {x} {c}: {} vs {want}",
+                        got[c]
+                    );
+                }
+            }
+        }
     }
 
     #[test]
