@@ -139,9 +139,67 @@ fn srgb8_thresholds(pre_eotf: bool) -> &'static [f32; 255] {
     }
 }
 
-#[inline]
-fn code8(v: f32, thresholds: &[f32; 255]) -> u8 {
-    thresholds.partition_point(|t| *t <= v) as u8
+/// Exact quantiser of a monotonic map to 8-bit codes: the 255 input thresholds where the code
+/// steps up, and a 2¹⁵-entry table indexed by the top bits of the f32 (64 buckets per octave)
+/// giving the code at each bucket's start; a lookup is then one table read and a step or two
+/// against the thresholds, instead of a `powf` and an operator per channel.
+struct Quantiser {
+    thresholds: [f32; 255],
+    buckets: Vec<u8>,
+}
+
+impl Quantiser {
+    fn new(thresholds: [f32; 255]) -> Quantiser {
+        let buckets = (0u32..1 << 15)
+            .map(|b| {
+                let start = f32::from_bits(b << 17);
+                if start.is_nan() {
+                    255
+                } else {
+                    thresholds.partition_point(|t| *t <= start) as u8
+                }
+            })
+            .collect();
+        Quantiser {
+            thresholds,
+            buckets,
+        }
+    }
+
+    #[inline]
+    fn code(&self, v: f32) -> u8 {
+        if v.is_nan() || v <= 0.0 {
+            return 0;
+        }
+        let mut k = self.buckets[(v.to_bits() >> 17) as usize];
+        while k < 255 && v >= self.thresholds[usize::from(k)] {
+            k += 1;
+        }
+        k
+    }
+
+    /// Thresholds in the input of a non-decreasing `f` (display-linear output) where the sRGB
+    /// code steps, by bisection over the positive floats.
+    fn for_operator(f: impl Fn(f32) -> f32, display: &[f32; 255]) -> Quantiser {
+        let thresholds = std::array::from_fn(|k| {
+            let want = display[k];
+            // Bisect on the bit pattern: positive floats order like their bits.
+            let (mut lo, mut hi) = (0u32, f32::MAX.to_bits());
+            if f(f32::MAX) < want {
+                return f32::INFINITY;
+            }
+            while hi - lo > 1 {
+                let mid = lo + (hi - lo) / 2;
+                if f(f32::from_bits(mid)) >= want {
+                    hi = mid;
+                } else {
+                    lo = mid;
+                }
+            }
+            f32::from_bits(hi)
+        });
+        Quantiser::new(thresholds)
+    }
 }
 
 /// Tone-maps linear RGB pixels to 8-bit sRGB (row-major RGB bytes), in parallel.
@@ -149,19 +207,26 @@ pub fn tonemap_to_srgb8(pixels: &[[f32; 3]], exposure_scale: f32, operator: Oper
     const BLOCK: usize = 4096;
     let mut out = vec![0u8; pixels.len() * 3];
     let agx_path = operator == Operator::Agx;
-    let thresholds = srgb8_thresholds(agx_path);
+    let display = srgb8_thresholds(agx_path);
+    // Per-channel operators fold the exposure, the operator and sRGB into one quantiser.
+    let quantiser = if agx_path {
+        Quantiser::new(*display)
+    } else {
+        Quantiser::for_operator(|x| operator.apply(x * exposure_scale), display)
+    };
     out.par_chunks_mut(3 * BLOCK)
         .zip(pixels.par_chunks(BLOCK))
         .for_each(|(o, px)| {
             for (o, p) in o.chunks_exact_mut(3).zip(px) {
-                let x = p.map(|v| v * exposure_scale);
-                let d = if agx_path {
-                    agx_display_encoded(x)
+                if agx_path {
+                    let d = agx_display_encoded(p.map(|v| v * exposure_scale));
+                    for c in 0..3 {
+                        o[c] = quantiser.code(d[c]);
+                    }
                 } else {
-                    operator.apply_rgb(x)
-                };
-                for c in 0..3 {
-                    o[c] = code8(d[c], thresholds);
+                    for c in 0..3 {
+                        o[c] = quantiser.code(p[c]);
+                    }
                 }
             }
         });
@@ -214,18 +279,29 @@ mod tests {
 
     #[test]
     fn threshold_encoding_matches_the_formula() {
-        for op in [Operator::Linear, Operator::Aces, Operator::Agx] {
-            for k in 0..20_000 {
+        let px: Vec<[f32; 3]> = (0..20_000)
+            .map(|k| {
                 let x = (k as f32 * 1e-3).powi(3) * 1e-2;
-                let d = op.apply_rgb([x, 0.5 * x, 2.0 * x]);
-                let got = tonemap_to_srgb8(&[[x, 0.5 * x, 2.0 * x]], 1.0, op);
-                for c in 0..3 {
-                    let want = (crate::color::srgb_encode(d[c]) * 255.0 + 0.5) as u8;
-                    assert!(
-                        got[c].abs_diff(want) <= 1,
-                        "{op:?} {x} {c}: {} vs {want}",
-                        got[c]
-                    );
+                [x, 0.5 * x, 2.0 * x]
+            })
+            .chain([[f32::NAN, -1.0, f32::INFINITY], [0.0, f32::MAX, 1e-30]])
+            .collect();
+        for op in [
+            Operator::Linear,
+            Operator::Reinhard,
+            Operator::ReinhardExtended { white: 3.0 },
+            Operator::Aces,
+            Operator::Agx,
+        ] {
+            for scale in [1.0, 0.37, 20.0] {
+                let got = tonemap_to_srgb8(&px, scale, op);
+                for (k, p) in px.iter().enumerate() {
+                    let d = op.apply_rgb(p.map(|v| v * scale));
+                    for c in 0..3 {
+                        let want = (crate::color::srgb_encode(d[c]) * 255.0 + 0.5) as u8;
+                        let g = got[3 * k + c];
+                        assert!(g.abs_diff(want) <= 1, "{op:?} {p:?} {c}: {g} vs {want}");
+                    }
                 }
             }
         }
