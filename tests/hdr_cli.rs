@@ -142,6 +142,28 @@ fn probe_brackets_merge_round_trip() {
     );
     assert!(fit.median_stop < 0.03 && fit.p99_stop < 0.16, "{fit:?}");
     assert!(abs.median_stop < 0.35, "{abs:?}");
+    // A known reference luminance sets the scale instead: the region's mean lands on it.
+    let reff = dir.path().join("ref.exr");
+    ok(&velum(&[
+        "merge",
+        "--sidecar",
+        s(&sidecar),
+        "--response-in",
+        "srgb",
+        "--absolute-ref-cdm2",
+        "5000",
+        "--ref-region",
+        "0,40,128,24",
+        "-o",
+        s(&reff),
+    ]));
+    let m = read_rgb(&reff).unwrap();
+    let mean: f64 = m.pixels[40 * W..]
+        .iter()
+        .map(|p| f64::from(velum::color::luminance(*p)))
+        .sum::<f64>()
+        / (24 * W) as f64;
+    assert!((mean / 5000.0 - 1.0).abs() < 1e-3, "{mean}");
     // The curve written is reusable.
     let again = dir.path().join("again.exr");
     ok(&velum(&[
@@ -196,7 +218,8 @@ fn jpegs_with_exif_merge_without_flags() {
     assert!(fit.median_stop < 0.06 && fit.p99_stop < 0.3, "{fit:?}");
 }
 
-/// 16-bit brackets (PNG) merge through the interpolated curve, more accurately than 8-bit.
+/// 16-bit brackets (PNG and TIFF) merge through the interpolated curve, more accurately than
+/// 8-bit.
 #[test]
 fn sixteen_bit_brackets() {
     let dir = tempfile::tempdir().unwrap();
@@ -217,7 +240,8 @@ fn sixteen_bit_brackets() {
             .collect();
         let img = image::ImageBuffer::<image::Rgb<u16>, _>::from_raw(W as u32, (W / 2) as u32, raw)
             .unwrap();
-        let p = dir.path().join(format!("b{k}.png"));
+        let ext = if k % 2 == 0 { "png" } else { "tiff" };
+        let p = dir.path().join(format!("b{k}.{ext}"));
         img.save(&p).unwrap();
         paths.push(p);
     }

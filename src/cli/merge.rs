@@ -61,7 +61,6 @@ pub struct MergeArgs {
     #[arg(
         long = "ref-region",
         value_delimiter = ',',
-        num_args = 4,
         requires = "absolute_ref_cdm2"
     )]
     pub ref_region: Option<Vec<usize>>,
@@ -286,7 +285,11 @@ pub fn run(args: &MergeArgs) -> Result<()> {
         meta.number("absolute_ev100", ev);
         "cd/m2 (from --absolute-ev100)".to_string()
     } else if let Some(l) = args.absolute_ref_cdm2 {
-        let region = args.ref_region.as_ref().map(|r| [r[0], r[1], r[2], r[3]]);
+        let region = match args.ref_region.as_deref() {
+            None => None,
+            Some([x, y, w, h]) if *w > 0 && *h > 0 => Some([*x, *y, *w, *h]),
+            Some(r) => bail!("--ref-region {r:?}: expected X,Y,W,H with W and H positive"),
+        };
         let s = scale_from_reference(&merged.pixels, w, region, l).ok_or_else(|| {
             anyhow!("--absolute-ref-cdm2: the reference region is black or empty")
         })?;
