@@ -571,3 +571,70 @@ fn non_finite_exr_is_refused_and_tonemap_works() {
     ]));
     assert!(e.contains("ev+0.png") && e.contains("ExposureTime"), "{e}");
 }
+
+/// Hand-held brackets: one exposure shifted by a few pixels is put back by `--align` (Ward's
+/// median threshold bitmaps) and the merge is better for it.
+#[test]
+fn align_puts_back_a_shifted_bracket() {
+    let dir = tempfile::tempdir().unwrap();
+    let probe = sky_probe(W);
+    let h = W / 2;
+    let evs = [12.0, 14.0, 16.0];
+    let mut paths = Vec::new();
+    for (k, ev) in evs.iter().enumerate() {
+        let mut codes = velum::hdr::brackets::render_bracket(
+            &probe,
+            *ev,
+            &velum::hdr::response::Response::Srgb,
+        );
+        if k == 2 {
+            // Camera moved: content 3 px right and 2 px up.
+            let src = codes.clone();
+            for y in 0..h {
+                for x in 0..W {
+                    let (xs, ys) = (
+                        (x as i64 - 3).clamp(0, W as i64 - 1) as usize,
+                        (y + 2).min(h - 1),
+                    );
+                    codes[3 * (y * W + x)..3 * (y * W + x) + 3]
+                        .copy_from_slice(&src[3 * (ys * W + xs)..3 * (ys * W + xs) + 3]);
+                }
+            }
+        }
+        let p = dir.path().join(format!("h{k}.png"));
+        velum::io::ldr::write_png_rgb8(&p, W, h, &codes).unwrap();
+        paths.push(p);
+    }
+    let t: Vec<String> = times(&evs).iter().map(|t| format!("{t}")).collect();
+    let run = |align: bool, out: &Path| -> Output {
+        let mut args: Vec<String> = vec!["merge".into()];
+        args.extend(paths.iter().map(|p| s(p).to_string()));
+        args.extend([
+            "--exposures".into(),
+            t.join(","),
+            "--response-in".into(),
+            "srgb".into(),
+            "-o".into(),
+            s(out).into(),
+        ]);
+        if align {
+            args.push("--align".into());
+        }
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        velum(&args)
+    };
+    let (a, b) = (dir.path().join("aligned.exr"), dir.path().join("raw.exr"));
+    let o = run(true, &a);
+    ok(&o);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("h2.png: shifted by (-3, 2) px"), "{err}");
+    ok(&run(false, &b));
+    let brackets: Vec<LdrImage> = paths.iter().map(|p| LdrImage::read(p).unwrap()).collect();
+    let ea = log_error(&read_rgb(&a).unwrap().pixels, &probe, &brackets[..2], true);
+    let eb = log_error(&read_rgb(&b).unwrap().pixels, &probe, &brackets[..2], true);
+    eprintln!(
+        "align: p99 {:.4} stop aligned vs {:.4} not",
+        ea.p99_stop, eb.p99_stop
+    );
+    assert!(ea.p99_stop < 0.1 && eb.p99_stop > 0.5, "{ea:?} {eb:?}");
+}
