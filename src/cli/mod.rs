@@ -5,8 +5,11 @@
 pub mod probe;
 pub mod prt;
 pub mod sh;
+pub mod brackets;
+pub mod merge;
 pub mod sites;
 pub mod sun;
+pub mod tonemap;
 
 use anyhow::{Result, bail};
 use chrono::{DateTime, NaiveDate, Utc};
@@ -41,6 +44,12 @@ pub enum Command {
     Prt(Box<prt::PrtArgs>),
     /// Relight a .prt file with a sky's SH coefficients: per-vertex colours.
     Relight(prt::RelightArgs),
+    /// Merge LDR brackets into an HDR radiance map (Debevec–Malik response recovery).
+    Merge(Box<merge::MergeArgs>),
+    /// Render virtual LDR brackets of an HDR probe, with the side-car `merge` reads.
+    Brackets(Box<brackets::BracketsArgs>),
+    /// Expose and tone-map an HDR image to an 8-bit PNG (or match a camera's exposure).
+    Tonemap(Box<tonemap::TonemapArgs>),
 }
 
 /// Where: a preset site, optionally overridden, or a bare latitude/longitude.
@@ -163,5 +172,8 @@ pub fn run() -> Result<()> {
         Command::Sh(args) => sh::run(&args),
         Command::Prt(args) => prt::run(&args),
         Command::Relight(args) => prt::relight(&args),
+        Command::Merge(args) => merge::run(&args),
+        Command::Brackets(args) => brackets::run(&args),
+        Command::Tonemap(args) => tonemap::run(&args),
     }
 }
