@@ -53,7 +53,7 @@ fn duo_on_a_plane_is_the_cosine_lobe_and_dsr_agrees() {
 fn dsr_equals_duo_on_a_convex_sphere() {
     let m = sphere(1.0, 24, 48);
     let (duo, _) = compute(&m, &opts(256, TransferKind::Duo)).unwrap();
-    let (dsr, report) = compute(&m, &opts(256, TransferKind::Dsr)).unwrap();
+    let (dsr, report) = compute(&m, &opts(512, TransferKind::Dsr)).unwrap();
     let mut worst = 0.0f32;
     for v in 0..m.positions.len() {
         for i in 0..9 {
@@ -61,11 +61,12 @@ fn dsr_equals_duo_on_a_convex_sphere() {
         }
     }
     eprintln!(
-        "sphere: max |DSR − DUO| = {worst:e} at 256 rays; mean visibility {}",
+        "sphere: max |DSR − DUO| = {worst:e} at 512 rays; mean visibility {}",
         report.mean_visibility
     );
-    assert!(worst < 8e-3, "{worst}");
-    assert!(report.mean_visibility > 0.995);
+    // Nothing is occluded, so what is left is the Monte Carlo error of 512 stratified rays.
+    assert_eq!(report.mean_visibility, 1.0);
+    assert!(worst < 7e-3, "{worst}");
 }
 
 #[test]

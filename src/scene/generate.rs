@@ -265,7 +265,8 @@ mod tests {
         for t in &m.triangles {
             let [a, b, c] = t.map(|i| m.positions[i as usize]);
             let f = (b - a).cross(c - a).normalize();
-            assert!(f.dot(m.normals[t[0] as usize]) > 0.99);
+            // Facets of 22.5° around the half circle: within half a facet of the vertex normal.
+            assert!(f.dot(m.normals[t[0] as usize]) > 0.97);
         }
     }
 }
