@@ -300,3 +300,24 @@ fn relit_vertices_match_brute_force_sky_times_cosine_times_visibility() {
     assert!(rel < 0.03, "{rel}");
     let _ = index(0, 0);
 }
+
+#[test]
+fn auto_gives_occluders_duo_and_receivers_shadows_from_them() {
+    let mut m = corner(20.0, 6);
+    m.parts[1].role = velum::scene::Role::Occluder; // the wall
+    let (auto, report) = compute(&m, &opts(256, TransferKind::Auto)).unwrap();
+    let (duo, _) = compute(&m, &opts(256, TransferKind::Duo)).unwrap();
+    assert_eq!(report.occluders + report.receivers, m.positions.len());
+    assert!(report.occluders > 0);
+    for v in 0..m.positions.len() {
+        if m.role(v) == velum::scene::Role::Occluder {
+            assert_eq!(auto.vertex(v, 0), duo.vertex(v, 0), "occluder {v} gets DUO");
+            assert_eq!(auto.kind_per_vertex[v], 0);
+        } else {
+            assert_eq!(auto.kind_per_vertex[v], 1);
+        }
+    }
+    // The occluding wall still shadows the floor: half the sky at the crease.
+    let f = visible_fraction(auto.vertex(crease_vertex(&m, Vec3::Y), 0));
+    assert!((f - 0.5).abs() < 0.05, "{f}");
+}
