@@ -15,6 +15,8 @@ const EMPTY: u32 = u32::MAX;
 const LEAF: u32 = 1 << 31;
 const MAX_LEAF: usize = 8;
 const BINS: usize = 16;
+/// SAH cost of a node visit relative to one triangle test.
+const TRAVERSAL_COST: f32 = 0.3;
 /// 1 + 2γ₃ with γ₃ = 3u/(1 − 3u), u = 2⁻²⁴.
 const ROBUST: f32 = 1.0 + 2.0 * (3.0 * f32::EPSILON * 0.5) / (1.0 - 3.0 * f32::EPSILON * 0.5);
 
@@ -139,7 +141,7 @@ impl Builder<'_> {
             }
         }
         let leaf_cost = area(min, max) * n as f32;
-        let split_cost = 0.3 * area(min, max) + best.0;
+        let split_cost = TRAVERSAL_COST * area(min, max) + best.0;
         if n <= MAX_LEAF && (leaf_cost <= split_cost || !best.0.is_finite()) {
             return Build::Leaf {
                 min,
