@@ -251,7 +251,7 @@ proptest! {
     /// Any valid input gives finite values in their ranges and a unit direction.
     #[test]
     fn never_nan_anywhere_in_range(
-        days in -1_451_000i64..1_470_000,
+        days in -1_449_900i64..1_470_000, // 1970 − 1 449 900 d ≈ −2000-04; +1 470 000 d ≈ 6000-08
         secs in 0i64..86_400,
         lat in -90.0f64..=90.0,
         lon in -180.0f64..=180.0,

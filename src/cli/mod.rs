@@ -2,11 +2,11 @@
 //! subcommand calls library code; nothing is computed here. This file holds the arguments that
 //! several subcommands share (where: [`PlaceArgs`], when: [`WhenArgs`]).
 
+pub mod brackets;
+pub mod merge;
 pub mod probe;
 pub mod prt;
 pub mod sh;
-pub mod brackets;
-pub mod merge;
 pub mod sites;
 pub mod sun;
 pub mod tonemap;

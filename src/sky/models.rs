@@ -3,8 +3,8 @@
 use super::cie::CieSky;
 use super::clouds::{CloudLayer, CloudySky};
 use super::hosek::{HosekVariant, HosekWilkie};
-use super::preetham::Preetham;
 use super::physical::{PhysicalQuality, PhysicalSky};
+use super::preetham::Preetham;
 use super::{SkyConditions, SkyError, SkyModel};
 
 /// The model names `velum probe --model` accepts.
