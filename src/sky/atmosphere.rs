@@ -148,8 +148,8 @@ impl Atmosphere {
     #[inline]
     pub fn densities(h: f32) -> (f32, f32, f32) {
         let h = h.max(0.0);
-        let rayleigh = (-h / RAYLEIGH_SCALE_HEIGHT_M as f32).exp();
-        let mie = (-h / MIE_SCALE_HEIGHT_M as f32).exp();
+        let rayleigh = super::fastmath::exp(-h / RAYLEIGH_SCALE_HEIGHT_M as f32);
+        let mie = super::fastmath::exp(-h / MIE_SCALE_HEIGHT_M as f32);
         let ozone = (1.0 - (h - 25_000.0).abs() / 15_000.0).max(0.0);
         (rayleigh, mie, ozone)
     }
