@@ -3,6 +3,7 @@
 //! several subcommands share (where: [`PlaceArgs`], when: [`WhenArgs`]).
 
 pub mod probe;
+pub mod sequence;
 pub mod sites;
 pub mod sun;
 

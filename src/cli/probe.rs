@@ -12,17 +12,20 @@ use super::{PlaceArgs, WhenArgs};
 use crate::hdr::exposure::{ev100_from_average_luminance, exposure_scale, log_average_luminance};
 use crate::hdr::tonemap::{Operator, tonemap_to_srgb8};
 use crate::io::atomic::write_bytes_atomically;
+use crate::io::epw::EpwFile;
 use crate::io::exr::{ExrPrecision, write_rgb};
 use crate::io::ldr::{write_png_rgb8, write_radiance_hdr};
 use crate::io::metadata::Metadata;
 use crate::sky::cube::{FACE_NAMES, cube_faces};
+use crate::sky::measured::{epw_hour, epw_site};
 use crate::sky::models::build_model;
+use crate::sky::perez::MeasuredSky;
 use crate::sky::physical::PhysicalQuality;
 use crate::sky::probe::{Probe, ProbeQuality, ProbeRequest, make_probe};
 use crate::sky::weather::find_weather;
 use crate::sky::{DiscMode, SkyConditions};
 use crate::sun::{Refraction, SunOptions, solar_position, world_direction};
-use crate::time::format_utc_iso;
+use crate::time::{format_utc_iso, parse_date, parse_time_of_day};
 
 /// The sky's inputs shared by `probe` and `sky sample`.
 #[derive(Debug, Clone, Args)]
@@ -72,6 +75,23 @@ pub struct SkyArgs {
     /// Quality: draft, standard, high (physical: every pixel ray-marched), reference (path tracer).
     #[arg(long, value_enum, default_value_t = ProbeQuality::Standard)]
     pub quality: ProbeQuality,
+    /// Measured direct normal irradiance, W/m² (model perez, with --dhi-wm2; like gendaylit -W).
+    #[arg(long = "dni-wm2", allow_negative_numbers = true, requires = "dhi_wm2")]
+    pub dni_wm2: Option<f64>,
+    /// Measured diffuse horizontal irradiance, W/m² (model perez).
+    #[arg(long = "dhi-wm2", allow_negative_numbers = true, requires = "dni_wm2")]
+    pub dhi_wm2: Option<f64>,
+    /// Measured direct normal illuminance, lux (model perez, with --dhi-lux; like gendaylit -L).
+    #[arg(long = "dni-lux", allow_negative_numbers = true, requires = "dhi_lux")]
+    pub dni_lux: Option<f64>,
+    /// Measured diffuse horizontal illuminance, lux (model perez).
+    #[arg(long = "dhi-lux", allow_negative_numbers = true, requires = "dni_lux")]
+    pub dhi_lux: Option<f64>,
+    /// EnergyPlus weather file: the record of the hour holding the instant sets the sky (model
+    /// perez) and the file's station replaces --site; --date/--time are then in the file's
+    /// local standard time (no daylight saving).
+    #[arg(long)]
+    pub epw: Option<PathBuf>,
 }
 
 /// What the sky's inputs resolve to.
@@ -87,9 +107,46 @@ pub struct ResolvedSky {
 impl SkyArgs {
     /// Resolves site, instant, sun and weather into a model name and its conditions.
     pub fn resolve(&self) -> Result<ResolvedSky> {
+        let epw = self.read_epw()?;
+        self.resolve_at(epw.as_ref(), None)
+    }
+
+    /// Reads the `--epw` file, if any.
+    pub fn read_epw(&self) -> Result<Option<EpwFile>> {
+        match &self.epw {
+            Some(path) => Ok(Some(EpwFile::read(path)?)),
+            None => Ok(None),
+        }
+    }
+
+    /// The instant named by --utc or --date/--time (the latter in the EPW file's local standard
+    /// time when there is one, else in the site's zone).
+    pub fn named_instant(&self, epw: Option<&EpwFile>) -> Result<Option<DateTime<Utc>>> {
+        match epw {
+            Some(file) if self.when.utc.is_none() => match &self.when.date {
+                Some(date) => {
+                    let date = parse_date(date)?;
+                    let time = parse_time_of_day(self.when.time.as_deref().unwrap_or("12:00"))?;
+                    Ok(Some(file.from_local_standard(date.and_time(time))))
+                }
+                None if self.when.time.is_some() => bail!("--time needs --date"),
+                None => Ok(None),
+            },
+            _ => self.when.instant(&self.place.resolve()?.zone()),
+        }
+    }
+
+    /// As [`SkyArgs::resolve`], with the EPW file already read and the instant given (a
+    /// sequence step) instead of taken from --utc/--date/--time.
+    pub fn resolve_at(
+        &self,
+        epw: Option<&EpwFile>,
+        at: Option<DateTime<Utc>>,
+    ) -> Result<ResolvedSky> {
         let weather = find_weather(&self.weather)?;
         let mut metadata = Metadata::default();
         metadata.text("weather", weather.name.clone());
+        let mut measured = self.measured_from_flags()?;
         let (elevation, azimuth, distance, altitude) = match (
             self.sun_elevation_deg,
             self.sun_azimuth_deg,
@@ -103,12 +160,38 @@ impl SkyArgs {
                 (el, az.rem_euclid(360.0), 1.0, altitude)
             }
             _ => {
-                let site = self.place.resolve()?;
+                let mut site = match epw {
+                    Some(file) => epw_site(file),
+                    None => self.place.resolve()?,
+                };
                 let zone = site.zone();
-                let instant: DateTime<Utc> = self
-                        .when
-                        .instant(&zone)?
-                        .ok_or_else(|| anyhow!("give --date D --time HH:MM (site-local) or --utc ISO, or --sun-elevation-deg/--sun-azimuth-deg"))?;
+                let instant: DateTime<Utc> = match at {
+                    Some(t) => t,
+                    None => self.named_instant(epw)?.ok_or_else(|| anyhow!("give --date D --time HH:MM (site-local) or --utc ISO, or --sun-elevation-deg/--sun-azimuth-deg"))?,
+                };
+                // With an EPW file: the hour's record, and the sun at the hour's midpoint.
+                let mut sun_instant = instant;
+                if let Some(file) = epw {
+                    let hour = epw_hour(file, &instant)?;
+                    sun_instant = hour.sun_instant;
+                    site.pressure_hpa = hour.record.pressure_pa.map(|p| p / 100.0);
+                    site.temperature_c = hour.record.dry_bulb_c;
+                    metadata
+                        .text("epw_file", file.file.clone())
+                        .number("epw_line", hour.record.line as f64)
+                        .text(
+                            "epw_hour",
+                            format!(
+                                "{:02}-{:02} hour {} (the hour ending then, local standard time UTC{:+})",
+                                hour.record.month, hour.record.day, hour.record.hour, file.location.time_zone_h
+                            ),
+                        )
+                        .text("sun_utc", format_utc_iso(&sun_instant));
+                    if let Some(cover) = hour.record.total_sky_cover {
+                        metadata.number("epw_total_sky_cover_tenths", cover);
+                    }
+                    measured = Some(hour.measured);
+                }
                 let options = SunOptions {
                     refraction: Refraction::Continuous {
                         pressure_hpa: site.pressure_hpa(),
@@ -116,7 +199,7 @@ impl SkyArgs {
                     },
                     ..SunOptions::default()
                 };
-                let p = solar_position(&instant, &site.observer(), &options)?;
+                let p = solar_position(&sun_instant, &site.observer(), &options)?;
                 metadata
                     .text("site", site.name.clone())
                     .number("latitude_deg", site.latitude_deg)
@@ -154,6 +237,7 @@ impl SkyArgs {
                 .horizontal_illuminance_lux
                 .or(weather.horizontal_illuminance_lux),
             cloud_cover: self.cloud_cover.or(weather.cloud_cover).unwrap_or(0.0),
+            measured,
             ..SkyConditions::default()
         };
         check_range("--turbidity", conditions.turbidity, 1.0, 10.0)?;
@@ -162,17 +246,48 @@ impl SkyArgs {
         if let Some(aod) = conditions.aod_550 {
             check_range("--aod", aod, 0.0, 5.0)?;
         }
+        let default_model = if conditions.measured.is_some() {
+            "perez"
+        } else {
+            "physical"
+        };
         let model = self
             .model
             .clone()
             .or(weather.model)
-            .unwrap_or_else(|| "physical".to_string());
+            .unwrap_or_else(|| default_model.to_string());
+        if model == "perez" && conditions.measured.is_none() {
+            bail!(
+                "--model perez needs measured weather: --dni-wm2 D --dhi-wm2 H, --dni-lux D --dhi-lux H, or --epw FILE"
+            );
+        }
         metadata.number("cloud_cover", conditions.cloud_cover);
         Ok(ResolvedSky {
             model,
             conditions,
             metadata,
         })
+    }
+}
+
+impl SkyArgs {
+    fn measured_from_flags(&self) -> Result<Option<MeasuredSky>> {
+        if self.dni_wm2.is_none() && self.dni_lux.is_none() {
+            return Ok(None);
+        }
+        if self.epw.is_some() {
+            bail!(
+                "--epw gives the measured sky; leave out --dni-wm2/--dhi-wm2/--dni-lux/--dhi-lux"
+            );
+        }
+        Ok(Some(MeasuredSky {
+            dni_wm2: self.dni_wm2,
+            dhi_wm2: self.dhi_wm2,
+            dni_lux: self.dni_lux,
+            dhi_lux: self.dhi_lux,
+            source: "command line".into(),
+            ..MeasuredSky::default()
+        }))
     }
 }
 
@@ -185,7 +300,7 @@ fn check_range(flag: &str, value: f64, lo: f64, hi: f64) -> Result<()> {
 }
 
 /// `velum probe`.
-#[derive(Debug, Args)]
+#[derive(Debug, Clone, Args)]
 pub struct ProbeArgs {
     #[command(flatten)]
     pub sky: SkyArgs,
@@ -216,6 +331,19 @@ pub struct ProbeArgs {
     /// No progress or summary on stderr.
     #[arg(long)]
     pub quiet: bool,
+    /// Sequence mode: first instant, `YYYY-MM-DDTHH:MM` local (the EPW file's standard time, or
+    /// the site's zone) or an ISO UTC instant; -o is then a directory.
+    #[arg(long, requires = "to", allow_hyphen_values = true)]
+    pub from: Option<String>,
+    /// Sequence mode: last instant (inclusive).
+    #[arg(long, requires = "from", allow_hyphen_values = true)]
+    pub to: Option<String>,
+    /// Sequence mode: step, e.g. 1h, 30m, 1d.
+    #[arg(long, default_value = "1h")]
+    pub every: String,
+    /// Sequence mode: do only shard i of n (0-based; step k belongs to shard k mod n).
+    #[arg(long)]
+    pub shard: Option<String>,
 }
 
 /// `velum sky`.
@@ -247,7 +375,20 @@ pub struct SampleArgs {
 
 /// Runs `velum probe`.
 pub fn run_probe(args: &ProbeArgs) -> Result<()> {
-    let resolved = args.sky.resolve()?;
+    if args.from.is_some() {
+        return super::sequence::run_sequence(args);
+    }
+    let epw = args.sky.read_epw()?;
+    render_and_write(args, epw.as_ref(), None)
+}
+
+/// Resolves, renders and writes one probe (the instant `at` replaces the command line's).
+pub fn render_and_write(
+    args: &ProbeArgs,
+    epw: Option<&EpwFile>,
+    at: Option<DateTime<Utc>>,
+) -> Result<()> {
+    let resolved = args.sky.resolve_at(epw, at)?;
     let started = std::time::Instant::now();
     let request = ProbeRequest {
         conditions: resolved.conditions.clone(),

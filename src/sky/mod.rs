@@ -9,12 +9,16 @@
 pub mod atmosphere;
 pub mod clouds;
 pub mod cube;
+pub mod efficacy;
 pub mod fast_exp;
+pub mod measured;
 pub mod models;
+pub mod perez;
 pub mod physical;
 pub mod probe;
 pub mod reference;
 pub mod render;
+pub mod sequence;
 pub mod spectrum;
 pub mod sunlight;
 pub mod weather;
@@ -56,6 +60,8 @@ pub struct SkyConditions {
     pub horizontal_illuminance_lux: Option<f64>,
     /// Cloud cover fraction, 0–1 (0 = clear; no cloud work is done then).
     pub cloud_cover: f64,
+    /// Measured direct/diffuse irradiance or illuminance (model `perez` only).
+    pub measured: Option<perez::MeasuredSky>,
 }
 
 impl Default for SkyConditions {
@@ -74,6 +80,7 @@ impl Default for SkyConditions {
             cie_type: 12,
             horizontal_illuminance_lux: None,
             cloud_cover: 0.0,
+            measured: None,
         }
     }
 }

@@ -5,7 +5,14 @@ use super::physical::{PhysicalQuality, PhysicalSky};
 use super::{SkyConditions, SkyError, SkyModel};
 
 /// The model names `velum probe --model` accepts.
-pub const MODEL_NAMES: [&str; 5] = ["physical", "hosek", "hosek-spectral", "preetham", "cie"];
+pub const MODEL_NAMES: [&str; 6] = [
+    "physical",
+    "hosek",
+    "hosek-spectral",
+    "preetham",
+    "cie",
+    "perez",
+];
 
 /// Builds the named model for `conditions`.
 pub fn build_model(
@@ -15,6 +22,8 @@ pub fn build_model(
 ) -> Result<Box<dyn SkyModel>, SkyError> {
     let clear: Box<dyn SkyModel> = match name {
         "physical" => Box::new(PhysicalSky::new(conditions, physical_quality)?),
+        // Measured weather already holds the clouds: no cloud layer over it.
+        "perez" => return Ok(Box::new(super::perez::PerezSky::new(conditions)?)),
         other => {
             return Err(SkyError::Other(format!(
                 "unknown sky model `{other}`; expected one of {}",

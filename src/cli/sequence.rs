@@ -1,0 +1,279 @@
+//! `velum probe --from … --to … --every … -o DIR`: one probe per step (EXR + JSON side-car),
+//! parallel across steps, resumable (a step whose files are there and valid is skipped), with
+//! `--shard i/n`, an index (JSON and CSV) and a tone-mapped contact sheet.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result, bail};
+use chrono::{DateTime, Utc};
+use indicatif::{ProgressBar, ProgressStyle};
+use rayon::prelude::*;
+use serde_json::{Value, json};
+
+use super::probe::{ProbeArgs, render_and_write};
+use crate::hdr::exposure::{ev100_from_average_luminance, exposure_scale, log_average_luminance};
+use crate::io::atomic::write_bytes_atomically;
+use crate::io::epw::EpwFile;
+use crate::io::exr::read_rgb;
+use crate::io::ldr::write_png_rgb8;
+use crate::io::metadata::MetaValue;
+use crate::sky::sequence::{Shard, contact_sheet, parse_every, step_stem, steps, thumbnail};
+use crate::time::{format_utc_iso, parse_date, parse_time_of_day, parse_utc_iso};
+
+/// Index columns, in order.
+const COLUMNS: [&str; 12] = [
+    "utc",
+    "sun_utc",
+    "sun_elevation_deg",
+    "sun_azimuth_deg",
+    "E_sun_lux",
+    "E_sky_lux",
+    "E_total_lux",
+    "direct_normal_lux",
+    "dhi_lux",
+    "dni_lux",
+    "file",
+    "status",
+];
+
+/// Parses a `--from`/`--to` value: an ISO UTC instant (with Z or an offset), or a local
+/// `YYYY-MM-DDTHH:MM[:SS]` in the EPW file's local standard time or the site's zone.
+fn parse_bound(text: &str, args: &ProbeArgs, epw: Option<&EpwFile>) -> Result<DateTime<Utc>> {
+    if let Ok(t) = parse_utc_iso(text) {
+        return Ok(t);
+    }
+    let (d, t) = text.split_once(['T', ' ']).with_context(|| {
+        format!("`{text}`: expected YYYY-MM-DDTHH:MM (local) or an ISO UTC instant")
+    })?;
+    let (date, time) = (parse_date(d)?, parse_time_of_day(t)?);
+    Ok(match epw {
+        Some(file) => file.from_local_standard(date.and_time(time)),
+        None => {
+            let zone = args.sky.place.resolve()?.zone();
+            crate::time::local_to_utc(date, time, &zone, args.sky.when.fold)?
+        }
+    })
+}
+
+/// Whether a step's files are there and whole: the EXR reads, has the width asked and the
+/// step's instant, and the side-car parses.
+fn valid_step(exr: &Path, json: &Path, width: usize, utc: &str) -> Option<Value> {
+    let value: Value = serde_json::from_slice(&std::fs::read(json).ok()?).ok()?;
+    if value.get("utc").and_then(Value::as_str) != Some(utc) {
+        return None;
+    }
+    let image = read_rgb(exr).ok()?;
+    if image.width != width || image.height != width / 2 {
+        return None;
+    }
+    match image.metadata.get("utc") {
+        Some(MetaValue::Text(t)) if t == utc => Some(value),
+        _ => None,
+    }
+}
+
+fn row_of(value: &Value, utc: &str, file: &str, status: &str) -> Vec<String> {
+    COLUMNS
+        .iter()
+        .map(|c| match *c {
+            "utc" => utc.to_string(),
+            "file" => file.to_string(),
+            "status" => status.to_string(),
+            key => match value.get(key) {
+                Some(Value::Number(n)) => n.to_string(),
+                Some(Value::String(s)) => s.clone(),
+                _ => String::new(),
+            },
+        })
+        .collect()
+}
+
+/// Runs the sequence mode of `velum probe`.
+pub fn run_sequence(args: &ProbeArgs) -> Result<()> {
+    let (Some(from), Some(to)) = (&args.from, &args.to) else {
+        bail!("a sequence needs both --from and --to");
+    };
+    let epw = args.sky.read_epw()?;
+    let from = parse_bound(from, args, epw.as_ref())?;
+    let to = parse_bound(to, args, epw.as_ref())?;
+    let every = parse_every(&args.every)?;
+    let shard = match &args.shard {
+        Some(s) => Shard::parse(s)?,
+        None => Shard::ALL,
+    };
+    let all = steps(from, to, every)?;
+    let mine: Vec<(usize, DateTime<Utc>)> = all
+        .iter()
+        .enumerate()
+        .filter(|(k, _)| shard.owns(*k))
+        .map(|(k, t)| (k, *t))
+        .collect();
+    let dir = args.output.clone();
+    std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    let bar = if args.quiet {
+        ProgressBar::hidden()
+    } else {
+        ProgressBar::new(mine.len() as u64)
+    };
+    bar.set_style(
+        ProgressStyle::with_template(
+            "{bar:40} {pos}/{len} probes, {elapsed} elapsed, ETA {eta} {msg}",
+        )
+        .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    let results: Vec<(usize, Vec<String>, Option<String>)> = mine
+        .par_iter()
+        .map(|(k, t)| {
+            let utc = format_utc_iso(t);
+            let stem = step_stem(t);
+            let exr = dir.join(format!("{stem}.exr"));
+            let json = dir.join(format!("{stem}.json"));
+            let file = format!("{stem}.exr");
+            let out = if let Some(value) = valid_step(&exr, &json, args.width, &utc) {
+                (*k, row_of(&value, &utc, &file, "skipped (valid)"), None)
+            } else {
+                let mut step = args.clone();
+                step.output = exr.clone();
+                step.json = Some(json.clone());
+                step.png = None;
+                step.hdr = None;
+                step.cube = None;
+                step.quiet = true;
+                match render_and_write(&step, epw.as_ref(), Some(*t)).and_then(|_| {
+                    let bytes = std::fs::read(&json)?;
+                    Ok(serde_json::from_slice::<Value>(&bytes)?)
+                }) {
+                    Ok(value) => (*k, row_of(&value, &utc, &file, "written"), None),
+                    Err(e) => {
+                        let msg = format!("{e:#}");
+                        (
+                            *k,
+                            row_of(&Value::Null, &utc, "", &format!("error: {msg}")),
+                            Some(msg),
+                        )
+                    }
+                }
+            };
+            bar.inc(1);
+            out
+        })
+        .collect();
+    bar.finish_and_clear();
+    let mut results = results;
+    results.sort_by_key(|r| r.0);
+    // Index: CSV and JSON.
+    let suffix = shard.suffix();
+    let mut csv_bytes = Vec::new();
+    {
+        let mut w = csv::Writer::from_writer(&mut csv_bytes);
+        w.write_record(COLUMNS)?;
+        for (_, row, _) in &results {
+            w.write_record(row)?;
+        }
+        w.flush()?;
+    }
+    write_bytes_atomically(&dir.join(format!("index{suffix}.csv")), &csv_bytes)?;
+    let rows: Vec<Value> = results
+        .iter()
+        .map(|(k, row, _)| {
+            let mut m = serde_json::Map::new();
+            m.insert("step".into(), json!(k));
+            for (c, v) in COLUMNS.iter().zip(row) {
+                let value = v
+                    .parse::<f64>()
+                    .map(|x| json!(x))
+                    .unwrap_or_else(|_| json!(v));
+                m.insert((*c).into(), value);
+            }
+            Value::Object(m)
+        })
+        .collect();
+    let index = json!({
+        "from": format_utc_iso(&from),
+        "to": format_utc_iso(&to),
+        "every_s": every.num_seconds(),
+        "steps_total": all.len(),
+        "shard": {"index": shard.index, "count": shard.count},
+        "width": args.width,
+        "epw": args.sky.epw.as_ref().map(|p| p.display().to_string()),
+        "steps": rows,
+    });
+    write_bytes_atomically(
+        &dir.join(format!("index{suffix}.json")),
+        serde_json::to_string_pretty(&index)?.as_bytes(),
+    )?;
+    write_contact_sheet(&dir, &suffix, &results, every.num_seconds(), args.ev100)?;
+    let failed: Vec<&String> = results.iter().filter_map(|r| r.2.as_ref()).collect();
+    if !args.quiet {
+        let skipped = results
+            .iter()
+            .filter(|r| r.1[11].starts_with("skipped"))
+            .count();
+        eprintln!(
+            "{} steps of {} (shard {}/{}): {} written, {} skipped as already valid, {} failed → {}",
+            results.len(),
+            all.len(),
+            shard.index,
+            shard.count,
+            results.len() - skipped - failed.len(),
+            skipped,
+            failed.len(),
+            dir.display()
+        );
+    }
+    if let Some(first) = failed.first() {
+        bail!(
+            "{} of {} steps failed; first: {first}",
+            failed.len(),
+            results.len()
+        );
+    }
+    Ok(())
+}
+
+fn write_contact_sheet(
+    dir: &Path,
+    suffix: &str,
+    results: &[(usize, Vec<String>, Option<String>)],
+    every_s: i64,
+    ev100: Option<f64>,
+) -> Result<()> {
+    let n = results.len();
+    let tw = if n <= 48 {
+        128
+    } else if n <= 800 {
+        64
+    } else {
+        32
+    };
+    let th = tw / 2;
+    let tiles: Vec<Option<Vec<[f32; 3]>>> = results
+        .par_iter()
+        .map(|(_, row, _)| {
+            if row[10].is_empty() {
+                return None;
+            }
+            let image = read_rgb(&dir.join(&row[10])).ok()?;
+            Some(thumbnail(&image.pixels, image.width, image.height, tw, th))
+        })
+        .collect();
+    // One exposure for the sheet: metered on the brightest tile's upper half.
+    let ev = ev100.unwrap_or_else(|| {
+        let best = tiles
+            .iter()
+            .flatten()
+            .map(|t| log_average_luminance(&t[..tw * th / 2], None))
+            .fold(0.0, f64::max);
+        ev100_from_average_luminance(best.max(1e-3)) - 1.0
+    });
+    let per_day = (86_400 / every_s.max(1)) as usize;
+    let columns = if every_s < 86_400 && (2..=96).contains(&per_day) {
+        per_day
+    } else {
+        (n as f64).sqrt().ceil() as usize
+    };
+    let (w, h, bytes) = contact_sheet(&tiles, tw, th, columns, exposure_scale(ev) as f32);
+    let path: PathBuf = dir.join(format!("contact{suffix}.png"));
+    write_png_rgb8(&path, w, h, &bytes)?;
+    Ok(())
+}
