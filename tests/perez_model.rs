@@ -204,14 +204,15 @@ fn night_is_dark_and_twilight_keeps_its_diffuse_light() {
 
 #[test]
 fn overcast_record_is_close_to_the_cie_overcast_shape() {
-    // ε = 1 (no beam), Δ ≈ 0.25 at Z = 50°: the luminance falls from zenith to horizon much as
-    // the CIE overcast sky, L(ζ)/L(0) = (1 + 2 cos ζ)/3, and hardly depends on azimuth.
+    // ε = 1 (no beam), Δ ≈ 0.25 at Z = 50°: away from the sun (Perez keeps a faint
+    // brightening around it even in bin 1) the luminance falls from zenith to horizon much as
+    // the CIE overcast sky, L(ζ)/L(0) = (1 + 2 cos ζ)/3.
     let c = conditions(40.0, 180.0, wm2(0.0, 250.0));
     let sky = PerezSky::new(&c).unwrap();
     assert_eq!(clearness_bin(sky.state().clearness), 0);
     let zenith = sky.luminance_cdm2(Vec3::Y);
     for zeta_deg in [20.0, 40.0, 60.0, 75.0] {
-        for az in [0.0, 90.0, 180.0] {
+        for az in [0.0, 45.0, 90.0] {
             let d = world_direction(90.0 - zeta_deg, az).as_vec3();
             let got = sky.luminance_cdm2(d) / zenith;
             let cie = (1.0 + 2.0 * f64::to_radians(zeta_deg).cos()) / 3.0;

@@ -246,16 +246,17 @@ impl SkyArgs {
         if let Some(aod) = conditions.aod_550 {
             check_range("--aod", aod, 0.0, 5.0)?;
         }
-        let default_model = if conditions.measured.is_some() {
-            "perez"
+        // Measured weather (flags or --epw) means the Perez sky unless --model says otherwise.
+        let preset_model = if conditions.measured.is_some() {
+            Some("perez".to_string())
         } else {
-            "physical"
+            weather.model
         };
         let model = self
             .model
             .clone()
-            .or(weather.model)
-            .unwrap_or_else(|| default_model.to_string());
+            .or(preset_model)
+            .unwrap_or_else(|| "physical".to_string());
         if model == "perez" && conditions.measured.is_none() {
             bail!(
                 "--model perez needs measured weather: --dni-wm2 D --dhi-wm2 H, --dni-lux D --dhi-lux H, or --epw FILE"
