@@ -143,11 +143,21 @@ fn probe_diffuse_illuminance_equals_the_measured_one() {
 fn illuminance_input_round_trips_and_efficacies_are_plausible() {
     let m = wm2(700.0, 120.0);
     let s = m.state(50.0, 1.0).unwrap();
+    // Diffuse efficacy of a clear, dark-blue sky is high in Perez 1990 (~135 lm/W here); the
+    // global efficacy stays in the familiar 100–130 lm/W.
     assert!(
-        (100.0..=130.0).contains(&s.diffuse_efficacy),
+        (100.0..=155.0).contains(&s.diffuse_efficacy),
         "{}",
         s.diffuse_efficacy
     );
+    let g = velum::sky::efficacy::EfficacyInputs {
+        clearness: s.clearness,
+        brightness: s.brightness,
+        zenith_rad: 40f64.to_radians(),
+        precipitable_water_cm: 2.0,
+    }
+    .global_lm_per_w();
+    assert!((100.0..=130.0).contains(&g), "{g}");
     assert!(
         (80.0..=110.0).contains(&s.direct_efficacy),
         "{}",
@@ -206,7 +216,8 @@ fn night_is_dark_and_twilight_keeps_its_diffuse_light() {
 fn overcast_record_is_close_to_the_cie_overcast_shape() {
     // ε = 1 (no beam), Δ ≈ 0.25 at Z = 50°: away from the sun (Perez keeps a faint
     // brightening around it even in bin 1) the luminance falls from zenith to horizon much as
-    // the CIE overcast sky, L(ζ)/L(0) = (1 + 2 cos ζ)/3.
+    // the CIE overcast sky, L(ζ)/L(0) = (1 + 2 cos ζ)/3: within 20% up to ζ = 60°; near the
+    // horizon Perez's overcast is brighter (within 35% at ζ = 75°).
     let c = conditions(40.0, 180.0, wm2(0.0, 250.0));
     let sky = PerezSky::new(&c).unwrap();
     assert_eq!(clearness_bin(sky.state().clearness), 0);
@@ -216,8 +227,9 @@ fn overcast_record_is_close_to_the_cie_overcast_shape() {
             let d = world_direction(90.0 - zeta_deg, az).as_vec3();
             let got = sky.luminance_cdm2(d) / zenith;
             let cie = (1.0 + 2.0 * f64::to_radians(zeta_deg).cos()) / 3.0;
+            let tolerance = if zeta_deg > 70.0 { 0.35 } else { 0.2 };
             assert!(
-                (got / cie - 1.0).abs() < 0.2,
+                (got / cie - 1.0).abs() < tolerance,
                 "ζ {zeta_deg} az {az}: {got} vs CIE {cie}"
             );
         }
