@@ -137,9 +137,12 @@ mod tests {
                         zenith_rad: f64::to_radians(z_deg),
                         precipitable_water_cm: 2.0,
                     };
-                    for k in [e.global_lm_per_w(), e.diffuse_lm_per_w()] {
-                        assert!((90.0..160.0).contains(&k), "{eps} {z_deg} {delta}: {k}");
-                    }
+                    // Global: the familiar ~100–130 lm/W of daylight. Diffuse: higher for dark,
+                    // clear (blue) skies, up to ~180 lm/W at Δ = 0.08 and low sun.
+                    let k = e.global_lm_per_w();
+                    assert!((95.0..135.0).contains(&k), "{eps} {z_deg} {delta}: {k}");
+                    let k = e.diffuse_lm_per_w();
+                    assert!((100.0..185.0).contains(&k), "{eps} {z_deg} {delta}: {k}");
                     let k = e.direct_lm_per_w();
                     assert!((0.0..=130.0).contains(&k), "{eps} {z_deg} {delta}: {k}");
                 }
