@@ -7,6 +7,7 @@ pub mod merge;
 pub mod probe;
 pub mod prt;
 pub mod sh;
+pub mod sequence;
 pub mod sites;
 pub mod sun;
 pub mod tonemap;

@@ -14,13 +14,17 @@ pub mod clouds;
 pub mod cube;
 pub mod fastmath;
 pub mod hosek;
+pub mod efficacy;
+pub mod measured;
 pub mod models;
+pub mod perez;
 pub mod physical;
 pub mod preetham;
 pub mod probe;
 pub mod quadrature;
 pub mod reference;
 pub mod render;
+pub mod sequence;
 pub mod spectrum;
 pub mod sunlight;
 pub mod weather;
@@ -62,6 +66,8 @@ pub struct SkyConditions {
     pub horizontal_illuminance_lux: Option<f64>,
     /// Cloud cover fraction, 0–1 (0 = clear; no cloud work is done then).
     pub cloud_cover: f64,
+    /// Measured direct/diffuse irradiance or illuminance (model `perez` only).
+    pub measured: Option<perez::MeasuredSky>,
 }
 
 impl Default for SkyConditions {
@@ -80,6 +86,7 @@ impl Default for SkyConditions {
             cie_type: 12,
             horizontal_illuminance_lux: None,
             cloud_cover: 0.0,
+            measured: None,
         }
     }
 }

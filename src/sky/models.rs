@@ -8,7 +8,14 @@ use super::preetham::Preetham;
 use super::{SkyConditions, SkyError, SkyModel};
 
 /// The model names `velum probe --model` accepts.
-pub const MODEL_NAMES: [&str; 5] = ["physical", "hosek", "hosek-spectral", "preetham", "cie"];
+pub const MODEL_NAMES: [&str; 6] = [
+    "physical",
+    "hosek",
+    "hosek-spectral",
+    "preetham",
+    "cie",
+    "perez",
+];
 
 /// Builds the named model for `conditions`.
 pub fn build_model(
@@ -22,6 +29,8 @@ pub fn build_model(
         "hosek-spectral" => Box::new(HosekWilkie::new(conditions, HosekVariant::Spectral)?),
         "preetham" => Box::new(Preetham::new(conditions)?),
         "cie" => Box::new(CieSky::new(conditions)?),
+        // Measured weather already holds the clouds: no cloud layer over it.
+        "perez" => return Ok(Box::new(super::perez::PerezSky::new(conditions)?)),
         other => {
             return Err(SkyError::Other(format!(
                 "unknown sky model `{other}`; expected one of {}",
