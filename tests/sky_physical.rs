@@ -250,3 +250,25 @@ fn multiple_scattering_lut_is_close_to_the_reference_all_orders() {
     // Hillaire's isotropic multiple-scattering approximation runs ~10 % bright overhead (measured).
     assert!(worst < 0.15, "worst relative difference {worst}");
 }
+
+#[test]
+fn row_fast_path_equals_per_direction_lookup() {
+    let sky = PhysicalSky::new(&conditions(35.0, 123.0, 3.0), PhysicalQuality::Lut).unwrap();
+    let fast = velum::sky::render_sky(&sky, 256).unwrap();
+    let slow = velum::panorama::Panorama::from_fn(256, |d| {
+        if d.y >= 0.0 {
+            sky.radiance(d)
+        } else {
+            [0.0; 3]
+        }
+    })
+    .unwrap();
+    for (a, b) in fast.pixels().iter().zip(slow.pixels()) {
+        for c in 0..3 {
+            assert!(
+                (a[c] - b[c]).abs() <= 2e-3 * b[c].max(1.0),
+                "{a:?} vs {b:?}"
+            );
+        }
+    }
+}

@@ -509,7 +509,14 @@ impl SkyModel for PhysicalSky {
 
     /// LUT mode: the sky-view table's two rows for this elevation are blended once, then each
     /// pixel is a 1-D lookup by its azimuth from the sun (no trigonometry per pixel).
-    fn radiance_row(&self, sin_h: f32, cos_h: f32, sin_az: &[f32], cos_az: &[f32], out: &mut [[f32; 3]]) {
+    fn radiance_row(
+        &self,
+        sin_h: f32,
+        cos_h: f32,
+        sin_az: &[f32],
+        cos_az: &[f32],
+        out: &mut [[f32; 3]],
+    ) {
         if self.quality == PhysicalQuality::Quality {
             for ((o, s), c) in out.iter_mut().zip(sin_az).zip(cos_az) {
                 *o = self.radiance(Vec3::new(cos_h * s, sin_h, -cos_h * c));
@@ -517,20 +524,28 @@ impl SkyModel for PhysicalSky {
             return;
         }
         let elevation = sin_h.clamp(0.0, 1.0).asin();
-        let y = ((elevation / std::f32::consts::FRAC_PI_2).sqrt() * (SKY_VIEW_H - 1) as f32).clamp(0.0, (SKY_VIEW_H - 1) as f32);
+        let y = ((elevation / std::f32::consts::FRAC_PI_2).sqrt() * (SKY_VIEW_H - 1) as f32)
+            .clamp(0.0, (SKY_VIEW_H - 1) as f32);
         let y0 = y.floor() as usize;
         let y1 = (y0 + 1).min(SKY_VIEW_H - 1);
         let fy = y - y0 as f32;
         let row: Vec<[f32; 3]> = (0..SKY_VIEW_W)
             .map(|i| {
-                let (a, b) = (self.sky_view[y0 * SKY_VIEW_W + i], self.sky_view[y1 * SKY_VIEW_W + i]);
+                let (a, b) = (
+                    self.sky_view[y0 * SKY_VIEW_W + i],
+                    self.sky_view[y1 * SKY_VIEW_W + i],
+                );
                 std::array::from_fn(|c| a[c] * (1.0 - fy) + b[c] * fy)
             })
             .collect();
         let s = self.conditions.sun_direction;
         let horizontal = (s.x * s.x + s.z * s.z).sqrt();
         // Sun azimuth's sine and cosine in the panorama's convention d = (cos h sin A, ·, −cos h cos A).
-        let (sin_sa, cos_sa) = if horizontal > 1e-6 { (s.x / horizontal, -s.z / horizontal) } else { (0.0, 1.0) };
+        let (sin_sa, cos_sa) = if horizontal > 1e-6 {
+            (s.x / horizontal, -s.z / horizontal)
+        } else {
+            (0.0, 1.0)
+        };
         let scale = (SKY_VIEW_W - 1) as f32 / std::f32::consts::PI;
         for ((o, sa), ca) in out.iter_mut().zip(sin_az).zip(cos_az) {
             let cos_phi = (ca * cos_sa + sa * sin_sa).clamp(-1.0, 1.0);
