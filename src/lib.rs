@@ -10,6 +10,7 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod accel;
+pub mod bake;
 pub mod cli;
 pub mod color;
 pub mod hdr;

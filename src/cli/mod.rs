@@ -2,6 +2,7 @@
 //! subcommand calls library code; nothing is computed here. This file holds the arguments that
 //! several subcommands share (where: [`PlaceArgs`], when: [`WhenArgs`]).
 
+pub mod bake;
 pub mod probe;
 pub mod prt;
 pub mod sh;
@@ -41,6 +42,10 @@ pub enum Command {
     Prt(Box<prt::PrtArgs>),
     /// Relight a .prt file with a sky's SH coefficients: per-vertex colours.
     Relight(prt::RelightArgs),
+    /// Lightmaps of a scene under a sky: direct sun, sky, bounced and total irradiance.
+    Bake(Box<bake::BakeArgs>),
+    /// Irradiance at points of a scene (CSV), by the baker's own code.
+    Illuminance(Box<bake::IlluminanceArgs>),
 }
 
 /// Where: a preset site, optionally overridden, or a bare latitude/longitude.
@@ -163,5 +168,7 @@ pub fn run() -> Result<()> {
         Command::Sh(args) => sh::run(&args),
         Command::Prt(args) => prt::run(&args),
         Command::Relight(args) => prt::relight(&args),
+        Command::Bake(args) => bake::run_bake(&args),
+        Command::Illuminance(args) => bake::run_illuminance(&args),
     }
 }

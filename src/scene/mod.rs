@@ -12,6 +12,8 @@ pub mod gltf;
 pub mod mesh;
 pub mod obj;
 pub mod scene_file;
+pub mod preset;
+pub mod theatre;
 pub mod weld;
 
 pub use mesh::{Mesh, MeshStats, Part, Role};

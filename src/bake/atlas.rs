@@ -1,0 +1,199 @@
+//! The UV atlas of the receivers: planar charts grown over welded edges (neighbours within
+//! `max_chart_angle_deg` of the seed's normal and `max_chart_m` of its centroid — treads, risers
+//! and walls come out flat or nearly so), projected at the texel density, packed on shelves
+//! with a gutter of `padding` texels. Knows triangles and positions only: no light.
+
+use std::collections::HashMap;
+
+use glam::{Vec2, Vec3};
+
+use crate::prt::sampling::onb;
+use crate::scene::weld::weld;
+
+/// Largest atlas side, texels.
+pub const MAX_ATLAS_SIDE: usize = 16384;
+
+/// How charts are cut and packed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AtlasOptions {
+    /// Texel density, texels per metre.
+    pub texels_per_m: f32,
+    /// Gutter around each chart, texels (2–4).
+    pub padding: usize,
+    /// Largest normal deviation from a chart's seed, degrees.
+    pub max_chart_angle_deg: f32,
+    /// Largest distance of a chart's triangles from its seed, metres.
+    pub max_chart_m: f32,
+}
+
+impl Default for AtlasOptions {
+    fn default() -> Self {
+        AtlasOptions { texels_per_m: 10.0, padding: 2, max_chart_angle_deg: 20.0, max_chart_m: 8.0 }
+    }
+}
+
+/// Why an atlas could not be made.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum AtlasError {
+    /// Nothing to unwrap.
+    #[error("the scene has no receiver triangles to bake (every part is an occluder)")]
+    NoReceivers,
+    /// Bad density.
+    #[error("texel density {0} texels/m: expected a positive finite number")]
+    Density(f32),
+    /// A chart or the whole atlas exceeds the largest side.
+    #[error("the atlas would be {width} x {height} texels (largest side {MAX_ATLAS_SIDE}): lower --texels-per-m")]
+    TooLarge { width: usize, height: usize },
+}
+
+/// A packed chart.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Chart {
+    /// Triangles (indices into the mesh's triangle list).
+    pub triangles: Vec<u32>,
+    /// Placement in the atlas: x, y, width, height in texels (gutter included).
+    pub rect: [usize; 4],
+}
+
+/// The atlas: per-triangle lightmap UVs in texel units (`None` for non-receivers).
+#[derive(Debug, Clone)]
+pub struct Atlas {
+    /// Width, texels.
+    pub width: usize,
+    /// Height, texels.
+    pub height: usize,
+    /// UVs of each triangle's corners in texels (x right, y down), receivers only.
+    pub triangle_uv: Vec<Option<[Vec2; 3]>>,
+    /// The charts.
+    pub charts: Vec<Chart>,
+    /// Options used.
+    pub options: AtlasOptions,
+}
+
+/// Face normal of a triangle, oriented to agree with its first vertex's normal.
+pub fn face_normal(positions: &[Vec3], normals: &[Vec3], t: [u32; 3]) -> Vec3 {
+    let [a, b, c] = t.map(|i| positions[i as usize]);
+    let f = (b - a).cross(c - a).normalize_or_zero();
+    if f.dot(normals[t[0] as usize]) < 0.0 { -f } else { f }
+}
+
+/// Cuts, projects and packs the charts of the triangles marked in `receiver`.
+pub fn build_atlas(positions: &[Vec3], normals: &[Vec3], triangles: &[[u32; 3]], receiver: &[bool], options: AtlasOptions) -> Result<Atlas, AtlasError> {
+    if !(options.texels_per_m.is_finite() && options.texels_per_m > 0.0) {
+        return Err(AtlasError::Density(options.texels_per_m));
+    }
+    if !receiver.iter().any(|&r| r) {
+        return Err(AtlasError::NoReceivers);
+    }
+    let scale = positions.iter().fold(1.0f32, |m, p| m.max(p.abs().max_element()));
+    let (ids, _) = weld(positions, 1e-5 * scale);
+    let mut edges: HashMap<(u32, u32), Vec<u32>> = HashMap::new();
+    for (k, t) in triangles.iter().enumerate() {
+        if !receiver[k] {
+            continue;
+        }
+        for e in 0..3 {
+            let (a, b) = (ids[t[e] as usize], ids[t[(e + 1) % 3] as usize]);
+            edges.entry((a.min(b), a.max(b))).or_default().push(k as u32);
+        }
+    }
+    let normal: Vec<Vec3> = triangles.iter().map(|t| face_normal(positions, normals, *t)).collect();
+    let centroid: Vec<Vec3> = triangles.iter().map(|t| t.iter().map(|&i| positions[i as usize]).sum::<Vec3>() / 3.0).collect();
+    let cos_max = options.max_chart_angle_deg.to_radians().cos();
+    let mut chart_of = vec![u32::MAX; triangles.len()];
+    let mut groups: Vec<Vec<u32>> = Vec::new();
+    for seed in 0..triangles.len() {
+        if !receiver[seed] || chart_of[seed] != u32::MAX {
+            continue;
+        }
+        let id = groups.len() as u32;
+        let (n0, c0) = (normal[seed], centroid[seed]);
+        let mut members = vec![seed as u32];
+        chart_of[seed] = id;
+        let mut k = 0;
+        while k < members.len() {
+            let t = triangles[members[k] as usize];
+            k += 1;
+            for e in 0..3 {
+                let (a, b) = (ids[t[e] as usize], ids[t[(e + 1) % 3] as usize]);
+                for &nb in &edges[&(a.min(b), a.max(b))] {
+                    let n = nb as usize;
+                    if chart_of[n] == u32::MAX && normal[n].dot(n0) >= cos_max && (centroid[n] - c0).length() <= options.max_chart_m {
+                        chart_of[n] = id;
+                        members.push(nb);
+                    }
+                }
+            }
+        }
+        groups.push(members);
+    }
+    // Project each chart on its seed's plane.
+    let pad = options.padding as f32;
+    let mut triangle_uv: Vec<Option<[Vec2; 3]>> = vec![None; triangles.len()];
+    let mut sizes = Vec::with_capacity(groups.len());
+    for g in &groups {
+        let n0 = normal[g[0] as usize];
+        let (tu, tv) = onb(n0);
+        let mut lo = Vec2::splat(f32::MAX);
+        for &t in g {
+            let uv = triangles[t as usize].map(|i| {
+                let p = positions[i as usize];
+                Vec2::new(p.dot(tu), p.dot(tv)) * options.texels_per_m
+            });
+            for q in uv {
+                lo = lo.min(q);
+            }
+            triangle_uv[t as usize] = Some(uv);
+        }
+        let mut hi = Vec2::splat(f32::MIN);
+        for &t in g {
+            let uv = triangle_uv[t as usize].as_mut().unwrap();
+            for q in uv.iter_mut() {
+                *q = *q - lo + Vec2::splat(pad);
+                hi = hi.max(*q);
+            }
+        }
+        let w = (hi.x + pad).ceil() as usize + 1;
+        let h = (hi.y + pad).ceil() as usize + 1;
+        if w > MAX_ATLAS_SIDE || h > MAX_ATLAS_SIDE {
+            return Err(AtlasError::TooLarge { width: w, height: h });
+        }
+        sizes.push((w, h));
+    }
+    // Shelf packing, tallest first, into a width near the square root of the total area.
+    let area: usize = sizes.iter().map(|(w, h)| w * h).sum();
+    let widest = sizes.iter().map(|s| s.0).max().unwrap_or(1);
+    let width = ((area as f64 / 0.85).sqrt().ceil() as usize).max(widest).min(MAX_ATLAS_SIDE.max(widest));
+    let mut order: Vec<usize> = (0..groups.len()).collect();
+    order.sort_by(|&a, &b| sizes[b].1.cmp(&sizes[a].1).then(sizes[b].0.cmp(&sizes[a].0)));
+    let (mut x, mut y, mut shelf) = (0usize, 0usize, 0usize);
+    let mut rects = vec![[0usize; 4]; groups.len()];
+    for &c in &order {
+        let (w, h) = sizes[c];
+        if x + w > width {
+            y += shelf;
+            x = 0;
+            shelf = 0;
+        }
+        rects[c] = [x, y, w, h];
+        x += w;
+        shelf = shelf.max(h);
+    }
+    let height = y + shelf;
+    if height > MAX_ATLAS_SIDE {
+        return Err(AtlasError::TooLarge { width, height });
+    }
+    let mut charts = Vec::with_capacity(groups.len());
+    for (c, g) in groups.into_iter().enumerate() {
+        let off = Vec2::new(rects[c][0] as f32, rects[c][1] as f32);
+        for &t in &g {
+            if let Some(uv) = triangle_uv[t as usize].as_mut() {
+                for q in uv.iter_mut() {
+                    *q += off;
+                }
+            }
+        }
+        charts.push(Chart { triangles: g, rect: rects[c] });
+    }
+    Ok(Atlas { width, height, triangle_uv, charts, options })
+}

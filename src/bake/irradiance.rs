@@ -1,0 +1,94 @@
+//! Direct irradiance at one point (a texel's origin or a user's point): the sun by stratified
+//! samples over the solar disc (uniform disc of the sky module's `SunLight`: angular radius,
+//! mean radiance; soft shadows), the sky by stratified cosine-weighted rays into the probe's
+//! panorama (visibility by ray casting). The baker and `velum illuminance` both call these.
+//! Jitter is hashed from (seed, point id, sample): results do not depend on threads.
+
+use glam::Vec3;
+
+use crate::accel::RayCaster;
+use crate::panorama::Panorama;
+use crate::prt::sampling::{cosine_directions, jitter, onb, strata};
+use crate::sky::SunLight;
+
+/// The light a bake uses: the sky without its disc (lower hemisphere: ground model) and the sun.
+pub struct SkyLight {
+    /// Sky radiance, disc omitted.
+    pub panorama: Panorama,
+    /// The sun as its own light.
+    pub sun: SunLight,
+}
+
+/// Concentric map of the unit square to the unit disc (Shirley & Chiu 1997).
+fn concentric(u: f32, v: f32) -> (f32, f32) {
+    let (a, b) = (2.0 * u - 1.0, 2.0 * v - 1.0);
+    if a == 0.0 && b == 0.0 {
+        return (0.0, 0.0);
+    }
+    let q = std::f32::consts::FRAC_PI_4;
+    let (r, phi) = if a.abs() > b.abs() { (a, q * (b / a)) } else { (b, 2.0 * q - q * (a / b)) };
+    (r * phi.cos(), r * phi.sin())
+}
+
+/// The `n` stratified sample directions over the solar disc for point `id`.
+pub fn sun_directions(sun: &SunLight, seed: u64, id: u64, out: &mut [Vec3]) {
+    let (rows, cols) = strata(out.len());
+    let (t, b) = onb(sun.direction);
+    let tan_r = (sun.angular_radius_rad as f32).tan();
+    for (k, d) in out.iter_mut().enumerate() {
+        let (jr, jc) = jitter(seed ^ 0x5u64, id, k as u64);
+        let (x, y) = concentric(((k / cols) as f32 + jr) / rows as f32, ((k % cols) as f32 + jc) / cols as f32);
+        *d = (sun.direction + (t * x + b * y) * tan_r).normalize();
+    }
+}
+
+/// Direct sun irradiance (linear RGB; Y in lux) at `origin` with normal `normal`.
+pub fn sun_irradiance(caster: &dyn RayCaster, origin: Vec3, normal: Vec3, sun: &SunLight, samples: usize, seed: u64, id: u64) -> [f32; 3] {
+    let r = sun.angular_radius_rad as f32;
+    if samples == 0 || sun.radiance_rgb.iter().all(|&c| c <= 0.0) || sun.direction.y < -r || normal.dot(sun.direction) < -r.sin() {
+        return [0.0; 3];
+    }
+    let mut dirs = vec![Vec3::ZERO; samples];
+    sun_directions(sun, seed, id, &mut dirs);
+    let mut hit = vec![false; samples];
+    caster.occluded_from(origin, &dirs, f32::INFINITY, &mut hit);
+    let mut cos_sum = 0.0f64;
+    for (d, h) in dirs.iter().zip(&hit) {
+        if !h {
+            cos_sum += f64::from(normal.dot(*d).max(0.0));
+        }
+    }
+    let w = cos_sum * sun.solid_angle_sr / samples as f64;
+    sun.radiance_rgb.map(|c| (c * w) as f32)
+}
+
+/// The unoccluded, cosine-weighted fraction of the sun's disc seen from `origin` (0–1, times
+/// cos at the centre): for penumbra checks.
+pub fn sun_visible_fraction(caster: &dyn RayCaster, origin: Vec3, sun: &SunLight, samples: usize, seed: u64, id: u64) -> f32 {
+    let mut dirs = vec![Vec3::ZERO; samples];
+    sun_directions(sun, seed, id, &mut dirs);
+    let mut hit = vec![false; samples];
+    caster.occluded_from(origin, &dirs, f32::INFINITY, &mut hit);
+    hit.iter().filter(|h| !**h).count() as f32 / samples as f32
+}
+
+/// Direct sky irradiance (linear RGB; Y in lux): `π/N Σ L(s) V(s)` over cosine-weighted `s`.
+pub fn sky_irradiance(caster: &dyn RayCaster, origin: Vec3, normal: Vec3, sky: &Panorama, samples: usize, seed: u64, id: u64) -> [f32; 3] {
+    if samples == 0 {
+        return [0.0; 3];
+    }
+    let mut dirs = vec![Vec3::ZERO; samples];
+    cosine_directions(normal, seed, id, &mut dirs);
+    let mut hit = vec![false; samples];
+    caster.occluded_from(origin, &dirs, f32::INFINITY, &mut hit);
+    let mut sum = [0.0f64; 3];
+    for (d, h) in dirs.iter().zip(&hit) {
+        if !h {
+            let l = sky.sample(*d);
+            for c in 0..3 {
+                sum[c] += f64::from(l[c]);
+            }
+        }
+    }
+    sum.map(|s| (s * std::f64::consts::PI / samples as f64) as f32)
+}

@@ -1,0 +1,43 @@
+//! Lightmap files: one f32 EXR per layer (`sun`, `sky`, `bounce`, `total`) with `velum:`
+//! metadata, a tone-mapped PNG preview of each (one exposure for all, from the total), and a
+//! JSON side-car with the atlas and the bake's figures. Everything through atomic writes.
+
+use std::path::{Path, PathBuf};
+
+use super::Lightmaps;
+use crate::color::luminance;
+use crate::hdr::tonemap::{Operator, tonemap_to_srgb8};
+use crate::io::atomic::write_bytes_atomically;
+use crate::io::exr::{ExrPrecision, write_rgb};
+use crate::io::ldr::write_png_rgb8;
+use crate::io::metadata::Metadata;
+
+/// Writes the layers into `dir`; returns the files written.
+pub fn write_lightmaps(dir: &Path, maps: &Lightmaps, metadata: &Metadata, report: &serde_json::Value) -> anyhow::Result<Vec<PathBuf>> {
+    std::fs::create_dir_all(dir)?;
+    let total = maps.total();
+    let mut lum: Vec<f32> = total.iter().map(|p| luminance(*p)).filter(|l| *l > 0.0).collect();
+    lum.sort_by(f32::total_cmp);
+    let p99 = lum.get(lum.len() * 99 / 100).copied().unwrap_or(1.0).max(1e-6);
+    let scale = 1.5 / p99;
+    let mut written = Vec::new();
+    for (name, layer) in [("sun", &maps.sun), ("sky", &maps.sky), ("bounce", &maps.bounce), ("total", &total)] {
+        let mut meta = metadata.clone();
+        meta.text("layer", name)
+            .text("units", "irradiance, scene-linear Rec.709 RGB, CIE Y in lux; exit radiance = albedo/pi * E")
+            .number("bounce_iterations", maps.bounce_iterations as f64);
+        let exr = dir.join(format!("{name}.exr"));
+        write_rgb(&exr, maps.width, maps.height, layer, &meta, ExrPrecision::F32, false)?;
+        let png = dir.join(format!("{name}.png"));
+        write_png_rgb8(&png, maps.width, maps.height, &tonemap_to_srgb8(layer, scale, Operator::Aces))?;
+        written.push(exr);
+        written.push(png);
+    }
+    let mut side = report.clone();
+    side["metadata"] = metadata.to_json();
+    side["preview_scale_per_lux"] = serde_json::json!(scale);
+    let json = dir.join("lightmaps.json");
+    write_bytes_atomically(&json, serde_json::to_string_pretty(&side)?.as_bytes())?;
+    written.push(json);
+    Ok(written)
+}

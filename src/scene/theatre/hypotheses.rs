@@ -1,0 +1,107 @@
+//! The parts a restoration hypothesis adds to the present state (local frame of `parts`):
+//! masts, the cloth of the velum over the cavea and over the stage, the stage roof and the
+//! levelled connection to the upper arcades. All geometry here is an assumption ([E] in the
+//! preset) until Izenour's and de Bernardi Ferrero's drawings are consulted.
+
+use glam::Vec3;
+
+use super::params::{Hypothesis, TheatreParams};
+use super::parts::{arc, frons_x_m};
+use super::shapes::{beam_box, cuboid, part, quad};
+use crate::scene::{Mesh, Role};
+
+/// Appends the parts `h` adds.
+pub fn add_parts(m: &mut Mesh, t: &TheatreParams, h: &Hypothesis) {
+    let crown = t.crown_m();
+    let rr = t.cavea_outer_radius_m;
+    let mast_h = h.mast_height_m.unwrap_or(8.0);
+    let ring_r = h.ring_radius_m.unwrap_or(t.orchestra_radius_m + 1.5);
+    let ring_y = h.ring_height_m.unwrap_or(crown + 2.0);
+    let sag = h.sag_m.unwrap_or(2.0);
+    let open = h.open_fraction.unwrap_or(0.0).clamp(0.0, 0.9);
+    let xs = frons_x_m(t);
+    let xb = xs + t.stage_depth_m;
+    let top = crown + mast_h;
+    for kind in &h.adds {
+        match kind.as_str() {
+            "masts" => {
+                let masts = part(m, "masts", Role::Occluder, t.roof_albedo);
+                for p in arc(rr + 0.3, 0.0, t.gallery_bays - 1) {
+                    beam_box(m, masts, p - Vec3::Z * 0.15, p + Vec3::Z * 0.15, 0.3, crown - 3.0, top);
+                }
+            }
+            "stage-masts" => {
+                let masts = part(m, "stage_masts", Role::Occluder, t.roof_albedo);
+                let n = h.stage_masts.unwrap_or(18).max(2);
+                let hs = 0.5 * t.stage_length_m;
+                for k in 0..n {
+                    let z = -hs + t.stage_length_m * k as f32 / (n - 1) as f32;
+                    cuboid(m, masts, Vec3::new(xb + 0.15, t.stage_height_m - 3.0, z - 0.15), Vec3::new(xb + 0.45, t.stage_height_m + mast_h, z + 0.15), false);
+                }
+            }
+            "velum-cavea" => {
+                // One cloth section between each pair of adjacent masts, from the mast tops down
+                // to the inner ring, sagging; `open` leaves that fraction of each section open.
+                let cloth = part(m, "velum_cavea", Role::Occluder, t.canvas_albedo);
+                let bays = t.gallery_bays - 1;
+                let steps = 12;
+                for b in 0..bays {
+                    let a0 = b as f32 / bays as f32;
+                    let a1 = a0 + (1.0 - open) / bays as f32;
+                    let at = |a: f32, s: f32| {
+                        let phi = std::f32::consts::PI * (a - 0.5);
+                        let r = rr + 0.3 + (ring_r - rr - 0.3) * s;
+                        let y = top + (ring_y - top) * s - 4.0 * sag * s * (1.0 - s);
+                        Vec3::new(-r * phi.cos(), y, r * phi.sin())
+                    };
+                    for k in 0..steps {
+                        let (s0, s1) = (k as f32 / steps as f32, (k + 1) as f32 / steps as f32);
+                        quad(m, cloth, [at(a0, s0), at(a1, s0), at(a1, s1), at(a0, s1)], -Vec3::Y);
+                    }
+                }
+            }
+            "velum-stage" => {
+                // The mirrored half: sliding strips from the rear-wall masts over the stage.
+                let cloth = part(m, "velum_stage", Role::Occluder, t.canvas_albedo);
+                let n = h.stage_masts.unwrap_or(18).max(2) - 1;
+                let hs = 0.5 * t.stage_length_m;
+                let steps = 6;
+                let stage_top = t.stage_height_m + mast_h;
+                for b in 0..n {
+                    let z0 = -hs + t.stage_length_m * b as f32 / n as f32;
+                    let z1 = z0 + (1.0 - open) * t.stage_length_m / n as f32;
+                    let at = |z: f32, s: f32| Vec3::new(xb + 0.3 + (t.pulpitum_front_m - xb - 0.3) * s, stage_top + (ring_y - stage_top) * s - 4.0 * sag * s * (1.0 - s), z);
+                    for k in 0..steps {
+                        let (s0, s1) = (k as f32 / steps as f32, (k + 1) as f32 / steps as f32);
+                        quad(m, cloth, [at(z0, s0), at(z1, s0), at(z1, s1), at(z0, s1)], -Vec3::Y);
+                    }
+                }
+            }
+            "stage-roof" => {
+                // Lean-to roof springing 2/3 of the top storey below the crown, falling towards
+                // the orchestra over `roof_depth_m`.
+                let roof = part(m, "stage_roof", Role::Occluder, t.roof_albedo);
+                let storey = t.stage_height_m / t.scaenae_storeys.max(1) as f32;
+                let spring = t.stage_height_m - 2.0 / 3.0 * storey;
+                let depth = h.roof_depth_m.unwrap_or(8.0);
+                let drop = depth * h.roof_slope_deg.unwrap_or(15.0).to_radians().tan();
+                let hp = 0.5 * t.pulpitum_length_m;
+                let thick = 0.25;
+                let (a, b) = (Vec3::new(xs, spring, 0.0), Vec3::new(xs - depth, spring - drop, 0.0));
+                let q = |p: Vec3, z: f32, dy: f32| Vec3::new(p.x, p.y + dy, z);
+                quad(m, roof, [q(a, -hp, 0.0), q(a, hp, 0.0), q(b, hp, 0.0), q(b, -hp, 0.0)], Vec3::Y);
+                quad(m, roof, [q(a, -hp, -thick), q(a, hp, -thick), q(b, hp, -thick), q(b, -hp, -thick)], -Vec3::Y);
+                quad(m, roof, [q(b, -hp, 0.0), q(b, hp, 0.0), q(b, hp, -thick), q(b, -hp, -thick)], -Vec3::X);
+            }
+            "arcade-connection" => {
+                // The side wings raised level with the gallery crown over the parodoi.
+                let wing = part(m, "arcade_connection", Role::Occluder, t.stone_albedo);
+                for side in [-1.0f32, 1.0] {
+                    let (z0, z1) = (side * (rr - t.parodos_length_m), side * rr);
+                    cuboid(m, wing, Vec3::new(0.0, t.parodos_height_m, z0.min(z1)), Vec3::new(xs, crown, z0.max(z1)), true);
+                }
+            }
+            _ => {}
+        }
+    }
+}

@@ -1,0 +1,131 @@
+//! The parametric Roman theatre (Aspendos and its restoration hypotheses): a preset of sourced
+//! dimensions ([`params`]), the present-state parts ([`parts`]), the parts each hypothesis adds
+//! ([`hypotheses`]), turned to the theatre's axis azimuth. Produces a [`Mesh`] with a role and
+//! albedo per part; knows nothing of rays or lightmaps.
+
+pub mod hypotheses;
+pub mod params;
+pub mod parts;
+pub mod shapes;
+
+use glam::{Quat, Vec3};
+
+pub use params::{ASPENDOS_TOML, Hypothesis, TheatreParams, TheatrePreset};
+
+use crate::scene::{Mesh, SceneError};
+
+/// The rotation from the theatre's local frame (axis along +X) to the world frame, for an axis
+/// azimuth clockwise from north: local +X goes to (sin A, 0, −cos A).
+pub fn axis_rotation(axis_azimuth_deg: f32) -> Quat {
+    Quat::from_rotation_y((90.0 - axis_azimuth_deg).to_radians())
+}
+
+/// Builds the theatre of `preset` under hypothesis `hypothesis` (None: present state).
+pub fn build(preset: &TheatrePreset, hypothesis: Option<&str>) -> Result<Mesh, SceneError> {
+    let file = format!("scene preset '{}'", preset.name);
+    let t = &preset.theatre;
+    t.check().map_err(|what| SceneError::Invalid { file: file.clone(), what })?;
+    let mut m = Mesh::default();
+    parts::present_state(&mut m, t);
+    if let Some(name) = hypothesis {
+        let h = preset.hypothesis(name).map_err(|what| SceneError::Invalid { file: file.clone(), what })?;
+        hypotheses::add_parts(&mut m, t, h);
+    }
+    let q = axis_rotation(t.axis_azimuth_deg);
+    for p in &mut m.positions {
+        *p = q * *p;
+    }
+    for n in &mut m.normals {
+        *n = (q * *n).normalize_or(Vec3::Y);
+    }
+    m.finish(&file)?;
+    Ok(m)
+}
+
+/// The bundled `aspendos` preset.
+pub fn aspendos() -> TheatrePreset {
+    TheatrePreset::parse(ASPENDOS_TOML).expect("the bundled aspendos preset parses")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn part_vertices<'a>(m: &'a Mesh, name: &str) -> impl Iterator<Item = Vec3> + 'a {
+        let k = m.parts.iter().position(|p| p.name == name).unwrap_or_else(|| panic!("no part {name}")) as u32;
+        m.positions.iter().zip(&m.vertex_part).filter(move |(_, p)| **p == k).map(|(v, _)| *v)
+    }
+
+    #[test]
+    fn dimensions_as_built_match_the_preset() {
+        let preset = aspendos();
+        let t = &preset.theatre;
+        let m = build(&preset, None).unwrap();
+        let r = part_vertices(&m, "cavea_outer_wall").map(|p| Vec3::new(p.x, 0.0, p.z).length()).fold(0.0f32, f32::max);
+        assert!((2.0 * r - 95.5).abs() < 0.01, "cavea diameter {}", 2.0 * r);
+        // Rows: distinct heights of the up-facing seat faces.
+        let k = m.parts.iter().position(|p| p.name == "seats").unwrap() as u32;
+        let mut heights: Vec<i32> = (0..m.positions.len())
+            .filter(|&v| m.vertex_part[v] == k && m.normals[v].y > 0.99)
+            .map(|v| (m.positions[v].y * 1000.0).round() as i32)
+            .collect();
+        heights.sort();
+        heights.dedup();
+        assert_eq!(heights.len(), t.rows_lower + t.rows_upper);
+        assert_eq!(heights.len(), 41);
+        // Stage building: 100 m along the scene, 23 m high, depth as preset (axis 90°: along z).
+        let (lo, hi) = part_vertices(&m, "stage_building").fold((Vec3::splat(f32::MAX), Vec3::splat(f32::MIN)), |(a, b), p| (a.min(p), b.max(p)));
+        assert!(((hi.z - lo.z) - 100.0).abs() < 0.01 && (hi.y - 23.0).abs() < 0.01 && ((hi.x - lo.x) - 10.0).abs() < 0.01, "{lo} {hi}");
+        let (plo, phi) = part_vertices(&m, "pulpitum").fold((Vec3::splat(f32::MAX), Vec3::splat(f32::MIN)), |(a, b), p| (a.min(p), b.max(p)));
+        assert!(((phi.z - plo.z) - 62.4).abs() < 0.01 && ((phi.x - plo.x) - 4.1).abs() < 0.01 && (phi.y - 1.6).abs() < 0.01);
+        let orchestra = part_vertices(&m, "orchestra").filter(|p| p.x <= 0.0).map(|p| p.length()).fold(0.0f32, f32::max);
+        assert!((orchestra - 12.5).abs() < 0.01);
+    }
+
+    #[test]
+    fn hypotheses_add_only_their_parts() {
+        let preset = aspendos();
+        let base = build(&preset, None).unwrap();
+        let names = |m: &Mesh| m.parts.iter().map(|p| p.name.clone()).collect::<Vec<_>>();
+        let present = build(&preset, Some("present-state")).unwrap();
+        assert_eq!(names(&present), names(&base));
+        assert_eq!(present.triangles.len(), base.triangles.len());
+        for (h, added) in [
+            ("velum-izenour", vec!["masts", "velum_cavea"]),
+            ("velum-debernardi", vec!["masts", "stage_masts", "velum_cavea", "velum_stage"]),
+            ("roof-lanckoronski", vec!["stage_roof", "arcade_connection"]),
+        ] {
+            let m = build(&preset, Some(h)).unwrap();
+            let n = names(&m);
+            assert_eq!(&n[..base.parts.len()], &names(&base)[..], "{h}");
+            assert_eq!(&n[base.parts.len()..], &added[..], "{h}");
+            // The present-state geometry is untouched.
+            assert_eq!(&m.positions[..base.positions.len()], &base.positions[..]);
+            assert!(!preset.hypothesis[h].description.is_empty());
+        }
+        assert!(build(&preset, Some("no-such")).unwrap_err().to_string().contains("velum-izenour"));
+    }
+
+    #[test]
+    fn axis_rotation_moves_the_stage_to_the_right_side() {
+        let mut preset = aspendos();
+        for (az, expect) in [(90.0f32, Vec3::X), (180.0, Vec3::Z), (0.0, -Vec3::Z), (270.0, -Vec3::X)] {
+            preset.theatre.axis_azimuth_deg = az;
+            let m = build(&preset, None).unwrap();
+            let (sum, n) = part_vertices(&m, "stage_building").fold((Vec3::ZERO, 0), |(s, n), p| (s + p, n + 1));
+            let c = Vec3::new(sum.x, 0.0, sum.z) / n as f32;
+            assert!(c.normalize().dot(expect) > 0.999, "azimuth {az}: stage centre {c}");
+            // The cavea lies on the opposite side.
+            let (cs, cn) = part_vertices(&m, "seats").fold((Vec3::ZERO, 0), |(s, n), p| (s + p, n + 1));
+            assert!((cs / cn as f32).dot(expect) < -5.0);
+        }
+    }
+
+    #[test]
+    fn impossible_dimensions_are_refused() {
+        let mut preset = aspendos();
+        preset.theatre.rows_upper = 40;
+        assert!(build(&preset, None).unwrap_err().to_string().contains("gallery"));
+        assert!(TheatrePreset::parse("name = 1").is_err());
+    }
+}

@@ -1,0 +1,79 @@
+//! Building blocks of the parametric theatre: quads, boxes and swept strips, appended to a
+//! [`Mesh`] with split vertices per quad (flat normals, as architectural exports have).
+//! Knows nothing of theatres: only geometry.
+
+use glam::Vec3;
+
+use crate::scene::{Mesh, Part, Role};
+
+/// Adds a part and returns its index.
+pub fn part(mesh: &mut Mesh, name: &str, role: Role, albedo: [f32; 3]) -> u32 {
+    mesh.parts.push(Part { name: name.into(), role, albedo });
+    (mesh.parts.len() - 1) as u32
+}
+
+/// A planar quad `a b c d` (in order around it), facing `facing` (flipped to agree with it).
+pub fn quad(mesh: &mut Mesh, part: u32, q: [Vec3; 4], facing: Vec3) {
+    let n = (q[1] - q[0]).cross(q[2] - q[0]) + (q[2] - q[0]).cross(q[3] - q[0]);
+    if n.length_squared() < 1e-12 {
+        return;
+    }
+    let flip = n.dot(facing) < 0.0;
+    let n = if flip { -n.normalize() } else { n.normalize() };
+    let base = mesh.positions.len() as u32;
+    for p in q {
+        mesh.positions.push(p);
+        mesh.normals.push(n);
+        mesh.vertex_part.push(part);
+    }
+    let (t0, t1) = if flip { ([0, 2, 1], [0, 3, 2]) } else { ([0, 1, 2], [0, 2, 3]) };
+    mesh.triangles.push(t0.map(|i| base + i));
+    mesh.triangles.push(t1.map(|i| base + i));
+}
+
+/// An axis-aligned box, faces outward (`skip_bottom` leaves the face at `min.y` out).
+pub fn cuboid(mesh: &mut Mesh, part: u32, min: Vec3, max: Vec3, skip_bottom: bool) {
+    let c = (min + max) * 0.5;
+    let v = |x: bool, y: bool, z: bool| Vec3::new(if x { max.x } else { min.x }, if y { max.y } else { min.y }, if z { max.z } else { min.z });
+    let faces = [
+        ([v(true, false, false), v(true, true, false), v(true, true, true), v(true, false, true)], Vec3::X),
+        ([v(false, false, false), v(false, false, true), v(false, true, true), v(false, true, false)], -Vec3::X),
+        ([v(false, true, false), v(false, true, true), v(true, true, true), v(true, true, false)], Vec3::Y),
+        ([v(false, false, false), v(true, false, false), v(true, false, true), v(false, false, true)], -Vec3::Y),
+        ([v(false, false, true), v(true, false, true), v(true, true, true), v(false, true, true)], Vec3::Z),
+        ([v(false, false, false), v(false, true, false), v(true, true, false), v(true, false, false)], -Vec3::Z),
+    ];
+    for (k, (q, n)) in faces.into_iter().enumerate() {
+        if skip_bottom && k == 3 {
+            continue;
+        }
+        let _ = c;
+        quad(mesh, part, q, n);
+    }
+}
+
+/// A box between two points in plan (x, z) of given width, from `y0` to `y1`, faces outward.
+pub fn beam_box(mesh: &mut Mesh, part: u32, a: Vec3, b: Vec3, width: f32, y0: f32, y1: f32) {
+    let along = Vec3::new(b.x - a.x, 0.0, b.z - a.z).normalize_or(Vec3::X);
+    let side = Vec3::new(-along.z, 0.0, along.x) * (width * 0.5);
+    let at = |p: Vec3, s: f32, y: f32| Vec3::new(p.x + side.x * s, y, p.z + side.z * s);
+    let bottom = [at(a, -1.0, y0), at(b, -1.0, y0), at(b, 1.0, y0), at(a, 1.0, y0)];
+    let top = bottom.map(|p| Vec3::new(p.x, y1, p.z));
+    let centre = (a + b) * 0.5 + Vec3::Y * (0.5 * (y0 + y1) - 0.5 * (a.y + b.y));
+    quad(mesh, part, top, Vec3::Y);
+    quad(mesh, part, bottom, -Vec3::Y);
+    for k in 0..4 {
+        let (p, q) = (bottom[k], bottom[(k + 1) % 4]);
+        let out = (p + q) * 0.5 - centre;
+        quad(mesh, part, [p, q, top[(k + 1) % 4], top[k]], Vec3::new(out.x, 0.0, out.z));
+    }
+}
+
+/// A strip between two polylines of equal length, one quad per segment, facing `facing(point)`.
+pub fn strip(mesh: &mut Mesh, part: u32, a: &[Vec3], b: &[Vec3], facing: impl Fn(Vec3) -> Vec3) {
+    for k in 0..a.len().min(b.len()).saturating_sub(1) {
+        let q = [a[k], a[k + 1], b[k + 1], b[k]];
+        let c = (q[0] + q[1] + q[2] + q[3]) * 0.25;
+        quad(mesh, part, q, facing(c));
+    }
+}
