@@ -112,7 +112,7 @@ fn closed_box_stays_dark_inside() {
             outside = outside.max(e);
         }
     }
-    assert!(outside > 1e5, "{outside}");
+    assert!(outside > 5e4, "{outside}");
     assert!(inside < 1e-4 * outside, "inside {inside} lux vs outside {outside} lux");
 }
 

@@ -51,7 +51,7 @@ pub fn present_state(m: &mut Mesh, t: &TheatreParams) {
     let rr = t.cavea_outer_radius_m;
     let mut r = ro;
     let mut y = 0.0;
-    let mut end_wall = |m: &mut Mesh, r0: f32, y0: f32, y1: f32| {
+    let end_wall = |m: &mut Mesh, r0: f32, y0: f32, y1: f32| {
         for side in [-1.0f32, 1.0] {
             quad(m, ends, [Vec3::new(0.0, y0, side * r0), Vec3::new(0.0, y0, side * rr), Vec3::new(0.0, y1, side * rr), Vec3::new(0.0, y1, side * r0)], Vec3::X);
         }

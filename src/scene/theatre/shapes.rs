@@ -33,7 +33,6 @@ pub fn quad(mesh: &mut Mesh, part: u32, q: [Vec3; 4], facing: Vec3) {
 
 /// An axis-aligned box, faces outward (`skip_bottom` leaves the face at `min.y` out).
 pub fn cuboid(mesh: &mut Mesh, part: u32, min: Vec3, max: Vec3, skip_bottom: bool) {
-    let c = (min + max) * 0.5;
     let v = |x: bool, y: bool, z: bool| Vec3::new(if x { max.x } else { min.x }, if y { max.y } else { min.y }, if z { max.z } else { min.z });
     let faces = [
         ([v(true, false, false), v(true, true, false), v(true, true, true), v(true, false, true)], Vec3::X),
@@ -47,7 +46,6 @@ pub fn cuboid(mesh: &mut Mesh, part: u32, min: Vec3, max: Vec3, skip_bottom: boo
         if skip_bottom && k == 3 {
             continue;
         }
-        let _ = c;
         quad(mesh, part, q, n);
     }
 }
