@@ -141,6 +141,7 @@ fn penumbra_behind_a_straight_edge_matches_the_circular_segment() {
     }
     // Penumbra width 2 tan r · h = 0.0093 × occluder distance.
     assert!((2.0 * tan_r - 0.0093).abs() < 0.0002);
+    eprintln!("worst penumbra error at 64 samples: {worst:.4}");
     assert!(worst < 0.05, "worst penumbra error {worst}");
 }
 

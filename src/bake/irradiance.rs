@@ -8,7 +8,7 @@ use glam::Vec3;
 
 use crate::accel::RayCaster;
 use crate::panorama::Panorama;
-use crate::prt::sampling::{cosine_directions, jitter, onb, strata};
+use crate::prt::sampling::{cosine_directions, jitter, onb};
 use crate::sky::SunLight;
 
 /// The light a bake uses: the sky without its disc (lower hemisphere: ground model) and the sun.
@@ -30,9 +30,17 @@ fn concentric(u: f32, v: f32) -> (f32, f32) {
     (r * phi.cos(), r * phi.sin())
 }
 
+/// `rows × cols = n` with rows the divisor of `n` nearest √n (8 × 8 for 64): square strata
+/// stay compact on the disc, which a straight shadow edge needs.
+fn square_strata(n: usize) -> (usize, usize) {
+    let target = (n as f64).sqrt();
+    let rows = (1..=n).filter(|r| n % r == 0).min_by(|a, b| (*a as f64 - target).abs().total_cmp(&(*b as f64 - target).abs())).unwrap_or(1);
+    (rows, n / rows)
+}
+
 /// The `n` stratified sample directions over the solar disc for point `id`.
 pub fn sun_directions(sun: &SunLight, seed: u64, id: u64, out: &mut [Vec3]) {
-    let (rows, cols) = strata(out.len());
+    let (rows, cols) = square_strata(out.len().max(1));
     let (t, b) = onb(sun.direction);
     let tan_r = (sun.angular_radius_rad as f32).tan();
     for (k, d) in out.iter_mut().enumerate() {
