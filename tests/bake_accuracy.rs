@@ -4,8 +4,11 @@
 //! leak under a wall on the ground, and clear errors for unbakeable input.
 
 use glam::Vec3;
-use velum::bake::irradiance::{sun_visible_fraction, SkyLight};
-use velum::bake::{bake, bake_bounces, irradiance_at_points, AtlasError, AtlasOptions, BakeError, BakeOptions, BakeScene, Point};
+use velum::bake::irradiance::{SkyLight, sun_visible_fraction};
+use velum::bake::{
+    AtlasError, AtlasOptions, BakeError, BakeOptions, BakeScene, Point, bake, bake_bounces,
+    irradiance_at_points,
+};
 use velum::color::luminance;
 use velum::panorama::Panorama;
 use velum::scene::generate::{corner, plane};
@@ -24,18 +27,30 @@ fn dark_sun() -> SunLight {
 }
 
 fn options(sun: usize, sky: usize, bounces: usize) -> BakeOptions {
-    BakeOptions { sun_samples: sun, sky_samples: sky, bounce_samples: 64, bounces, ..BakeOptions::default() }
+    BakeOptions {
+        sun_samples: sun,
+        sky_samples: sky,
+        bounce_samples: 64,
+        bounces,
+        ..BakeOptions::default()
+    }
 }
 
 fn density(t: f32) -> AtlasOptions {
-    AtlasOptions { texels_per_m: t, ..AtlasOptions::default() }
+    AtlasOptions {
+        texels_per_m: t,
+        ..AtlasOptions::default()
+    }
 }
 
 #[test]
 fn ground_plane_under_a_uniform_sky_has_pi_l() {
     let mesh = plane(20.0, 4);
     let scene = BakeScene::new(&mesh, density(1.0)).unwrap();
-    let light = SkyLight { panorama: uniform_sky(), sun: dark_sun() };
+    let light = SkyLight {
+        panorama: uniform_sky(),
+        sun: dark_sun(),
+    };
     let maps = bake(&scene, &light, &options(0, 64, 0)).unwrap();
     assert!(scene.texels.texels.len() >= 400);
     for t in &scene.texels.texels {
@@ -43,7 +58,10 @@ fn ground_plane_under_a_uniform_sky_has_pi_l() {
         assert!((e / (std::f32::consts::PI * L) - 1.0).abs() < 1e-3, "{e}");
     }
     // The same through the points API.
-    let p = [Point { position: Vec3::new(1.0, 0.0, 2.0), normal: Vec3::Y }];
+    let p = [Point {
+        position: Vec3::new(1.0, 0.0, 2.0),
+        normal: Vec3::Y,
+    }];
     let e = irradiance_at_points(&scene, &light, &options(0, 64, 0), &p, None);
     assert!((luminance(e[0][1]) / (std::f32::consts::PI * L) - 1.0).abs() < 1e-3);
 }
@@ -52,18 +70,26 @@ fn ground_plane_under_a_uniform_sky_has_pi_l() {
 fn concave_corner_sees_half_the_sky() {
     let mesh = corner(10.0, 8);
     let scene = BakeScene::new(&mesh, density(2.0)).unwrap();
-    let light = SkyLight { panorama: uniform_sky(), sun: dark_sun() };
+    let light = SkyLight {
+        panorama: uniform_sky(),
+        sun: dark_sun(),
+    };
     let maps = bake(&scene, &light, &options(0, 256, 0)).unwrap();
     let on_crease: Vec<f32> = scene
         .texels
         .texels
         .iter()
-        .filter(|t| t.position.x.abs() < 2.0 && t.position.y.abs() < 1e-3 && t.position.z.abs() < 1e-3)
+        .filter(|t| {
+            t.position.x.abs() < 2.0 && t.position.y.abs() < 1e-3 && t.position.z.abs() < 1e-3
+        })
         .map(|t| luminance(maps.sky[t.pixel as usize]) / (std::f32::consts::PI * L))
         .collect();
     assert!(on_crease.len() >= 8, "{} crease texels", on_crease.len());
     for v in &on_crease {
-        assert!((v - 0.5).abs() < 1.5 / 256f32.sqrt() * 0.5 + 0.01, "crease texel sees {v} of the sky");
+        assert!(
+            (v - 0.5).abs() < 1.5 / 256f32.sqrt() * 0.5 + 0.01,
+            "crease texel sees {v} of the sky"
+        );
     }
 }
 
@@ -74,14 +100,50 @@ fn closed_box(mesh: &mut Mesh, min: Vec3, max: Vec3, role: Role, albedo: f32, in
         return;
     }
     let c = (min + max) * 0.5;
-    let v = |x: bool, y: bool, z: bool| Vec3::new(if x { max.x } else { min.x }, if y { max.y } else { min.y }, if z { max.z } else { min.z });
+    let v = |x: bool, y: bool, z: bool| {
+        Vec3::new(
+            if x { max.x } else { min.x },
+            if y { max.y } else { min.y },
+            if z { max.z } else { min.z },
+        )
+    };
     let faces = [
-        [v(true, false, false), v(true, true, false), v(true, true, true), v(true, false, true)],
-        [v(false, false, false), v(false, false, true), v(false, true, true), v(false, true, false)],
-        [v(false, true, false), v(false, true, true), v(true, true, true), v(true, true, false)],
-        [v(false, false, false), v(true, false, false), v(true, false, true), v(false, false, true)],
-        [v(false, false, true), v(true, false, true), v(true, true, true), v(false, true, true)],
-        [v(false, false, false), v(false, true, false), v(true, true, false), v(true, false, false)],
+        [
+            v(true, false, false),
+            v(true, true, false),
+            v(true, true, true),
+            v(true, false, true),
+        ],
+        [
+            v(false, false, false),
+            v(false, false, true),
+            v(false, true, true),
+            v(false, true, false),
+        ],
+        [
+            v(false, true, false),
+            v(false, true, true),
+            v(true, true, true),
+            v(true, true, false),
+        ],
+        [
+            v(false, false, false),
+            v(true, false, false),
+            v(true, false, true),
+            v(false, false, true),
+        ],
+        [
+            v(false, false, true),
+            v(true, false, true),
+            v(true, true, true),
+            v(false, true, true),
+        ],
+        [
+            v(false, false, false),
+            v(false, true, false),
+            v(true, true, false),
+            v(true, false, false),
+        ],
     ];
     for q in faces {
         let fc = (q[0] + q[1] + q[2] + q[3]) * 0.25;
@@ -92,12 +154,32 @@ fn closed_box(mesh: &mut Mesh, min: Vec3, max: Vec3, role: Role, albedo: f32, in
 #[test]
 fn closed_box_stays_dark_inside() {
     let mut mesh = Mesh::default();
-    closed_box(&mut mesh, Vec3::new(-2.0, 0.0, -2.0), Vec3::new(2.0, 3.0, 2.0), Role::Receiver, 0.5, false);
+    closed_box(
+        &mut mesh,
+        Vec3::new(-2.0, 0.0, -2.0),
+        Vec3::new(2.0, 3.0, 2.0),
+        Role::Receiver,
+        0.5,
+        false,
+    );
     let inner = part(&mut mesh, "inner_floor", Role::Receiver, [0.5; 3]);
-    quad(&mut mesh, inner, [Vec3::new(-1.0, 1.0, -1.0), Vec3::new(1.0, 1.0, -1.0), Vec3::new(1.0, 1.0, 1.0), Vec3::new(-1.0, 1.0, 1.0)], Vec3::Y);
+    quad(
+        &mut mesh,
+        inner,
+        [
+            Vec3::new(-1.0, 1.0, -1.0),
+            Vec3::new(1.0, 1.0, -1.0),
+            Vec3::new(1.0, 1.0, 1.0),
+            Vec3::new(-1.0, 1.0, 1.0),
+        ],
+        Vec3::Y,
+    );
     mesh.finish("box").unwrap();
     let sun = SunLight::new(Vec3::new(0.5, 0.7, -0.3).normalize(), 1.0, [1.6e9; 3]);
-    let light = SkyLight { panorama: uniform_sky(), sun };
+    let light = SkyLight {
+        panorama: uniform_sky(),
+        sun,
+    };
     let scene = BakeScene::new(&mesh, density(4.0)).unwrap();
     let maps = bake(&scene, &light, &options(16, 64, 1)).unwrap();
     let total = maps.total();
@@ -113,7 +195,10 @@ fn closed_box_stays_dark_inside() {
         }
     }
     assert!(outside > 5e4, "{outside}");
-    assert!(inside < 1e-4 * outside, "inside {inside} lux vs outside {outside} lux");
+    assert!(
+        inside < 1e-4 * outside,
+        "inside {inside} lux vs outside {outside} lux"
+    );
 }
 
 /// Visible fraction of a uniform disc whose centre is `s` radii inside the lit side of an edge.
@@ -127,7 +212,17 @@ fn penumbra_behind_a_straight_edge_matches_the_circular_segment() {
     let mut mesh = plane(4.0, 2);
     let lid = part(&mut mesh, "lid", Role::Occluder, [0.3; 3]);
     let h = 20.0;
-    quad(&mut mesh, lid, [Vec3::new(-50.0, h, -50.0), Vec3::new(0.0, h, -50.0), Vec3::new(0.0, h, 50.0), Vec3::new(-50.0, h, 50.0)], -Vec3::Y);
+    quad(
+        &mut mesh,
+        lid,
+        [
+            Vec3::new(-50.0, h, -50.0),
+            Vec3::new(0.0, h, -50.0),
+            Vec3::new(0.0, h, 50.0),
+            Vec3::new(-50.0, h, 50.0),
+        ],
+        -Vec3::Y,
+    );
     mesh.finish("edge").unwrap();
     let scene = BakeScene::new(&mesh, density(1.0)).unwrap();
     let sun = SunLight::new(Vec3::Y, 1.0, [1.0; 3]);
@@ -136,7 +231,14 @@ fn penumbra_behind_a_straight_edge_matches_the_circular_segment() {
     for k in 0..=48 {
         let s = -1.2 + 2.4 * k as f64 / 48.0;
         let x = (s * tan_r * h as f64) as f32;
-        let f = sun_visible_fraction(scene.caster.as_ref(), Vec3::new(x, 1e-3, 0.3), &sun, 64, 7, k);
+        let f = sun_visible_fraction(
+            scene.caster.as_ref(),
+            Vec3::new(x, 1e-3, 0.3),
+            &sun,
+            64,
+            7,
+            k,
+        );
         worst = worst.max((f64::from(f) - segment_fraction(s)).abs());
     }
     // Penumbra width 2 tan r · h = 0.0093 × occluder distance.
@@ -149,17 +251,38 @@ fn penumbra_behind_a_straight_edge_matches_the_circular_segment() {
 fn white_furnace_bounces_converge_to_rho_over_one_minus_rho() {
     let rho = 0.5f32;
     let mut mesh = Mesh::default();
-    closed_box(&mut mesh, Vec3::splat(-1.0), Vec3::splat(1.0), Role::Receiver, rho, true);
+    closed_box(
+        &mut mesh,
+        Vec3::splat(-1.0),
+        Vec3::splat(1.0),
+        Role::Receiver,
+        rho,
+        true,
+    );
     mesh.finish("furnace").unwrap();
     let scene = BakeScene::new(&mesh, density(3.0)).unwrap();
     let e0 = 100.0f32;
     let direct = vec![[e0; 3]; scene.atlas.width * scene.atlas.height];
-    let o = BakeOptions { bounce_samples: 128, bounces: 40, tolerance: 1e-4, ..BakeOptions::default() };
+    let o = BakeOptions {
+        bounce_samples: 128,
+        bounces: 40,
+        tolerance: 1e-4,
+        ..BakeOptions::default()
+    };
     let (bounce, runs) = bake_bounces(&scene, &direct, None, &o);
-    let mean = scene.texels.texels.iter().map(|t| luminance(bounce[t.pixel as usize])).sum::<f32>() / scene.texels.texels.len() as f32;
+    let mean = scene
+        .texels
+        .texels
+        .iter()
+        .map(|t| luminance(bounce[t.pixel as usize]))
+        .sum::<f32>()
+        / scene.texels.texels.len() as f32;
     let expect = e0 * rho / (1.0 - rho);
     assert!(runs > 5, "{runs} iterations");
-    assert!((mean / expect - 1.0).abs() < 0.02, "bounce {mean} vs {expect}");
+    assert!(
+        (mean / expect - 1.0).abs() < 0.02,
+        "bounce {mean} vs {expect}"
+    );
     let none = bake_bounces(&scene, &direct, None, &BakeOptions { bounces: 0, ..o });
     assert_eq!(none.1, 0);
 }
@@ -168,18 +291,34 @@ fn white_furnace_bounces_converge_to_rho_over_one_minus_rho() {
 fn no_light_leaks_under_a_wall_on_the_ground() {
     let mut mesh = plane(10.0, 4);
     let wall = part(&mut mesh, "wall", Role::Occluder, [0.3; 3]);
-    cuboid(&mut mesh, wall, Vec3::new(-0.5, 0.0, -5.0), Vec3::new(0.5, 3.0, 5.0), true);
+    cuboid(
+        &mut mesh,
+        wall,
+        Vec3::new(-0.5, 0.0, -5.0),
+        Vec3::new(0.5, 3.0, 5.0),
+        true,
+    );
     mesh.finish("wall").unwrap();
     let sun = SunLight::new(Vec3::new(0.6, 0.8, 0.0).normalize(), 1.0, [1.6e9; 3]);
-    let light = SkyLight { panorama: uniform_sky(), sun };
+    let light = SkyLight {
+        panorama: uniform_sky(),
+        sun,
+    };
     let scene = BakeScene::new(&mesh, density(10.0)).unwrap();
     let maps = bake(&scene, &light, &options(16, 64, 0)).unwrap();
     let mut under = 0;
     for t in &scene.texels.texels {
         if t.position.x.abs() < 0.45 && t.position.z.abs() < 4.0 {
             under += 1;
-            let (s, k) = (luminance(maps.sun[t.pixel as usize]), luminance(maps.sky[t.pixel as usize]));
-            assert!(s == 0.0 && k < 1e-3 * L, "texel under the wall at {}: sun {s}, sky {k}", t.position);
+            let (s, k) = (
+                luminance(maps.sun[t.pixel as usize]),
+                luminance(maps.sky[t.pixel as usize]),
+            );
+            assert!(
+                s == 0.0 && k < 1e-3 * L,
+                "texel under the wall at {}: sun {s}, sky {k}",
+                t.position
+            );
         }
     }
     assert!(under > 100);
@@ -190,9 +329,17 @@ fn unbakeable_input_gets_clear_errors() {
     let mut mesh = plane(2.0, 1);
     mesh.parts[0].role = Role::Occluder;
     let e = BakeScene::new(&mesh, density(1.0)).err().unwrap();
-    assert!(matches!(e, BakeError::Atlas(AtlasError::NoReceivers)), "{e}");
+    assert!(
+        matches!(e, BakeError::Atlas(AtlasError::NoReceivers)),
+        "{e}"
+    );
     let mesh = plane(2.0, 1);
-    assert!(matches!(BakeScene::new(&mesh, density(0.0)).err().unwrap(), BakeError::Atlas(AtlasError::Density(_))));
-    let e = BakeScene::new(&plane(5000.0, 1), density(10.0)).err().unwrap();
+    assert!(matches!(
+        BakeScene::new(&mesh, density(0.0)).err().unwrap(),
+        BakeError::Atlas(AtlasError::Density(_))
+    ));
+    let e = BakeScene::new(&plane(5000.0, 1), density(10.0))
+        .err()
+        .unwrap();
     assert!(e.to_string().contains("texels-per-m"), "{e}");
 }

@@ -28,7 +28,12 @@ pub struct AtlasOptions {
 
 impl Default for AtlasOptions {
     fn default() -> Self {
-        AtlasOptions { texels_per_m: 10.0, padding: 2, max_chart_angle_deg: 20.0, max_chart_m: 8.0 }
+        AtlasOptions {
+            texels_per_m: 10.0,
+            padding: 2,
+            max_chart_angle_deg: 20.0,
+            max_chart_m: 8.0,
+        }
     }
 }
 
@@ -42,7 +47,9 @@ pub enum AtlasError {
     #[error("texel density {0} texels/m: expected a positive finite number")]
     Density(f32),
     /// A chart or the whole atlas exceeds the largest side.
-    #[error("the atlas would be {width} x {height} texels (largest side {MAX_ATLAS_SIDE}): lower --texels-per-m")]
+    #[error(
+        "the atlas would be {width} x {height} texels (largest side {MAX_ATLAS_SIDE}): lower --texels-per-m"
+    )]
     TooLarge { width: usize, height: usize },
 }
 
@@ -74,18 +81,30 @@ pub struct Atlas {
 pub fn face_normal(positions: &[Vec3], normals: &[Vec3], t: [u32; 3]) -> Vec3 {
     let [a, b, c] = t.map(|i| positions[i as usize]);
     let f = (b - a).cross(c - a).normalize_or_zero();
-    if f.dot(normals[t[0] as usize]) < 0.0 { -f } else { f }
+    if f.dot(normals[t[0] as usize]) < 0.0 {
+        -f
+    } else {
+        f
+    }
 }
 
 /// Cuts, projects and packs the charts of the triangles marked in `receiver`.
-pub fn build_atlas(positions: &[Vec3], normals: &[Vec3], triangles: &[[u32; 3]], receiver: &[bool], options: AtlasOptions) -> Result<Atlas, AtlasError> {
+pub fn build_atlas(
+    positions: &[Vec3],
+    normals: &[Vec3],
+    triangles: &[[u32; 3]],
+    receiver: &[bool],
+    options: AtlasOptions,
+) -> Result<Atlas, AtlasError> {
     if !(options.texels_per_m.is_finite() && options.texels_per_m > 0.0) {
         return Err(AtlasError::Density(options.texels_per_m));
     }
     if !receiver.iter().any(|&r| r) {
         return Err(AtlasError::NoReceivers);
     }
-    let scale = positions.iter().fold(1.0f32, |m, p| m.max(p.abs().max_element()));
+    let scale = positions
+        .iter()
+        .fold(1.0f32, |m, p| m.max(p.abs().max_element()));
     let (ids, _) = weld(positions, 1e-5 * scale);
     let mut edges: HashMap<(u32, u32), Vec<u32>> = HashMap::new();
     for (k, t) in triangles.iter().enumerate() {
@@ -94,11 +113,20 @@ pub fn build_atlas(positions: &[Vec3], normals: &[Vec3], triangles: &[[u32; 3]],
         }
         for e in 0..3 {
             let (a, b) = (ids[t[e] as usize], ids[t[(e + 1) % 3] as usize]);
-            edges.entry((a.min(b), a.max(b))).or_default().push(k as u32);
+            edges
+                .entry((a.min(b), a.max(b)))
+                .or_default()
+                .push(k as u32);
         }
     }
-    let normal: Vec<Vec3> = triangles.iter().map(|t| face_normal(positions, normals, *t)).collect();
-    let centroid: Vec<Vec3> = triangles.iter().map(|t| t.iter().map(|&i| positions[i as usize]).sum::<Vec3>() / 3.0).collect();
+    let normal: Vec<Vec3> = triangles
+        .iter()
+        .map(|t| face_normal(positions, normals, *t))
+        .collect();
+    let centroid: Vec<Vec3> = triangles
+        .iter()
+        .map(|t| t.iter().map(|&i| positions[i as usize]).sum::<Vec3>() / 3.0)
+        .collect();
     let cos_max = options.max_chart_angle_deg.to_radians().cos();
     let mut chart_of = vec![u32::MAX; triangles.len()];
     let mut groups: Vec<Vec<u32>> = Vec::new();
@@ -118,7 +146,10 @@ pub fn build_atlas(positions: &[Vec3], normals: &[Vec3], triangles: &[[u32; 3]],
                 let (a, b) = (ids[t[e] as usize], ids[t[(e + 1) % 3] as usize]);
                 for &nb in &edges[&(a.min(b), a.max(b))] {
                     let n = nb as usize;
-                    if chart_of[n] == u32::MAX && normal[n].dot(n0) >= cos_max && (centroid[n] - c0).length() <= options.max_chart_m {
+                    if chart_of[n] == u32::MAX
+                        && normal[n].dot(n0) >= cos_max
+                        && (centroid[n] - c0).length() <= options.max_chart_m
+                    {
                         chart_of[n] = id;
                         members.push(nb);
                     }
@@ -156,16 +187,26 @@ pub fn build_atlas(positions: &[Vec3], normals: &[Vec3], triangles: &[[u32; 3]],
         let w = (hi.x + pad).ceil() as usize + 1;
         let h = (hi.y + pad).ceil() as usize + 1;
         if w > MAX_ATLAS_SIDE || h > MAX_ATLAS_SIDE {
-            return Err(AtlasError::TooLarge { width: w, height: h });
+            return Err(AtlasError::TooLarge {
+                width: w,
+                height: h,
+            });
         }
         sizes.push((w, h));
     }
     // Shelf packing, tallest first, into a width near the square root of the total area.
     let area: usize = sizes.iter().map(|(w, h)| w * h).sum();
     let widest = sizes.iter().map(|s| s.0).max().unwrap_or(1);
-    let width = ((area as f64 / 0.85).sqrt().ceil() as usize).max(widest).min(MAX_ATLAS_SIDE.max(widest));
+    let width = ((area as f64 / 0.85).sqrt().ceil() as usize)
+        .max(widest)
+        .min(MAX_ATLAS_SIDE.max(widest));
     let mut order: Vec<usize> = (0..groups.len()).collect();
-    order.sort_by(|&a, &b| sizes[b].1.cmp(&sizes[a].1).then(sizes[b].0.cmp(&sizes[a].0)));
+    order.sort_by(|&a, &b| {
+        sizes[b]
+            .1
+            .cmp(&sizes[a].1)
+            .then(sizes[b].0.cmp(&sizes[a].0))
+    });
     let (mut x, mut y, mut shelf) = (0usize, 0usize, 0usize);
     let mut rects = vec![[0usize; 4]; groups.len()];
     for &c in &order {
@@ -193,7 +234,16 @@ pub fn build_atlas(positions: &[Vec3], normals: &[Vec3], triangles: &[[u32; 3]],
                 }
             }
         }
-        charts.push(Chart { triangles: g, rect: rects[c] });
+        charts.push(Chart {
+            triangles: g,
+            rect: rects[c],
+        });
     }
-    Ok(Atlas { width, height, triangle_uv, charts, options })
+    Ok(Atlas {
+        width,
+        height,
+        triangle_uv,
+        charts,
+        options,
+    })
 }

@@ -21,7 +21,15 @@ pub struct BounceSource<'a> {
 }
 
 /// Bounced irradiance gathered at one point (linear RGB).
-pub fn gather(scene: &BakeScene, origin: Vec3, normal: Vec3, source: &BounceSource, samples: usize, seed: u64, id: u64) -> [f32; 3] {
+pub fn gather(
+    scene: &BakeScene,
+    origin: Vec3,
+    normal: Vec3,
+    source: &BounceSource,
+    samples: usize,
+    seed: u64,
+    id: u64,
+) -> [f32; 3] {
     if samples == 0 {
         return [0.0; 3];
     }
@@ -30,7 +38,9 @@ pub fn gather(scene: &BakeScene, origin: Vec3, normal: Vec3, source: &BounceSour
     let mut sum = [0.0f64; 3];
     let w = scene.atlas.width;
     for d in &dirs {
-        let Some(hit) = scene.caster.closest_hit(origin, *d, f32::INFINITY) else { continue };
+        let Some(hit) = scene.caster.closest_hit(origin, *d, f32::INFINITY) else {
+            continue;
+        };
         let t = hit.triangle as usize;
         let n = scene.face_normals[t];
         let front = n.dot(*d) < 0.0;
@@ -39,9 +49,14 @@ pub fn gather(scene: &BakeScene, origin: Vec3, normal: Vec3, source: &BounceSour
             if !front {
                 continue;
             }
-            let Some(uv) = scene.atlas.triangle_uv[t] else { continue };
+            let Some(uv) = scene.atlas.triangle_uv[t] else {
+                continue;
+            };
             let p = uv[0] * (1.0 - hit.u - hit.v) + uv[1] * hit.u + uv[2] * hit.v;
-            let (x, y) = ((p.x.max(0.0) as usize).min(w - 1), (p.y.max(0.0) as usize).min(scene.atlas.height - 1));
+            let (x, y) = (
+                (p.x.max(0.0) as usize).min(w - 1),
+                (p.y.max(0.0) as usize).min(scene.atlas.height - 1),
+            );
             source.irradiance[y * w + x]
         } else if let Some((sky, e_sky_up)) = source.sky {
             let side = if front { n } else { -n };

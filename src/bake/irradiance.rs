@@ -26,7 +26,11 @@ fn concentric(u: f32, v: f32) -> (f32, f32) {
         return (0.0, 0.0);
     }
     let q = std::f32::consts::FRAC_PI_4;
-    let (r, phi) = if a.abs() > b.abs() { (a, q * (b / a)) } else { (b, 2.0 * q - q * (a / b)) };
+    let (r, phi) = if a.abs() > b.abs() {
+        (a, q * (b / a))
+    } else {
+        (b, 2.0 * q - q * (a / b))
+    };
     (r * phi.cos(), r * phi.sin())
 }
 
@@ -34,7 +38,14 @@ fn concentric(u: f32, v: f32) -> (f32, f32) {
 /// stay compact on the disc, which a straight shadow edge needs.
 fn square_strata(n: usize) -> (usize, usize) {
     let target = (n as f64).sqrt();
-    let rows = (1..=n).filter(|r| n % r == 0).min_by(|a, b| (*a as f64 - target).abs().total_cmp(&(*b as f64 - target).abs())).unwrap_or(1);
+    let rows = (1..=n)
+        .filter(|r| n % r == 0)
+        .min_by(|a, b| {
+            (*a as f64 - target)
+                .abs()
+                .total_cmp(&(*b as f64 - target).abs())
+        })
+        .unwrap_or(1);
     (rows, n / rows)
 }
 
@@ -45,15 +56,30 @@ pub fn sun_directions(sun: &SunLight, seed: u64, id: u64, out: &mut [Vec3]) {
     let tan_r = (sun.angular_radius_rad as f32).tan();
     for (k, d) in out.iter_mut().enumerate() {
         let (jr, jc) = jitter(seed ^ 0x5u64, id, k as u64);
-        let (x, y) = concentric(((k / cols) as f32 + jr) / rows as f32, ((k % cols) as f32 + jc) / cols as f32);
+        let (x, y) = concentric(
+            ((k / cols) as f32 + jr) / rows as f32,
+            ((k % cols) as f32 + jc) / cols as f32,
+        );
         *d = (sun.direction + (t * x + b * y) * tan_r).normalize();
     }
 }
 
 /// Direct sun irradiance (linear RGB; Y in lux) at `origin` with normal `normal`.
-pub fn sun_irradiance(caster: &dyn RayCaster, origin: Vec3, normal: Vec3, sun: &SunLight, samples: usize, seed: u64, id: u64) -> [f32; 3] {
+pub fn sun_irradiance(
+    caster: &dyn RayCaster,
+    origin: Vec3,
+    normal: Vec3,
+    sun: &SunLight,
+    samples: usize,
+    seed: u64,
+    id: u64,
+) -> [f32; 3] {
     let r = sun.angular_radius_rad as f32;
-    if samples == 0 || sun.radiance_rgb.iter().all(|&c| c <= 0.0) || sun.direction.y < -r || normal.dot(sun.direction) < -r.sin() {
+    if samples == 0
+        || sun.radiance_rgb.iter().all(|&c| c <= 0.0)
+        || sun.direction.y < -r
+        || normal.dot(sun.direction) < -r.sin()
+    {
         return [0.0; 3];
     }
     let mut dirs = vec![Vec3::ZERO; samples];
@@ -72,7 +98,14 @@ pub fn sun_irradiance(caster: &dyn RayCaster, origin: Vec3, normal: Vec3, sun: &
 
 /// The unoccluded, cosine-weighted fraction of the sun's disc seen from `origin` (0–1, times
 /// cos at the centre): for penumbra checks.
-pub fn sun_visible_fraction(caster: &dyn RayCaster, origin: Vec3, sun: &SunLight, samples: usize, seed: u64, id: u64) -> f32 {
+pub fn sun_visible_fraction(
+    caster: &dyn RayCaster,
+    origin: Vec3,
+    sun: &SunLight,
+    samples: usize,
+    seed: u64,
+    id: u64,
+) -> f32 {
     let mut dirs = vec![Vec3::ZERO; samples];
     sun_directions(sun, seed, id, &mut dirs);
     let mut hit = vec![false; samples];
@@ -81,7 +114,15 @@ pub fn sun_visible_fraction(caster: &dyn RayCaster, origin: Vec3, sun: &SunLight
 }
 
 /// Direct sky irradiance (linear RGB; Y in lux): `π/N Σ L(s) V(s)` over cosine-weighted `s`.
-pub fn sky_irradiance(caster: &dyn RayCaster, origin: Vec3, normal: Vec3, sky: &Panorama, samples: usize, seed: u64, id: u64) -> [f32; 3] {
+pub fn sky_irradiance(
+    caster: &dyn RayCaster,
+    origin: Vec3,
+    normal: Vec3,
+    sky: &Panorama,
+    samples: usize,
+    seed: u64,
+    id: u64,
+) -> [f32; 3] {
     if samples == 0 {
         return [0.0; 3];
     }

@@ -56,7 +56,14 @@ pub struct BakeOptions {
 
 impl Default for BakeOptions {
     fn default() -> Self {
-        BakeOptions { sun_samples: 64, sky_samples: 256, bounce_samples: 256, bounces: 1, tolerance: 1e-3, seed: 0x5EED_0001 }
+        BakeOptions {
+            sun_samples: 64,
+            sky_samples: 256,
+            bounce_samples: 256,
+            bounces: 1,
+            tolerance: 1e-3,
+            seed: 0x5EED_0001,
+        }
     }
 }
 
@@ -79,21 +86,50 @@ pub struct BakeScene {
 impl BakeScene {
     /// Builds the caster, atlas and texels of `mesh`.
     pub fn new(mesh: &Mesh, atlas_options: AtlasOptions) -> Result<BakeScene, BakeError> {
-        let caster = build(AccelKind::Bvh, triangles_of(&mesh.positions, &mesh.triangles)?)?;
+        let caster = build(
+            AccelKind::Bvh,
+            triangles_of(&mesh.positions, &mesh.triangles)?,
+        )?;
         let first = |t: &[u32; 3]| t[0] as usize;
         let triangle_role: Vec<Role> = mesh.triangles.iter().map(|t| mesh.role(first(t))).collect();
-        let triangle_albedo = mesh.triangles.iter().map(|t| mesh.albedo(first(t))).collect();
-        let face_normals = mesh.triangles.iter().map(|t| atlas::face_normal(&mesh.positions, &mesh.normals, *t)).collect();
+        let triangle_albedo = mesh
+            .triangles
+            .iter()
+            .map(|t| mesh.albedo(first(t)))
+            .collect();
+        let face_normals = mesh
+            .triangles
+            .iter()
+            .map(|t| atlas::face_normal(&mesh.positions, &mesh.normals, *t))
+            .collect();
         let receiver: Vec<bool> = triangle_role.iter().map(|r| *r == Role::Receiver).collect();
-        let atlas = atlas::build_atlas(&mesh.positions, &mesh.normals, &mesh.triangles, &receiver, atlas_options)?;
+        let atlas = atlas::build_atlas(
+            &mesh.positions,
+            &mesh.normals,
+            &mesh.triangles,
+            &receiver,
+            atlas_options,
+        )?;
         let eps = crate::prt::offset::epsilon_m(mesh);
-        let texels = texels::rasterise(&atlas, &mesh.positions, &mesh.normals, &mesh.triangles, eps);
-        Ok(BakeScene { caster, atlas, texels, face_normals, triangle_albedo, triangle_role })
+        let texels =
+            texels::rasterise(&atlas, &mesh.positions, &mesh.normals, &mesh.triangles, eps);
+        Ok(BakeScene {
+            caster,
+            atlas,
+            texels,
+            face_normals,
+            triangle_albedo,
+            triangle_role,
+        })
     }
 
     /// Atlas pixels covered by a texel.
     pub fn coverage(&self) -> Vec<bool> {
-        self.texels.texel_of_pixel.iter().map(|&t| t != u32::MAX).collect()
+        self.texels
+            .texel_of_pixel
+            .iter()
+            .map(|&t| t != u32::MAX)
+            .collect()
     }
 }
 
@@ -117,47 +153,101 @@ pub struct Lightmaps {
 impl Lightmaps {
     /// sun + sky + bounce.
     pub fn total(&self) -> Vec<[f32; 3]> {
-        (0..self.sun.len()).map(|i| [0, 1, 2].map(|c| self.sun[i][c] + self.sky[i][c] + self.bounce[i][c])).collect()
+        (0..self.sun.len())
+            .map(|i| [0, 1, 2].map(|c| self.sun[i][c] + self.sky[i][c] + self.bounce[i][c]))
+            .collect()
     }
 }
 
 fn check(options: &BakeOptions) -> Result<(), BakeError> {
-    if options.sun_samples > 1 << 16 || options.sky_samples > 1 << 16 || options.bounce_samples > 1 << 16 || options.bounces > 64 {
-        return Err(BakeError::Options("samples ≤ 65536 and bounces ≤ 64 expected".into()));
+    if options.sun_samples > 1 << 16
+        || options.sky_samples > 1 << 16
+        || options.bounce_samples > 1 << 16
+        || options.bounces > 64
+    {
+        return Err(BakeError::Options(
+            "samples ≤ 65536 and bounces ≤ 64 expected".into(),
+        ));
     }
     Ok(())
 }
 
 fn per_texel(scene: &BakeScene, f: impl Fn(&Texel, u64) -> [f32; 3] + Sync) -> Vec<[f32; 3]> {
     let mut image = vec![[0.0f32; 3]; scene.atlas.width * scene.atlas.height];
-    let values: Vec<[f32; 3]> = scene.texels.texels.par_iter().enumerate().map(|(k, t)| f(t, k as u64)).collect();
+    let values: Vec<[f32; 3]> = scene
+        .texels
+        .texels
+        .par_iter()
+        .enumerate()
+        .map(|(k, t)| f(t, k as u64))
+        .collect();
     for (t, v) in scene.texels.texels.iter().zip(values) {
         image[t.pixel as usize] = v;
     }
     let padding = scene.atlas.options.padding.max(1) + 1;
-    dilate::dilate(&mut image, &scene.coverage(), scene.atlas.width, scene.atlas.height, padding);
+    dilate::dilate(
+        &mut image,
+        &scene.coverage(),
+        scene.atlas.width,
+        scene.atlas.height,
+        padding,
+    );
     image
 }
 
 /// The direct-sun layer alone (what a time change re-bakes).
 pub fn bake_sun(scene: &BakeScene, light: &SkyLight, options: &BakeOptions) -> Vec<[f32; 3]> {
-    per_texel(scene, |t, k| irradiance::sun_irradiance(scene.caster.as_ref(), t.origin, t.normal, &light.sun, options.sun_samples, options.seed, k))
+    per_texel(scene, |t, k| {
+        irradiance::sun_irradiance(
+            scene.caster.as_ref(),
+            t.origin,
+            t.normal,
+            &light.sun,
+            options.sun_samples,
+            options.seed,
+            k,
+        )
+    })
 }
 
 /// Bounce iterations over `direct` (sun + sky per pixel): returns the summed bounce layer
 /// and the iterations run. `light` lets occluders reflect their direct light in iteration 1.
-pub fn bake_bounces(scene: &BakeScene, direct: &[[f32; 3]], light: Option<&SkyLight>, options: &BakeOptions) -> (Vec<[f32; 3]>, usize) {
+pub fn bake_bounces(
+    scene: &BakeScene,
+    direct: &[[f32; 3]],
+    light: Option<&SkyLight>,
+    options: &BakeOptions,
+) -> (Vec<[f32; 3]>, usize) {
     let mut total = vec![[0.0f32; 3]; direct.len()];
     if options.bounces == 0 || options.bounce_samples == 0 {
         return (total, 0);
     }
-    let e_sky_up = light.map(|l| l.panorama.irradiance_on(Vec3::Y).map(|c| c as f32)).unwrap_or([0.0; 3]);
+    let e_sky_up = light
+        .map(|l| l.panorama.irradiance_on(Vec3::Y).map(|c| c as f32))
+        .unwrap_or([0.0; 3]);
     let mut previous = direct.to_vec();
     let mut runs = 0;
     for it in 0..options.bounces {
-        let source = bounce::BounceSource { irradiance: &previous, sky: if it == 0 { light.map(|l| (l, e_sky_up)) } else { None } };
+        let source = bounce::BounceSource {
+            irradiance: &previous,
+            sky: if it == 0 {
+                light.map(|l| (l, e_sky_up))
+            } else {
+                None
+            },
+        };
         let seed = options.seed.wrapping_add(it as u64 * 0x9E37);
-        let next = per_texel(scene, |t, k| bounce::gather(scene, t.origin, t.normal, &source, options.bounce_samples, seed, k));
+        let next = per_texel(scene, |t, k| {
+            bounce::gather(
+                scene,
+                t.origin,
+                t.normal,
+                &source,
+                options.bounce_samples,
+                seed,
+                k,
+            )
+        });
         runs += 1;
         let (mut added, mut sum) = (0.0f64, 0.0f64);
         for i in 0..total.len() {
@@ -176,18 +266,48 @@ pub fn bake_bounces(scene: &BakeScene, direct: &[[f32; 3]], light: Option<&SkyLi
 }
 
 /// Bakes every layer.
-pub fn bake(scene: &BakeScene, light: &SkyLight, options: &BakeOptions) -> Result<Lightmaps, BakeError> {
+pub fn bake(
+    scene: &BakeScene,
+    light: &SkyLight,
+    options: &BakeOptions,
+) -> Result<Lightmaps, BakeError> {
     check(options)?;
     let sun = bake_sun(scene, light, options);
-    let sky = per_texel(scene, |t, k| irradiance::sky_irradiance(scene.caster.as_ref(), t.origin, t.normal, &light.panorama, options.sky_samples, options.seed, k));
-    let direct: Vec<[f32; 3]> = sun.iter().zip(&sky).map(|(a, b)| [a[0] + b[0], a[1] + b[1], a[2] + b[2]]).collect();
+    let sky = per_texel(scene, |t, k| {
+        irradiance::sky_irradiance(
+            scene.caster.as_ref(),
+            t.origin,
+            t.normal,
+            &light.panorama,
+            options.sky_samples,
+            options.seed,
+            k,
+        )
+    });
+    let direct: Vec<[f32; 3]> = sun
+        .iter()
+        .zip(&sky)
+        .map(|(a, b)| [a[0] + b[0], a[1] + b[1], a[2] + b[2]])
+        .collect();
     let (bounce, bounce_iterations) = bake_bounces(scene, &direct, Some(light), options);
-    Ok(Lightmaps { width: scene.atlas.width, height: scene.atlas.height, sun, sky, bounce, bounce_iterations })
+    Ok(Lightmaps {
+        width: scene.atlas.width,
+        height: scene.atlas.height,
+        sun,
+        sky,
+        bounce,
+        bounce_iterations,
+    })
 }
 
 /// Re-bakes only the sun layer of `maps` for a new sun (time change), reusing the scene's
 /// atlas, texels and BVH. The bounce layer keeps the old sun's indirect light.
-pub fn rebake_sun(scene: &BakeScene, light: &SkyLight, options: &BakeOptions, maps: &mut Lightmaps) {
+pub fn rebake_sun(
+    scene: &BakeScene,
+    light: &SkyLight,
+    options: &BakeOptions,
+    maps: &mut Lightmaps,
+) {
     maps.sun = bake_sun(scene, light, options);
 }
 
@@ -202,26 +322,74 @@ pub struct Point {
 
 /// Irradiance at points, by the baker's own functions: (sun, sky, bounce) per point. The bounce
 /// term gathers from `maps` (a bake of the same scene and light) when given.
-pub fn irradiance_at_points(scene: &BakeScene, light: &SkyLight, options: &BakeOptions, points: &[Point], maps: Option<&Lightmaps>) -> Vec<[[f32; 3]; 3]> {
+pub fn irradiance_at_points(
+    scene: &BakeScene,
+    light: &SkyLight,
+    options: &BakeOptions,
+    points: &[Point],
+    maps: Option<&Lightmaps>,
+) -> Vec<[[f32; 3]; 3]> {
     let eps = scene.texels.epsilon_m;
-    let direct_total = maps.map(|m| (0..m.sun.len()).map(|i| [0, 1, 2].map(|c| m.sun[i][c] + m.sky[i][c])).collect::<Vec<_>>());
+    let direct_total = maps.map(|m| {
+        (0..m.sun.len())
+            .map(|i| [0, 1, 2].map(|c| m.sun[i][c] + m.sky[i][c]))
+            .collect::<Vec<_>>()
+    });
     points
         .par_iter()
         .enumerate()
         .map(|(k, p)| {
             let id = k as u64 | (1u64 << 40);
             let origin = p.position + p.normal * eps;
-            let sun = irradiance::sun_irradiance(scene.caster.as_ref(), origin, p.normal, &light.sun, options.sun_samples, options.seed, id);
-            let sky = irradiance::sky_irradiance(scene.caster.as_ref(), origin, p.normal, &light.panorama, options.sky_samples, options.seed, id);
+            let sun = irradiance::sun_irradiance(
+                scene.caster.as_ref(),
+                origin,
+                p.normal,
+                &light.sun,
+                options.sun_samples,
+                options.seed,
+                id,
+            );
+            let sky = irradiance::sky_irradiance(
+                scene.caster.as_ref(),
+                origin,
+                p.normal,
+                &light.panorama,
+                options.sky_samples,
+                options.seed,
+                id,
+            );
             let bounce = match (maps, &direct_total) {
                 (Some(m), Some(direct)) if options.bounces > 0 => {
                     // First-order gather from the baked direct light, then the baked bounce for the rest.
                     let e_sky_up = light.panorama.irradiance_on(Vec3::Y).map(|c| c as f32);
-                    let src = bounce::BounceSource { irradiance: direct, sky: Some((light, e_sky_up)) };
-                    let mut b = bounce::gather(scene, origin, p.normal, &src, options.bounce_samples, options.seed, id);
+                    let src = bounce::BounceSource {
+                        irradiance: direct,
+                        sky: Some((light, e_sky_up)),
+                    };
+                    let mut b = bounce::gather(
+                        scene,
+                        origin,
+                        p.normal,
+                        &src,
+                        options.bounce_samples,
+                        options.seed,
+                        id,
+                    );
                     if options.bounces > 1 {
-                        let src2 = bounce::BounceSource { irradiance: &m.bounce, sky: None };
-                        let b2 = bounce::gather(scene, origin, p.normal, &src2, options.bounce_samples, options.seed ^ 0x77, id);
+                        let src2 = bounce::BounceSource {
+                            irradiance: &m.bounce,
+                            sky: None,
+                        };
+                        let b2 = bounce::gather(
+                            scene,
+                            origin,
+                            p.normal,
+                            &src2,
+                            options.bounce_samples,
+                            options.seed ^ 0x77,
+                            id,
+                        );
                         for c in 0..3 {
                             b[c] += b2[c];
                         }

@@ -13,23 +13,57 @@ use crate::io::ldr::write_png_rgb8;
 use crate::io::metadata::Metadata;
 
 /// Writes the layers into `dir`; returns the files written.
-pub fn write_lightmaps(dir: &Path, maps: &Lightmaps, metadata: &Metadata, report: &serde_json::Value) -> anyhow::Result<Vec<PathBuf>> {
+pub fn write_lightmaps(
+    dir: &Path,
+    maps: &Lightmaps,
+    metadata: &Metadata,
+    report: &serde_json::Value,
+) -> anyhow::Result<Vec<PathBuf>> {
     std::fs::create_dir_all(dir)?;
     let total = maps.total();
-    let mut lum: Vec<f32> = total.iter().map(|p| luminance(*p)).filter(|l| *l > 0.0).collect();
+    let mut lum: Vec<f32> = total
+        .iter()
+        .map(|p| luminance(*p))
+        .filter(|l| *l > 0.0)
+        .collect();
     lum.sort_by(f32::total_cmp);
-    let p99 = lum.get(lum.len() * 99 / 100).copied().unwrap_or(1.0).max(1e-6);
+    let p99 = lum
+        .get(lum.len() * 99 / 100)
+        .copied()
+        .unwrap_or(1.0)
+        .max(1e-6);
     let scale = 1.5 / p99;
     let mut written = Vec::new();
-    for (name, layer) in [("sun", &maps.sun), ("sky", &maps.sky), ("bounce", &maps.bounce), ("total", &total)] {
+    for (name, layer) in [
+        ("sun", &maps.sun),
+        ("sky", &maps.sky),
+        ("bounce", &maps.bounce),
+        ("total", &total),
+    ] {
         let mut meta = metadata.clone();
         meta.text("layer", name)
-            .text("units", "irradiance, scene-linear Rec.709 RGB, CIE Y in lux; exit radiance = albedo/pi * E")
+            .text(
+                "units",
+                "irradiance, scene-linear Rec.709 RGB, CIE Y in lux; exit radiance = albedo/pi * E",
+            )
             .number("bounce_iterations", maps.bounce_iterations as f64);
         let exr = dir.join(format!("{name}.exr"));
-        write_rgb(&exr, maps.width, maps.height, layer, &meta, ExrPrecision::F32, false)?;
+        write_rgb(
+            &exr,
+            maps.width,
+            maps.height,
+            layer,
+            &meta,
+            ExrPrecision::F32,
+            false,
+        )?;
         let png = dir.join(format!("{name}.png"));
-        write_png_rgb8(&png, maps.width, maps.height, &tonemap_to_srgb8(layer, scale, Operator::Aces))?;
+        write_png_rgb8(
+            &png,
+            maps.width,
+            maps.height,
+            &tonemap_to_srgb8(layer, scale, Operator::Aces),
+        )?;
         written.push(exr);
         written.push(png);
     }

@@ -50,7 +50,11 @@ pub fn closest_barycentric(p: Vec2, t: [Vec2; 3]) -> ([f32; 3], f32) {
     for (i, j) in [(0usize, 1usize), (1, 2), (2, 0)] {
         let (e0, e1) = (t[i], t[j]);
         let e = e1 - e0;
-        let s = if e.length_squared() > 0.0 { ((p - e0).dot(e) / e.length_squared()).clamp(0.0, 1.0) } else { 0.0 };
+        let s = if e.length_squared() > 0.0 {
+            ((p - e0).dot(e) / e.length_squared()).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
         let q = e0 + e * s;
         let dist = (p - q).length();
         if dist < best.1 {
@@ -64,21 +68,36 @@ pub fn closest_barycentric(p: Vec2, t: [Vec2; 3]) -> ([f32; 3], f32) {
 }
 
 /// Rasterises the atlas's charts. `epsilon_m` is the ray-origin offset.
-pub fn rasterise(atlas: &Atlas, positions: &[Vec3], normals: &[Vec3], triangles: &[[u32; 3]], epsilon_m: f32) -> TexelSetup {
+pub fn rasterise(
+    atlas: &Atlas,
+    positions: &[Vec3],
+    normals: &[Vec3],
+    triangles: &[[u32; 3]],
+    epsilon_m: f32,
+) -> TexelSetup {
     let (w, h) = (atlas.width, atlas.height);
     let mut best = vec![f32::MAX; w * h];
     let mut owner = vec![(u32::MAX, [0.0f32; 3]); w * h];
     for chart in &atlas.charts {
         let [rx, ry, rw, rh] = chart.rect;
         for &t in &chart.triangles {
-            let Some(uv) = atlas.triangle_uv[t as usize] else { continue };
+            let Some(uv) = atlas.triangle_uv[t as usize] else {
+                continue;
+            };
             let lo = uv[0].min(uv[1]).min(uv[2]) - Vec2::ONE;
             let hi = uv[0].max(uv[1]).max(uv[2]) + Vec2::ONE;
-            let (x0, y0) = ((lo.x.floor().max(rx as f32)) as usize, (lo.y.floor().max(ry as f32)) as usize);
-            let (x1, y1) = ((hi.x.ceil() as usize).min(rx + rw), (hi.y.ceil() as usize).min(ry + rh));
+            let (x0, y0) = (
+                (lo.x.floor().max(rx as f32)) as usize,
+                (lo.y.floor().max(ry as f32)) as usize,
+            );
+            let (x1, y1) = (
+                (hi.x.ceil() as usize).min(rx + rw),
+                (hi.y.ceil() as usize).min(ry + rh),
+            );
             for y in y0..y1.min(h) {
                 for x in x0..x1.min(w) {
-                    let (bary, d) = closest_barycentric(Vec2::new(x as f32 + 0.5, y as f32 + 0.5), uv);
+                    let (bary, d) =
+                        closest_barycentric(Vec2::new(x as f32 + 0.5, y as f32 + 0.5), uv);
                     let i = y * w + x;
                     if d <= 0.75 && d < best[i] {
                         best[i] = d;
@@ -101,10 +120,24 @@ pub fn rasterise(atlas: &Atlas, positions: &[Vec3], normals: &[Vec3], triangles:
         let centre = (a + b + c) / 3.0;
         let to_centre = centre - p;
         let d = to_centre.length();
-        let p_in = if d > 0.0 { p + to_centre * (inset.min(0.5 * d) / d) } else { p };
+        let p_in = if d > 0.0 {
+            p + to_centre * (inset.min(0.5 * d) / d)
+        } else {
+            p
+        };
         let n = face_normal(positions, normals, tri);
         texel_of_pixel[i] = texels.len() as u32;
-        texels.push(Texel { pixel: i as u32, triangle: t, position: p, normal: n, origin: p_in + n * epsilon_m });
+        texels.push(Texel {
+            pixel: i as u32,
+            triangle: t,
+            position: p,
+            normal: n,
+            origin: p_in + n * epsilon_m,
+        });
     }
-    TexelSetup { texels, texel_of_pixel, epsilon_m }
+    TexelSetup {
+        texels,
+        texel_of_pixel,
+        epsilon_m,
+    }
 }

@@ -11,7 +11,9 @@ use serde_json::json;
 
 use super::probe::SkyArgs;
 use crate::bake::output::write_lightmaps;
-use crate::bake::{AtlasOptions, BakeOptions, BakeScene, Point, SkyLight, bake, irradiance_at_points};
+use crate::bake::{
+    AtlasOptions, BakeOptions, BakeScene, Point, SkyLight, bake, irradiance_at_points,
+};
 use crate::color::luminance;
 use crate::io::atomic::write_bytes_atomically;
 use crate::io::metadata::Metadata;
@@ -53,14 +55,32 @@ pub struct LightingArgs {
 impl LightingArgs {
     fn light(&self) -> Result<(SkyLight, Metadata)> {
         let resolved = self.sky.resolve()?;
-        let probe = make_probe(&ProbeRequest { conditions: resolved.conditions.clone(), model: resolved.model.clone(), quality: self.sky.quality, width: self.sky_width, disc: DiscMode::Omit })?;
+        let probe = make_probe(&ProbeRequest {
+            conditions: resolved.conditions.clone(),
+            model: resolved.model.clone(),
+            quality: self.sky.quality,
+            width: self.sky_width,
+            disc: DiscMode::Omit,
+        })?;
         let mut meta = probe.metadata.clone();
         meta.extend(&resolved.metadata);
-        Ok((SkyLight { panorama: probe.panorama, sun: probe.sun }, meta))
+        Ok((
+            SkyLight {
+                panorama: probe.panorama,
+                sun: probe.sun,
+            },
+            meta,
+        ))
     }
 
     fn options(&self) -> BakeOptions {
-        BakeOptions { sun_samples: self.sun_samples, sky_samples: self.sky_samples, bounce_samples: self.bounce_samples, bounces: self.bounces, ..BakeOptions::default() }
+        BakeOptions {
+            sun_samples: self.sun_samples,
+            sky_samples: self.sky_samples,
+            bounce_samples: self.bounce_samples,
+            bounces: self.bounces,
+            ..BakeOptions::default()
+        }
     }
 }
 
@@ -81,18 +101,33 @@ pub fn run_bake(args: &BakeArgs) -> Result<()> {
     let mesh = load_scene(&l.scene, l.hypothesis.as_deref())?;
     let (light, mut meta) = l.light()?;
     let sky_s = t0.elapsed().as_secs_f64();
-    let scene = BakeScene::new(&mesh, AtlasOptions { texels_per_m: l.texels_per_m, ..AtlasOptions::default() })?;
+    let scene = BakeScene::new(
+        &mesh,
+        AtlasOptions {
+            texels_per_m: l.texels_per_m,
+            ..AtlasOptions::default()
+        },
+    )?;
     let setup_s = t0.elapsed().as_secs_f64() - sky_s;
     let options = l.options();
     let maps = bake(&scene, &light, &options)?;
     let bake_s = t0.elapsed().as_secs_f64() - sky_s - setup_s;
     meta.text("scene", l.scene.clone())
-        .text("hypothesis", l.hypothesis.clone().unwrap_or_else(|| "present-state".into()))
+        .text(
+            "hypothesis",
+            l.hypothesis
+                .clone()
+                .unwrap_or_else(|| "present-state".into()),
+        )
         .number("texels_per_m", f64::from(l.texels_per_m))
         .number("sun_samples", options.sun_samples as f64)
         .number("sky_samples", options.sky_samples as f64)
         .number("bounces", options.bounces as f64);
-    let receivers = mesh.parts.iter().filter(|p| p.role == Role::Receiver).count();
+    let receivers = mesh
+        .parts
+        .iter()
+        .filter(|p| p.role == Role::Receiver)
+        .count();
     let report = json!({
         "scene": l.scene, "hypothesis": l.hypothesis, "triangles": mesh.triangles.len(), "receiver_parts": receivers,
         "atlas_width": maps.width, "atlas_height": maps.height, "charts": scene.atlas.charts.len(), "texels": scene.texels.texels.len(),
@@ -101,8 +136,18 @@ pub fn run_bake(args: &BakeArgs) -> Result<()> {
     write_lightmaps(&args.output, &maps, &meta, &report)?;
     eprintln!(
         "{} triangles, {} charts, {} texels in {}×{}: sun {} + sky {} + {} bounce(s) in {:.2} s (setup {:.2} s, sky {:.2} s) → {}",
-        mesh.triangles.len(), scene.atlas.charts.len(), scene.texels.texels.len(), maps.width, maps.height,
-        options.sun_samples, options.sky_samples, maps.bounce_iterations, bake_s, setup_s, sky_s, args.output.display()
+        mesh.triangles.len(),
+        scene.atlas.charts.len(),
+        scene.texels.texels.len(),
+        maps.width,
+        maps.height,
+        options.sun_samples,
+        options.sky_samples,
+        maps.bounce_iterations,
+        bake_s,
+        setup_s,
+        sky_s,
+        args.output.display()
     );
     Ok(())
 }
@@ -122,22 +167,47 @@ pub struct IlluminanceArgs {
 
 /// Reads `point_id,x,y,z,nx,ny,nz`.
 pub fn read_points(path: &std::path::Path) -> Result<Vec<(String, Point)>> {
-    let mut reader = csv::ReaderBuilder::new().trim(csv::Trim::All).from_path(path).with_context(|| format!("reading {}", path.display()))?;
+    let mut reader = csv::ReaderBuilder::new()
+        .trim(csv::Trim::All)
+        .from_path(path)
+        .with_context(|| format!("reading {}", path.display()))?;
     let mut out = Vec::new();
     for (k, rec) in reader.records().enumerate() {
         let rec = rec.with_context(|| format!("{}: row {}", path.display(), k + 2))?;
         if rec.len() < 7 {
-            bail!("{}: row {}: {} fields, expected point_id,x,y,z,nx,ny,nz", path.display(), k + 2, rec.len());
+            bail!(
+                "{}: row {}: {} fields, expected point_id,x,y,z,nx,ny,nz",
+                path.display(),
+                k + 2,
+                rec.len()
+            );
         }
         let mut v = [0.0f32; 6];
         for i in 0..6 {
-            v[i] = rec[i + 1].parse().with_context(|| format!("{}: row {}: '{}' is not a number", path.display(), k + 2, &rec[i + 1]))?;
+            v[i] = rec[i + 1].parse().with_context(|| {
+                format!(
+                    "{}: row {}: '{}' is not a number",
+                    path.display(),
+                    k + 2,
+                    &rec[i + 1]
+                )
+            })?;
         }
         let n = Vec3::new(v[3], v[4], v[5]);
         if !v.iter().all(|x| x.is_finite()) || n.length() < 1e-6 {
-            bail!("{}: row {}: expected finite coordinates and a non-zero normal", path.display(), k + 2);
+            bail!(
+                "{}: row {}: expected finite coordinates and a non-zero normal",
+                path.display(),
+                k + 2
+            );
         }
-        out.push((rec[0].to_string(), Point { position: Vec3::new(v[0], v[1], v[2]), normal: n.normalize() }));
+        out.push((
+            rec[0].to_string(),
+            Point {
+                position: Vec3::new(v[0], v[1], v[2]),
+                normal: n.normalize(),
+            },
+        ));
     }
     Ok(out)
 }
@@ -148,21 +218,39 @@ pub fn run_illuminance(args: &IlluminanceArgs) -> Result<()> {
     let points = read_points(&args.points)?;
     let mesh = load_scene(&l.scene, l.hypothesis.as_deref())?;
     let (light, _) = l.light()?;
-    let scene = BakeScene::new(&mesh, AtlasOptions { texels_per_m: l.texels_per_m, ..AtlasOptions::default() })?;
+    let scene = BakeScene::new(
+        &mesh,
+        AtlasOptions {
+            texels_per_m: l.texels_per_m,
+            ..AtlasOptions::default()
+        },
+    )?;
     let options = l.options();
-    let maps = if options.bounces > 0 { Some(bake(&scene, &light, &options)?) } else { None };
+    let maps = if options.bounces > 0 {
+        Some(bake(&scene, &light, &options)?)
+    } else {
+        None
+    };
     let pts: Vec<Point> = points.iter().map(|p| p.1).collect();
     let e = irradiance_at_points(&scene, &light, &options, &pts, maps.as_ref());
-    let mut text = String::from("point_id,x,y,z,nx,ny,nz,E_sun_lux,E_sky_lux,E_bounce_lux,E_total_lux\n");
+    let mut text =
+        String::from("point_id,x,y,z,nx,ny,nz,E_sun_lux,E_sky_lux,E_bounce_lux,E_total_lux\n");
     for ((id, p), [sun, sky, b]) in points.iter().zip(&e) {
         let (es, ek, eb) = (luminance(*sun), luminance(*sky), luminance(*b));
         text.push_str(&format!(
             "{id},{},{},{},{},{},{},{es:.3},{ek:.3},{eb:.3},{:.3}\n",
-            p.position.x, p.position.y, p.position.z, p.normal.x, p.normal.y, p.normal.z, es + ek + eb
+            p.position.x,
+            p.position.y,
+            p.position.z,
+            p.normal.x,
+            p.normal.y,
+            p.normal.z,
+            es + ek + eb
         ));
     }
     match &args.output {
-        Some(path) => write_bytes_atomically(path, text.as_bytes()).with_context(|| format!("writing {}", path.display()))?,
+        Some(path) => write_bytes_atomically(path, text.as_bytes())
+            .with_context(|| format!("writing {}", path.display()))?,
         None => print!("{text}"),
     }
     Ok(())

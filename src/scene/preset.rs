@@ -16,10 +16,22 @@ pub fn theatre_preset(spec: &str) -> Result<Option<TheatrePreset>, SceneError> {
         return Ok(Some(theatre::aspendos()));
     }
     let path = Path::new(spec);
-    if path.extension().is_some_and(|e| e.eq_ignore_ascii_case("toml")) && path.exists() {
-        let text = std::fs::read_to_string(path).map_err(|e| SceneError::Read { file: spec.into(), message: e.to_string() })?;
+    if path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("toml"))
+        && path.exists()
+    {
+        let text = std::fs::read_to_string(path).map_err(|e| SceneError::Read {
+            file: spec.into(),
+            message: e.to_string(),
+        })?;
         if text.lines().any(|l| l.trim() == "[theatre]") {
-            return TheatrePreset::parse(&text).map(Some).map_err(|what| SceneError::Invalid { file: spec.into(), what });
+            return TheatrePreset::parse(&text)
+                .map(Some)
+                .map_err(|what| SceneError::Invalid {
+                    file: spec.into(),
+                    what,
+                });
         }
     }
     Ok(None)
@@ -32,10 +44,19 @@ pub fn load_scene(spec: &str, hypothesis: Option<&str>) -> Result<Mesh, SceneErr
     }
     let path = Path::new(spec);
     if !path.exists() {
-        return Err(SceneError::Read { file: spec.into(), message: format!("no such file, and not a scene preset (presets: {})", SCENE_PRESETS.join(", ")) });
+        return Err(SceneError::Read {
+            file: spec.into(),
+            message: format!(
+                "no such file, and not a scene preset (presets: {})",
+                SCENE_PRESETS.join(", ")
+            ),
+        });
     }
     if let Some(h) = hypothesis {
-        return Err(SceneError::Invalid { file: spec.into(), what: format!("--hypothesis {h}: only theatre presets (e.g. aspendos) have hypotheses") });
+        return Err(SceneError::Invalid {
+            file: spec.into(),
+            what: format!("--hypothesis {h}: only theatre presets (e.g. aspendos) have hypotheses"),
+        });
     }
     super::load(path)
 }

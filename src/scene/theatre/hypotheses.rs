@@ -27,7 +27,15 @@ pub fn add_parts(m: &mut Mesh, t: &TheatreParams, h: &Hypothesis) {
             "masts" => {
                 let masts = part(m, "masts", Role::Occluder, t.roof_albedo);
                 for p in arc(rr + 0.3, 0.0, t.gallery_bays - 1) {
-                    beam_box(m, masts, p - Vec3::Z * 0.15, p + Vec3::Z * 0.15, 0.3, crown - 3.0, top);
+                    beam_box(
+                        m,
+                        masts,
+                        p - Vec3::Z * 0.15,
+                        p + Vec3::Z * 0.15,
+                        0.3,
+                        crown - 3.0,
+                        top,
+                    );
                 }
             }
             "stage-masts" => {
@@ -36,7 +44,13 @@ pub fn add_parts(m: &mut Mesh, t: &TheatreParams, h: &Hypothesis) {
                 let hs = 0.5 * t.stage_length_m;
                 for k in 0..n {
                     let z = -hs + t.stage_length_m * k as f32 / (n - 1) as f32;
-                    cuboid(m, masts, Vec3::new(xb + 0.15, t.stage_height_m - 3.0, z - 0.15), Vec3::new(xb + 0.45, t.stage_height_m + mast_h, z + 0.15), false);
+                    cuboid(
+                        m,
+                        masts,
+                        Vec3::new(xb + 0.15, t.stage_height_m - 3.0, z - 0.15),
+                        Vec3::new(xb + 0.45, t.stage_height_m + mast_h, z + 0.15),
+                        false,
+                    );
                 }
             }
             "velum-cavea" => {
@@ -56,7 +70,12 @@ pub fn add_parts(m: &mut Mesh, t: &TheatreParams, h: &Hypothesis) {
                     };
                     for k in 0..steps {
                         let (s0, s1) = (k as f32 / steps as f32, (k + 1) as f32 / steps as f32);
-                        quad(m, cloth, [at(a0, s0), at(a1, s0), at(a1, s1), at(a0, s1)], -Vec3::Y);
+                        quad(
+                            m,
+                            cloth,
+                            [at(a0, s0), at(a1, s0), at(a1, s1), at(a0, s1)],
+                            -Vec3::Y,
+                        );
                     }
                 }
             }
@@ -70,10 +89,21 @@ pub fn add_parts(m: &mut Mesh, t: &TheatreParams, h: &Hypothesis) {
                 for b in 0..n {
                     let z0 = -hs + t.stage_length_m * b as f32 / n as f32;
                     let z1 = z0 + (1.0 - open) * t.stage_length_m / n as f32;
-                    let at = |z: f32, s: f32| Vec3::new(xb + 0.3 + (t.pulpitum_front_m - xb - 0.3) * s, stage_top + (ring_y - stage_top) * s - 4.0 * sag * s * (1.0 - s), z);
+                    let at = |z: f32, s: f32| {
+                        Vec3::new(
+                            xb + 0.3 + (t.pulpitum_front_m - xb - 0.3) * s,
+                            stage_top + (ring_y - stage_top) * s - 4.0 * sag * s * (1.0 - s),
+                            z,
+                        )
+                    };
                     for k in 0..steps {
                         let (s0, s1) = (k as f32 / steps as f32, (k + 1) as f32 / steps as f32);
-                        quad(m, cloth, [at(z0, s0), at(z1, s0), at(z1, s1), at(z0, s1)], -Vec3::Y);
+                        quad(
+                            m,
+                            cloth,
+                            [at(z0, s0), at(z1, s0), at(z1, s1), at(z0, s1)],
+                            -Vec3::Y,
+                        );
                     }
                 }
             }
@@ -87,18 +117,52 @@ pub fn add_parts(m: &mut Mesh, t: &TheatreParams, h: &Hypothesis) {
                 let drop = depth * h.roof_slope_deg.unwrap_or(15.0).to_radians().tan();
                 let hp = 0.5 * t.pulpitum_length_m;
                 let thick = 0.25;
-                let (a, b) = (Vec3::new(xs, spring, 0.0), Vec3::new(xs - depth, spring - drop, 0.0));
+                let (a, b) = (
+                    Vec3::new(xs, spring, 0.0),
+                    Vec3::new(xs - depth, spring - drop, 0.0),
+                );
                 let q = |p: Vec3, z: f32, dy: f32| Vec3::new(p.x, p.y + dy, z);
-                quad(m, roof, [q(a, -hp, 0.0), q(a, hp, 0.0), q(b, hp, 0.0), q(b, -hp, 0.0)], Vec3::Y);
-                quad(m, roof, [q(a, -hp, -thick), q(a, hp, -thick), q(b, hp, -thick), q(b, -hp, -thick)], -Vec3::Y);
-                quad(m, roof, [q(b, -hp, 0.0), q(b, hp, 0.0), q(b, hp, -thick), q(b, -hp, -thick)], -Vec3::X);
+                quad(
+                    m,
+                    roof,
+                    [q(a, -hp, 0.0), q(a, hp, 0.0), q(b, hp, 0.0), q(b, -hp, 0.0)],
+                    Vec3::Y,
+                );
+                quad(
+                    m,
+                    roof,
+                    [
+                        q(a, -hp, -thick),
+                        q(a, hp, -thick),
+                        q(b, hp, -thick),
+                        q(b, -hp, -thick),
+                    ],
+                    -Vec3::Y,
+                );
+                quad(
+                    m,
+                    roof,
+                    [
+                        q(b, -hp, 0.0),
+                        q(b, hp, 0.0),
+                        q(b, hp, -thick),
+                        q(b, -hp, -thick),
+                    ],
+                    -Vec3::X,
+                );
             }
             "arcade-connection" => {
                 // The side wings raised level with the gallery crown over the parodoi.
                 let wing = part(m, "arcade_connection", Role::Occluder, t.stone_albedo);
                 for side in [-1.0f32, 1.0] {
                     let (z0, z1) = (side * (rr - t.parodos_length_m), side * rr);
-                    cuboid(m, wing, Vec3::new(0.0, t.parodos_height_m, z0.min(z1)), Vec3::new(xs, crown, z0.max(z1)), true);
+                    cuboid(
+                        m,
+                        wing,
+                        Vec3::new(0.0, t.parodos_height_m, z0.min(z1)),
+                        Vec3::new(xs, crown, z0.max(z1)),
+                        true,
+                    );
                 }
             }
             _ => {}

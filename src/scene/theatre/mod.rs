@@ -24,11 +24,19 @@ pub fn axis_rotation(axis_azimuth_deg: f32) -> Quat {
 pub fn build(preset: &TheatrePreset, hypothesis: Option<&str>) -> Result<Mesh, SceneError> {
     let file = format!("scene preset '{}'", preset.name);
     let t = &preset.theatre;
-    t.check().map_err(|what| SceneError::Invalid { file: file.clone(), what })?;
+    t.check().map_err(|what| SceneError::Invalid {
+        file: file.clone(),
+        what,
+    })?;
     let mut m = Mesh::default();
     parts::present_state(&mut m, t);
     if let Some(name) = hypothesis {
-        let h = preset.hypothesis(name).map_err(|what| SceneError::Invalid { file: file.clone(), what })?;
+        let h = preset
+            .hypothesis(name)
+            .map_err(|what| SceneError::Invalid {
+                file: file.clone(),
+                what,
+            })?;
         hypotheses::add_parts(&mut m, t, h);
     }
     let q = axis_rotation(t.axis_azimuth_deg);
@@ -52,8 +60,16 @@ mod tests {
     use super::*;
 
     fn part_vertices<'a>(m: &'a Mesh, name: &str) -> impl Iterator<Item = Vec3> + 'a {
-        let k = m.parts.iter().position(|p| p.name == name).unwrap_or_else(|| panic!("no part {name}")) as u32;
-        m.positions.iter().zip(&m.vertex_part).filter(move |(_, p)| **p == k).map(|(v, _)| *v)
+        let k = m
+            .parts
+            .iter()
+            .position(|p| p.name == name)
+            .unwrap_or_else(|| panic!("no part {name}")) as u32;
+        m.positions
+            .iter()
+            .zip(&m.vertex_part)
+            .filter(move |(_, p)| **p == k)
+            .map(|(v, _)| *v)
     }
 
     #[test]
@@ -61,7 +77,9 @@ mod tests {
         let preset = aspendos();
         let t = &preset.theatre;
         let m = build(&preset, None).unwrap();
-        let r = part_vertices(&m, "cavea_outer_wall").map(|p| Vec3::new(p.x, 0.0, p.z).length()).fold(0.0f32, f32::max);
+        let r = part_vertices(&m, "cavea_outer_wall")
+            .map(|p| Vec3::new(p.x, 0.0, p.z).length())
+            .fold(0.0f32, f32::max);
         assert!((2.0 * r - 95.5).abs() < 0.01, "cavea diameter {}", 2.0 * r);
         // Rows: distinct heights of the up-facing seat faces.
         let k = m.parts.iter().position(|p| p.name == "seats").unwrap() as u32;
@@ -74,11 +92,29 @@ mod tests {
         assert_eq!(heights.len(), t.rows_lower + t.rows_upper);
         assert_eq!(heights.len(), 41);
         // Stage building: 100 m along the scene, 23 m high, depth as preset (axis 90°: along z).
-        let (lo, hi) = part_vertices(&m, "stage_building").fold((Vec3::splat(f32::MAX), Vec3::splat(f32::MIN)), |(a, b), p| (a.min(p), b.max(p)));
-        assert!(((hi.z - lo.z) - 100.0).abs() < 0.01 && (hi.y - 23.0).abs() < 0.01 && ((hi.x - lo.x) - 10.0).abs() < 0.01, "{lo} {hi}");
-        let (plo, phi) = part_vertices(&m, "pulpitum").fold((Vec3::splat(f32::MAX), Vec3::splat(f32::MIN)), |(a, b), p| (a.min(p), b.max(p)));
-        assert!(((phi.z - plo.z) - 62.4).abs() < 0.01 && ((phi.x - plo.x) - 4.1).abs() < 0.01 && (phi.y - 1.6).abs() < 0.01);
-        let orchestra = part_vertices(&m, "orchestra").filter(|p| p.x <= 0.0).map(|p| p.length()).fold(0.0f32, f32::max);
+        let (lo, hi) = part_vertices(&m, "stage_building").fold(
+            (Vec3::splat(f32::MAX), Vec3::splat(f32::MIN)),
+            |(a, b), p| (a.min(p), b.max(p)),
+        );
+        assert!(
+            ((hi.z - lo.z) - 100.0).abs() < 0.01
+                && (hi.y - 23.0).abs() < 0.01
+                && ((hi.x - lo.x) - 10.0).abs() < 0.01,
+            "{lo} {hi}"
+        );
+        let (plo, phi) = part_vertices(&m, "pulpitum").fold(
+            (Vec3::splat(f32::MAX), Vec3::splat(f32::MIN)),
+            |(a, b), p| (a.min(p), b.max(p)),
+        );
+        assert!(
+            ((phi.z - plo.z) - 62.4).abs() < 0.01
+                && ((phi.x - plo.x) - 4.1).abs() < 0.01
+                && (phi.y - 1.6).abs() < 0.01
+        );
+        let orchestra = part_vertices(&m, "orchestra")
+            .filter(|p| p.x <= 0.0)
+            .map(|p| p.length())
+            .fold(0.0f32, f32::max);
         assert!((orchestra - 12.5).abs() < 0.01);
     }
 
@@ -92,7 +128,10 @@ mod tests {
         assert_eq!(present.triangles.len(), base.triangles.len());
         for (h, added) in [
             ("velum-izenour", vec!["masts", "velum_cavea"]),
-            ("velum-debernardi", vec!["masts", "stage_masts", "velum_cavea", "velum_stage"]),
+            (
+                "velum-debernardi",
+                vec!["masts", "stage_masts", "velum_cavea", "velum_stage"],
+            ),
             ("roof-lanckoronski", vec!["stage_roof", "arcade_connection"]),
         ] {
             let m = build(&preset, Some(h)).unwrap();
@@ -103,20 +142,35 @@ mod tests {
             assert_eq!(&m.positions[..base.positions.len()], &base.positions[..]);
             assert!(!preset.hypothesis[h].description.is_empty());
         }
-        assert!(build(&preset, Some("no-such")).unwrap_err().to_string().contains("velum-izenour"));
+        assert!(
+            build(&preset, Some("no-such"))
+                .unwrap_err()
+                .to_string()
+                .contains("velum-izenour")
+        );
     }
 
     #[test]
     fn axis_rotation_moves_the_stage_to_the_right_side() {
         let mut preset = aspendos();
-        for (az, expect) in [(90.0f32, Vec3::X), (180.0, Vec3::Z), (0.0, -Vec3::Z), (270.0, -Vec3::X)] {
+        for (az, expect) in [
+            (90.0f32, Vec3::X),
+            (180.0, Vec3::Z),
+            (0.0, -Vec3::Z),
+            (270.0, -Vec3::X),
+        ] {
             preset.theatre.axis_azimuth_deg = az;
             let m = build(&preset, None).unwrap();
-            let (sum, n) = part_vertices(&m, "stage_building").fold((Vec3::ZERO, 0), |(s, n), p| (s + p, n + 1));
+            let (sum, n) = part_vertices(&m, "stage_building")
+                .fold((Vec3::ZERO, 0), |(s, n), p| (s + p, n + 1));
             let c = Vec3::new(sum.x, 0.0, sum.z) / n as f32;
-            assert!(c.normalize().dot(expect) > 0.999, "azimuth {az}: stage centre {c}");
+            assert!(
+                c.normalize().dot(expect) > 0.999,
+                "azimuth {az}: stage centre {c}"
+            );
             // The cavea lies on the opposite side.
-            let (cs, cn) = part_vertices(&m, "seats").fold((Vec3::ZERO, 0), |(s, n), p| (s + p, n + 1));
+            let (cs, cn) =
+                part_vertices(&m, "seats").fold((Vec3::ZERO, 0), |(s, n), p| (s + p, n + 1));
             assert!((cs / cn as f32).dot(expect) < -5.0);
         }
     }
@@ -125,7 +179,12 @@ mod tests {
     fn impossible_dimensions_are_refused() {
         let mut preset = aspendos();
         preset.theatre.rows_upper = 40;
-        assert!(build(&preset, None).unwrap_err().to_string().contains("gallery"));
+        assert!(
+            build(&preset, None)
+                .unwrap_err()
+                .to_string()
+                .contains("gallery")
+        );
         assert!(TheatrePreset::parse("name = 1").is_err());
     }
 }

@@ -99,7 +99,14 @@ pub struct Hypothesis {
 }
 
 /// The part kinds a hypothesis may add.
-pub const PART_KINDS: [&str; 6] = ["masts", "stage-masts", "velum-cavea", "velum-stage", "stage-roof", "arcade-connection"];
+pub const PART_KINDS: [&str; 6] = [
+    "masts",
+    "stage-masts",
+    "velum-cavea",
+    "velum-stage",
+    "stage-roof",
+    "arcade-connection",
+];
 
 impl TheatrePreset {
     /// Parses and checks a preset.
@@ -108,12 +115,16 @@ impl TheatrePreset {
         p.theatre.check()?;
         for (name, h) in &p.hypothesis {
             if let Some(bad) = h.adds.iter().find(|a| !PART_KINDS.contains(&a.as_str())) {
-                return Err(format!("hypothesis '{name}' adds '{bad}': expected one of {PART_KINDS:?}"));
+                return Err(format!(
+                    "hypothesis '{name}' adds '{bad}': expected one of {PART_KINDS:?}"
+                ));
             }
             if let Some(f) = h.open_fraction
                 && !(0.0..=0.9).contains(&f)
             {
-                return Err(format!("hypothesis '{name}': open_fraction {f}: expected 0–0.9"));
+                return Err(format!(
+                    "hypothesis '{name}': open_fraction {f}: expected 0–0.9"
+                ));
             }
         }
         Ok(p)
@@ -122,7 +133,15 @@ impl TheatrePreset {
     /// The hypothesis called `name`, or an error listing the known ones.
     pub fn hypothesis(&self, name: &str) -> Result<&Hypothesis, String> {
         self.hypothesis.get(name).ok_or_else(|| {
-            format!("unknown hypothesis '{name}' for scene '{}': expected one of {}", self.name, self.hypothesis.keys().cloned().collect::<Vec<_>>().join(", "))
+            format!(
+                "unknown hypothesis '{name}' for scene '{}': expected one of {}",
+                self.name,
+                self.hypothesis
+                    .keys()
+                    .cloned()
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )
         })
     }
 }
@@ -130,7 +149,9 @@ impl TheatrePreset {
 impl TheatreParams {
     /// Radius where the seating ends (back of the last upper row).
     pub fn rows_end_radius_m(&self) -> f32 {
-        self.orchestra_radius_m + (self.rows_lower + self.rows_upper) as f32 * self.seat_tread_m + self.diazoma_width_m
+        self.orchestra_radius_m
+            + (self.rows_lower + self.rows_upper) as f32 * self.seat_tread_m
+            + self.diazoma_width_m
     }
 
     /// Height of the last row's tread (the gallery floor).
@@ -163,14 +184,22 @@ impl TheatreParams {
         ];
         for (name, v) in positive {
             if !(v.is_finite() && v > 0.0) {
-                return Err(format!("{name} = {v}: expected a positive number of metres"));
+                return Err(format!(
+                    "{name} = {v}: expected a positive number of metres"
+                ));
             }
         }
         if !self.axis_azimuth_deg.is_finite() {
             return Err("axis_azimuth_deg: expected a finite angle".into());
         }
-        if self.rows_lower == 0 || self.rows_upper == 0 || self.segments < 8 || self.gallery_bays < 2 {
-            return Err("rows_lower, rows_upper ≥ 1, segments ≥ 8, gallery_bays ≥ 2 expected".into());
+        if self.rows_lower == 0
+            || self.rows_upper == 0
+            || self.segments < 8
+            || self.gallery_bays < 2
+        {
+            return Err(
+                "rows_lower, rows_upper ≥ 1, segments ≥ 8, gallery_bays ≥ 2 expected".into(),
+            );
         }
         let gallery_depth = self.cavea_outer_radius_m - self.rows_end_radius_m();
         if gallery_depth < 1.0 {
@@ -181,9 +210,19 @@ impl TheatreParams {
             ));
         }
         if self.pulpitum_front_m < 0.0 || self.parodos_length_m >= self.cavea_outer_radius_m {
-            return Err("pulpitum_front_m ≥ 0 and parodos_length_m < cavea_outer_radius_m expected".into());
+            return Err(
+                "pulpitum_front_m ≥ 0 and parodos_length_m < cavea_outer_radius_m expected".into(),
+            );
         }
-        for a in [self.stone_albedo, self.seat_albedo, self.marble_albedo, self.orchestra_albedo, self.ground_albedo, self.canvas_albedo, self.roof_albedo] {
+        for a in [
+            self.stone_albedo,
+            self.seat_albedo,
+            self.marble_albedo,
+            self.orchestra_albedo,
+            self.ground_albedo,
+            self.canvas_albedo,
+            self.roof_albedo,
+        ] {
             if a.iter().any(|c| !(0.0..=1.0).contains(c)) {
                 return Err(format!("albedo {a:?}: expected components in [0, 1]"));
             }

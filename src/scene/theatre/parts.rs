@@ -41,8 +41,24 @@ pub fn present_state(m: &mut Mesh, t: &TheatreParams) {
     let orchestra = part(m, "orchestra", Role::Receiver, t.orchestra_albedo);
     let ro = t.orchestra_radius_m;
     strip(m, orchestra, &arc(ro, 0.0, s), &arc(ro * 0.5, 0.0, s), up);
-    strip(m, orchestra, &arc(ro * 0.5, 0.0, s / 4), &arc(ro * 0.02, 0.0, s / 4), up);
-    quad(m, orchestra, [Vec3::new(0.0, 0.0, -ro), Vec3::new(t.pulpitum_front_m, 0.0, -ro), Vec3::new(t.pulpitum_front_m, 0.0, ro), Vec3::new(0.0, 0.0, ro)], Vec3::Y);
+    strip(
+        m,
+        orchestra,
+        &arc(ro * 0.5, 0.0, s / 4),
+        &arc(ro * 0.02, 0.0, s / 4),
+        up,
+    );
+    quad(
+        m,
+        orchestra,
+        [
+            Vec3::new(0.0, 0.0, -ro),
+            Vec3::new(t.pulpitum_front_m, 0.0, -ro),
+            Vec3::new(t.pulpitum_front_m, 0.0, ro),
+            Vec3::new(0.0, 0.0, ro),
+        ],
+        Vec3::Y,
+    );
 
     // Cavea: riser + tread per row, the diazoma between the tiers.
     let seats = part(m, "seats", Role::Receiver, t.seat_albedo);
@@ -53,20 +69,48 @@ pub fn present_state(m: &mut Mesh, t: &TheatreParams) {
     let mut y = 0.0;
     let end_wall = |m: &mut Mesh, r0: f32, y0: f32, y1: f32| {
         for side in [-1.0f32, 1.0] {
-            quad(m, ends, [Vec3::new(0.0, y0, side * r0), Vec3::new(0.0, y0, side * rr), Vec3::new(0.0, y1, side * rr), Vec3::new(0.0, y1, side * r0)], Vec3::X);
+            quad(
+                m,
+                ends,
+                [
+                    Vec3::new(0.0, y0, side * r0),
+                    Vec3::new(0.0, y0, side * rr),
+                    Vec3::new(0.0, y1, side * rr),
+                    Vec3::new(0.0, y1, side * r0),
+                ],
+                Vec3::X,
+            );
         }
     };
     for k in 0..t.rows_lower + t.rows_upper {
         if k == t.rows_lower {
-            strip(m, diazoma, &arc(r, y, s), &arc(r + t.diazoma_width_m, y, s), up);
+            strip(
+                m,
+                diazoma,
+                &arc(r, y, s),
+                &arc(r + t.diazoma_width_m, y, s),
+                up,
+            );
             r += t.diazoma_width_m;
-            strip(m, diazoma, &arc(r, y, s), &arc(r, y + t.diazoma_wall_m, s), inward);
+            strip(
+                m,
+                diazoma,
+                &arc(r, y, s),
+                &arc(r, y + t.diazoma_wall_m, s),
+                inward,
+            );
             end_wall(m, r, y, y + t.diazoma_wall_m);
             y += t.diazoma_wall_m;
         }
         let y1 = y + t.seat_rise_m;
         strip(m, seats, &arc(r, y, s), &arc(r, y1, s), inward);
-        strip(m, seats, &arc(r, y1, s), &arc(r + t.seat_tread_m, y1, s), up);
+        strip(
+            m,
+            seats,
+            &arc(r, y1, s),
+            &arc(r + t.seat_tread_m, y1, s),
+            up,
+        );
         end_wall(m, r, y, y1);
         r += t.seat_tread_m;
         y = y1;
@@ -79,14 +123,28 @@ pub fn present_state(m: &mut Mesh, t: &TheatreParams) {
     strip(m, gallery, &arc(rr, y, s), &arc(rr, crown, s), inward);
     let vault = part(m, "gallery_vault", Role::Occluder, t.stone_albedo);
     strip(m, vault, &arc(r, crown, s), &arc(rr, crown, s), up);
-    strip(m, vault, &arc(r, crown - 0.8, s), &arc(rr, crown - 0.8, s), |_| -Vec3::Y);
+    strip(
+        m,
+        vault,
+        &arc(r, crown - 0.8, s),
+        &arc(rr, crown - 0.8, s),
+        |_| -Vec3::Y,
+    );
     strip(m, vault, &arc(r, crown - 0.8, s), &arc(r, crown, s), inward);
     let piers = part(m, "gallery_piers", Role::Occluder, t.stone_albedo);
     let pier_ring = arc(r + 0.5 * t.gallery_pier_m, 0.0, t.gallery_bays);
     for p in &pier_ring {
         let d = Vec3::new(p.x, 0.0, p.z).normalize_or(Vec3::X) * (0.5 * t.gallery_pier_m);
         let side = Vec3::new(-d.z, 0.0, d.x);
-        beam_box(m, piers, *p - side, *p + side, 2.0 * d.length(), y, crown - 0.8);
+        beam_box(
+            m,
+            piers,
+            *p - side,
+            *p + side,
+            2.0 * d.length(),
+            y,
+            crown - 0.8,
+        );
     }
     let outer = part(m, "cavea_outer_wall", Role::Occluder, t.stone_albedo);
     strip(m, outer, &arc(rr, -0.05, s), &arc(rr, crown, s), outward);
@@ -94,47 +152,145 @@ pub fn present_state(m: &mut Mesh, t: &TheatreParams) {
     // Stage: pulpitum, scene building (its front face is the scaenae frons), column orders.
     let pulpitum = part(m, "pulpitum", Role::Receiver, t.marble_albedo);
     let hp = 0.5 * t.pulpitum_length_m;
-    cuboid(m, pulpitum, Vec3::new(t.pulpitum_front_m, 0.0, -hp), Vec3::new(frons_x_m(t), t.pulpitum_height_m, hp), true);
+    cuboid(
+        m,
+        pulpitum,
+        Vec3::new(t.pulpitum_front_m, 0.0, -hp),
+        Vec3::new(frons_x_m(t), t.pulpitum_height_m, hp),
+        true,
+    );
     let xs = frons_x_m(t);
     let hs = 0.5 * t.stage_length_m;
     let (h, xb) = (t.stage_height_m, xs + t.stage_depth_m);
     let frons = part(m, "scaenae_frons", Role::Receiver, t.stone_albedo);
-    quad(m, frons, [Vec3::new(xs, 0.0, -hs), Vec3::new(xs, 0.0, hs), Vec3::new(xs, h, hs), Vec3::new(xs, h, -hs)], -Vec3::X);
+    quad(
+        m,
+        frons,
+        [
+            Vec3::new(xs, 0.0, -hs),
+            Vec3::new(xs, 0.0, hs),
+            Vec3::new(xs, h, hs),
+            Vec3::new(xs, h, -hs),
+        ],
+        -Vec3::X,
+    );
     let building = part(m, "stage_building", Role::Occluder, t.stone_albedo);
-    quad(m, building, [Vec3::new(xs, h, -hs), Vec3::new(xs, h, hs), Vec3::new(xb, h, hs), Vec3::new(xb, h, -hs)], Vec3::Y);
-    quad(m, building, [Vec3::new(xb, -0.05, -hs), Vec3::new(xb, -0.05, hs), Vec3::new(xb, h, hs), Vec3::new(xb, h, -hs)], Vec3::X);
+    quad(
+        m,
+        building,
+        [
+            Vec3::new(xs, h, -hs),
+            Vec3::new(xs, h, hs),
+            Vec3::new(xb, h, hs),
+            Vec3::new(xb, h, -hs),
+        ],
+        Vec3::Y,
+    );
+    quad(
+        m,
+        building,
+        [
+            Vec3::new(xb, -0.05, -hs),
+            Vec3::new(xb, -0.05, hs),
+            Vec3::new(xb, h, hs),
+            Vec3::new(xb, h, -hs),
+        ],
+        Vec3::X,
+    );
     for side in [-1.0f32, 1.0] {
-        quad(m, building, [Vec3::new(xs, -0.05, side * hs), Vec3::new(xb, -0.05, side * hs), Vec3::new(xb, h, side * hs), Vec3::new(xs, h, side * hs)], Vec3::Z * side);
+        quad(
+            m,
+            building,
+            [
+                Vec3::new(xs, -0.05, side * hs),
+                Vec3::new(xb, -0.05, side * hs),
+                Vec3::new(xb, h, side * hs),
+                Vec3::new(xs, h, side * hs),
+            ],
+            Vec3::Z * side,
+        );
     }
     let columns = part(m, "scaenae_columns", Role::Occluder, t.marble_albedo);
     let orders = t.scaenae_column_orders.max(1);
     let per_order = (t.scaenae_columns / orders).max(1);
     let storey = h / t.scaenae_storeys.max(1) as f32;
     for o in 0..orders.min(t.scaenae_storeys) {
-        let y0 = if o == 0 { t.pulpitum_height_m } else { o as f32 * storey };
+        let y0 = if o == 0 {
+            t.pulpitum_height_m
+        } else {
+            o as f32 * storey
+        };
         let y1 = (o + 1) as f32 * storey;
         for c in 0..per_order {
             let z = -hp + (c as f32 + 0.5) * t.pulpitum_length_m / per_order as f32;
-            cuboid(m, columns, Vec3::new(xs - 1.0, y0, z - 0.35), Vec3::new(xs - 0.3, y1 - 0.7, z + 0.35), true);
+            cuboid(
+                m,
+                columns,
+                Vec3::new(xs - 1.0, y0, z - 0.35),
+                Vec3::new(xs - 0.3, y1 - 0.7, z + 0.35),
+                true,
+            );
         }
         // Entablature and the ledge it carries.
-        cuboid(m, columns, Vec3::new(xs - 1.3, y1 - 0.7, -hp), Vec3::new(xs, y1, hp), false);
+        cuboid(
+            m,
+            columns,
+            Vec3::new(xs - 1.3, y1 - 0.7, -hp),
+            Vec3::new(xs, y1, hp),
+            false,
+        );
     }
 
     // Parodoi: vaulted passages between the cavea's horns and the stage, along the diameter.
     let parodoi = part(m, "parodoi", Role::Occluder, t.stone_albedo);
     for side in [-1.0f32, 1.0] {
         let (z0, z1) = (side * (rr - t.parodos_length_m), side * rr);
-        cuboid(m, parodoi, Vec3::new(0.0, 0.0, z0.min(z1)), Vec3::new(t.parodos_width_m, t.parodos_height_m, z0.max(z1)), true);
+        cuboid(
+            m,
+            parodoi,
+            Vec3::new(0.0, 0.0, z0.min(z1)),
+            Vec3::new(t.parodos_width_m, t.parodos_height_m, z0.max(z1)),
+            true,
+        );
     }
 
     // Ground and the hill behind the cavea (occluders: they cast, and light the bounces).
     let ground = part(m, "ground", Role::Occluder, t.ground_albedo);
     let g = t.ground_radius_m;
-    quad(m, ground, [Vec3::new(-g, -0.05, -g), Vec3::new(g, -0.05, -g), Vec3::new(g, -0.05, g), Vec3::new(-g, -0.05, g)], Vec3::Y);
+    quad(
+        m,
+        ground,
+        [
+            Vec3::new(-g, -0.05, -g),
+            Vec3::new(g, -0.05, -g),
+            Vec3::new(g, -0.05, g),
+            Vec3::new(-g, -0.05, g),
+        ],
+        Vec3::Y,
+    );
     let hill = part(m, "hill", Role::Occluder, t.ground_albedo);
     let (x0, x1) = (-rr - 1.0, -rr - 1.0 - t.hill_depth_m);
     let (hz, y0) = (rr + 30.0, 0.5 * t.hill_height_m);
-    quad(m, hill, [Vec3::new(x0, y0, -hz), Vec3::new(x0, y0, hz), Vec3::new(x1, t.hill_height_m, hz), Vec3::new(x1, t.hill_height_m, -hz)], Vec3::Y);
-    quad(m, hill, [Vec3::new(x0, -0.05, -hz), Vec3::new(x0, -0.05, hz), Vec3::new(x0, y0, hz), Vec3::new(x0, y0, -hz)], Vec3::X);
+    quad(
+        m,
+        hill,
+        [
+            Vec3::new(x0, y0, -hz),
+            Vec3::new(x0, y0, hz),
+            Vec3::new(x1, t.hill_height_m, hz),
+            Vec3::new(x1, t.hill_height_m, -hz),
+        ],
+        Vec3::Y,
+    );
+    quad(
+        m,
+        hill,
+        [
+            Vec3::new(x0, -0.05, -hz),
+            Vec3::new(x0, -0.05, hz),
+            Vec3::new(x0, y0, hz),
+            Vec3::new(x0, y0, -hz),
+        ],
+        Vec3::X,
+    );
 }

@@ -8,7 +8,11 @@ use crate::scene::{Mesh, Part, Role};
 
 /// Adds a part and returns its index.
 pub fn part(mesh: &mut Mesh, name: &str, role: Role, albedo: [f32; 3]) -> u32 {
-    mesh.parts.push(Part { name: name.into(), role, albedo });
+    mesh.parts.push(Part {
+        name: name.into(),
+        role,
+        albedo,
+    });
     (mesh.parts.len() - 1) as u32
 }
 
@@ -26,21 +30,79 @@ pub fn quad(mesh: &mut Mesh, part: u32, q: [Vec3; 4], facing: Vec3) {
         mesh.normals.push(n);
         mesh.vertex_part.push(part);
     }
-    let (t0, t1) = if flip { ([0, 2, 1], [0, 3, 2]) } else { ([0, 1, 2], [0, 2, 3]) };
+    let (t0, t1) = if flip {
+        ([0, 2, 1], [0, 3, 2])
+    } else {
+        ([0, 1, 2], [0, 2, 3])
+    };
     mesh.triangles.push(t0.map(|i| base + i));
     mesh.triangles.push(t1.map(|i| base + i));
 }
 
 /// An axis-aligned box, faces outward (`skip_bottom` leaves the face at `min.y` out).
 pub fn cuboid(mesh: &mut Mesh, part: u32, min: Vec3, max: Vec3, skip_bottom: bool) {
-    let v = |x: bool, y: bool, z: bool| Vec3::new(if x { max.x } else { min.x }, if y { max.y } else { min.y }, if z { max.z } else { min.z });
+    let v = |x: bool, y: bool, z: bool| {
+        Vec3::new(
+            if x { max.x } else { min.x },
+            if y { max.y } else { min.y },
+            if z { max.z } else { min.z },
+        )
+    };
     let faces = [
-        ([v(true, false, false), v(true, true, false), v(true, true, true), v(true, false, true)], Vec3::X),
-        ([v(false, false, false), v(false, false, true), v(false, true, true), v(false, true, false)], -Vec3::X),
-        ([v(false, true, false), v(false, true, true), v(true, true, true), v(true, true, false)], Vec3::Y),
-        ([v(false, false, false), v(true, false, false), v(true, false, true), v(false, false, true)], -Vec3::Y),
-        ([v(false, false, true), v(true, false, true), v(true, true, true), v(false, true, true)], Vec3::Z),
-        ([v(false, false, false), v(false, true, false), v(true, true, false), v(true, false, false)], -Vec3::Z),
+        (
+            [
+                v(true, false, false),
+                v(true, true, false),
+                v(true, true, true),
+                v(true, false, true),
+            ],
+            Vec3::X,
+        ),
+        (
+            [
+                v(false, false, false),
+                v(false, false, true),
+                v(false, true, true),
+                v(false, true, false),
+            ],
+            -Vec3::X,
+        ),
+        (
+            [
+                v(false, true, false),
+                v(false, true, true),
+                v(true, true, true),
+                v(true, true, false),
+            ],
+            Vec3::Y,
+        ),
+        (
+            [
+                v(false, false, false),
+                v(true, false, false),
+                v(true, false, true),
+                v(false, false, true),
+            ],
+            -Vec3::Y,
+        ),
+        (
+            [
+                v(false, false, true),
+                v(true, false, true),
+                v(true, true, true),
+                v(false, true, true),
+            ],
+            Vec3::Z,
+        ),
+        (
+            [
+                v(false, false, false),
+                v(false, true, false),
+                v(true, true, false),
+                v(true, false, false),
+            ],
+            -Vec3::Z,
+        ),
     ];
     for (k, (q, n)) in faces.into_iter().enumerate() {
         if skip_bottom && k == 3 {
@@ -55,7 +117,12 @@ pub fn beam_box(mesh: &mut Mesh, part: u32, a: Vec3, b: Vec3, width: f32, y0: f3
     let along = Vec3::new(b.x - a.x, 0.0, b.z - a.z).normalize_or(Vec3::X);
     let side = Vec3::new(-along.z, 0.0, along.x) * (width * 0.5);
     let at = |p: Vec3, s: f32, y: f32| Vec3::new(p.x + side.x * s, y, p.z + side.z * s);
-    let bottom = [at(a, -1.0, y0), at(b, -1.0, y0), at(b, 1.0, y0), at(a, 1.0, y0)];
+    let bottom = [
+        at(a, -1.0, y0),
+        at(b, -1.0, y0),
+        at(b, 1.0, y0),
+        at(a, 1.0, y0),
+    ];
     let top = bottom.map(|p| Vec3::new(p.x, y1, p.z));
     let centre = (a + b) * 0.5 + Vec3::Y * (0.5 * (y0 + y1) - 0.5 * (a.y + b.y));
     quad(mesh, part, top, Vec3::Y);
@@ -63,7 +130,12 @@ pub fn beam_box(mesh: &mut Mesh, part: u32, a: Vec3, b: Vec3, width: f32, y0: f3
     for k in 0..4 {
         let (p, q) = (bottom[k], bottom[(k + 1) % 4]);
         let out = (p + q) * 0.5 - centre;
-        quad(mesh, part, [p, q, top[(k + 1) % 4], top[k]], Vec3::new(out.x, 0.0, out.z));
+        quad(
+            mesh,
+            part,
+            [p, q, top[(k + 1) % 4], top[k]],
+            Vec3::new(out.x, 0.0, out.z),
+        );
     }
 }
 
