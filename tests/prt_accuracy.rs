@@ -3,6 +3,9 @@
 //! Carlo error falls with the ray count, threads and structures do not change a bit, interreflection
 //! adds light, and relighting matches brute-force integration of sky × cosine × visibility.
 
+// Per-channel and per-coefficient loops read like the formulas they check.
+#![allow(clippy::needless_range_loop)]
+
 use glam::Vec3;
 use velum::accel::{AccelKind, Bvh, RayCaster, triangles_of};
 use velum::prt::offset::{OffsetMode, ray_origins};

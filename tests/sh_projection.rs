@@ -2,6 +2,9 @@
 //! known closed-form coefficients, direct integration over the panorama, re-projection of a
 //! rotated map, and the three.js / Unity evaluation formulas written out independently.
 
+// Per-coefficient loops read like the formulas they check.
+#![allow(clippy::needless_range_loop)]
+
 use glam::Vec3;
 use std::f64::consts::PI;
 use velum::panorama::Panorama;

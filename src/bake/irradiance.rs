@@ -39,7 +39,7 @@ fn concentric(u: f32, v: f32) -> (f32, f32) {
 fn square_strata(n: usize) -> (usize, usize) {
     let target = (n as f64).sqrt();
     let rows = (1..=n)
-        .filter(|r| n % r == 0)
+        .filter(|r| n.is_multiple_of(*r))
         .min_by(|a, b| {
             (*a as f64 - target)
                 .abs()

@@ -13,7 +13,7 @@ pub fn strata(n: usize) -> (usize, usize) {
         if r * r > n * 2 {
             break;
         }
-        if n % r == 0 && (r as f64 - target).abs() < (best.0 as f64 - target).abs() {
+        if n.is_multiple_of(r) && (r as f64 - target).abs() < (best.0 as f64 - target).abs() {
             best = (r, n / r);
         }
     }

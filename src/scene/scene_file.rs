@@ -65,7 +65,7 @@ pub fn load(path: &Path) -> Result<Mesh, SceneError> {
     let mut out = Mesh::default();
     for (k, p) in scene.part.iter().enumerate() {
         let scale = p.scale.unwrap_or(1.0);
-        if !(scale.is_finite() && scale > 0.0) || !p.translate.iter().all(|v| v.is_finite()) {
+        if !(scale.is_finite() && scale > 0.0 && p.translate.iter().all(|v| v.is_finite())) {
             return Err(SceneError::Invalid { file, what: format!("part {k}: scale {scale} / translate {:?}: expected a positive scale and finite offsets", p.translate) });
         }
         let transform = Mat4::from_translation(Vec3::from(p.translate)) * Mat4::from_scale(Vec3::splat(scale));

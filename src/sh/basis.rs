@@ -164,7 +164,7 @@ mod tests {
         ] {
             let full = basis.values(d);
             let mut small = vec![0.0; 9];
-            let len = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]) as f64;
+            let len = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
             let len = len.sqrt();
             closed_form(3, d[0] / len, d[1] / len, d[2] / len, &mut small);
             for i in 0..9 {

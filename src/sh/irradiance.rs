@@ -19,7 +19,7 @@ pub fn cosine_lobe_a(l: usize) -> f64 {
             let ratio: f64 = (1..=half)
                 .map(|k| (2 * k - 1) as f64 / (2 * k) as f64)
                 .product();
-            let sign = if (half - 1) % 2 == 0 { 1.0 } else { -1.0 };
+            let sign = if (half - 1).is_multiple_of(2) { 1.0 } else { -1.0 };
             2.0 * PI * sign / (((l + 2) * (l - 1)) as f64) * ratio
         }
     }
