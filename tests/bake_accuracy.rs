@@ -343,3 +343,31 @@ fn unbakeable_input_gets_clear_errors() {
         .unwrap();
     assert!(e.to_string().contains("texels-per-m"), "{e}");
 }
+
+#[test]
+fn cli_bake_and_illuminance_on_the_theatre() {
+    let dir = tempfile::tempdir().unwrap();
+    let exe = env!("CARGO_BIN_EXE_velum");
+    let sky = ["--site", "aspendos", "--date", "2025-07-15", "--time", "07:30", "--sky-width", "64"];
+    let out = dir.path().join("maps");
+    let status = std::process::Command::new(exe)
+        .args(["bake", "aspendos", "--hypothesis", "velum-izenour", "--texels-per-m", "0.5", "--sun-samples", "4", "--sky-samples", "8", "--bounce-samples", "4", "--bounces", "1", "-o"])
+        .arg(&out)
+        .args(sky)
+        .output()
+        .unwrap();
+    assert!(status.status.success(), "{}", String::from_utf8_lossy(&status.stderr));
+    for f in ["sun.exr", "sky.exr", "bounce.exr", "total.exr", "total.png", "lightmaps.json"] {
+        assert!(out.join(f).exists(), "{f}");
+    }
+    let bad = std::process::Command::new(exe).args(["bake", "aspendos", "--hypothesis", "nope", "-o"]).arg(&out).args(sky).output().unwrap();
+    assert!(!bad.status.success() && String::from_utf8_lossy(&bad.stderr).contains("roof-lanckoronski"));
+    // Along the axis at 07:30 the stage building shades the low rows, not the top ones.
+    let points = dir.path().join("p.csv");
+    std::fs::write(&points, "point_id,x,y,z,nx,ny,nz\nlow,-13.0,0.4,0,0,1,0\ntop,-44.675,17.3,0,0,1,0\n").unwrap();
+    let res = std::process::Command::new(exe).args(["illuminance", "aspendos", "--points"]).arg(&points).args(["--texels-per-m", "0.5", "--bounces", "0"]).args(sky).output().unwrap();
+    assert!(res.status.success(), "{}", String::from_utf8_lossy(&res.stderr));
+    let text = String::from_utf8(res.stdout).unwrap();
+    let sun: Vec<f64> = text.lines().skip(1).map(|l| l.split(',').nth(7).unwrap().parse().unwrap()).collect();
+    assert!(sun[0] == 0.0 && sun[1] > 1e4, "{text}");
+}
