@@ -348,26 +348,131 @@ fn unbakeable_input_gets_clear_errors() {
 fn cli_bake_and_illuminance_on_the_theatre() {
     let dir = tempfile::tempdir().unwrap();
     let exe = env!("CARGO_BIN_EXE_velum");
-    let sky = ["--site", "aspendos", "--date", "2025-07-15", "--time", "07:30", "--sky-width", "64"];
+    let sky = [
+        "--site",
+        "aspendos",
+        "--date",
+        "2025-07-15",
+        "--time",
+        "07:30",
+        "--sky-width",
+        "64",
+    ];
     let out = dir.path().join("maps");
     let status = std::process::Command::new(exe)
-        .args(["bake", "aspendos", "--hypothesis", "velum-izenour", "--texels-per-m", "0.5", "--sun-samples", "4", "--sky-samples", "8", "--bounce-samples", "4", "--bounces", "1", "-o"])
+        .args([
+            "bake",
+            "aspendos",
+            "--hypothesis",
+            "velum-izenour",
+            "--texels-per-m",
+            "0.5",
+            "--sun-samples",
+            "4",
+            "--sky-samples",
+            "8",
+            "--bounce-samples",
+            "4",
+            "--bounces",
+            "1",
+            "-o",
+        ])
         .arg(&out)
         .args(sky)
         .output()
         .unwrap();
-    assert!(status.status.success(), "{}", String::from_utf8_lossy(&status.stderr));
-    for f in ["sun.exr", "sky.exr", "bounce.exr", "total.exr", "total.png", "lightmaps.json"] {
+    assert!(
+        status.status.success(),
+        "{}",
+        String::from_utf8_lossy(&status.stderr)
+    );
+    for f in [
+        "sun.exr",
+        "sky.exr",
+        "bounce.exr",
+        "total.exr",
+        "total.png",
+        "lightmaps.json",
+    ] {
         assert!(out.join(f).exists(), "{f}");
     }
-    let bad = std::process::Command::new(exe).args(["bake", "aspendos", "--hypothesis", "nope", "-o"]).arg(&out).args(sky).output().unwrap();
-    assert!(!bad.status.success() && String::from_utf8_lossy(&bad.stderr).contains("roof-lanckoronski"));
+    let bad = std::process::Command::new(exe)
+        .args(["bake", "aspendos", "--hypothesis", "nope", "-o"])
+        .arg(&out)
+        .args(sky)
+        .output()
+        .unwrap();
+    assert!(
+        !bad.status.success() && String::from_utf8_lossy(&bad.stderr).contains("roof-lanckoronski")
+    );
     // Along the axis at 07:30 the stage building shades the low rows, not the top ones.
     let points = dir.path().join("p.csv");
-    std::fs::write(&points, "point_id,x,y,z,nx,ny,nz\nlow,-13.0,0.4,0,0,1,0\ntop,-44.675,17.3,0,0,1,0\n").unwrap();
-    let res = std::process::Command::new(exe).args(["illuminance", "aspendos", "--points"]).arg(&points).args(["--texels-per-m", "0.5", "--bounces", "0"]).args(sky).output().unwrap();
-    assert!(res.status.success(), "{}", String::from_utf8_lossy(&res.stderr));
+    std::fs::write(
+        &points,
+        "point_id,x,y,z,nx,ny,nz\nlow,-13.0,0.4,0,0,1,0\ntop,-44.675,17.3,0,0,1,0\n",
+    )
+    .unwrap();
+    let res = std::process::Command::new(exe)
+        .args(["illuminance", "aspendos", "--points"])
+        .arg(&points)
+        .args(["--texels-per-m", "0.5", "--bounces", "0"])
+        .args(sky)
+        .output()
+        .unwrap();
+    assert!(
+        res.status.success(),
+        "{}",
+        String::from_utf8_lossy(&res.stderr)
+    );
     let text = String::from_utf8(res.stdout).unwrap();
-    let sun: Vec<f64> = text.lines().skip(1).map(|l| l.split(',').nth(7).unwrap().parse().unwrap()).collect();
+    let sun: Vec<f64> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(7).unwrap().parse().unwrap())
+        .collect();
     assert!(sun[0] == 0.0 && sun[1] > 1e4, "{text}");
+}
+
+#[test]
+fn sun_only_rebake_reuses_the_scene_and_matches_a_fresh_bake() {
+    let mut mesh = plane(6.0, 2);
+    let wall = part(&mut mesh, "wall", Role::Occluder, [0.3; 3]);
+    cuboid(
+        &mut mesh,
+        wall,
+        Vec3::new(-0.5, 0.0, -3.0),
+        Vec3::new(0.5, 2.0, 3.0),
+        true,
+    );
+    mesh.finish("rebake").unwrap();
+    let scene = BakeScene::new(&mesh, density(4.0)).unwrap();
+    let morning = SkyLight {
+        panorama: uniform_sky(),
+        sun: SunLight::new(Vec3::new(0.8, 0.6, 0.0).normalize(), 1.0, [1e9; 3]),
+    };
+    let evening = SkyLight {
+        panorama: uniform_sky(),
+        sun: SunLight::new(Vec3::new(-0.8, 0.6, 0.0).normalize(), 1.0, [1e9; 3]),
+    };
+    let o = options(16, 16, 0);
+    let mut maps = bake(&scene, &morning, &o).unwrap();
+    let sky_before = maps.sky.clone();
+    velum::bake::rebake_sun(&scene, &evening, &o, &mut maps);
+    let fresh = bake(&scene, &evening, &o).unwrap();
+    assert_eq!(maps.sun, fresh.sun);
+    assert_eq!(maps.sky, sky_before);
+    // The shadow moved to the other side of the wall.
+    let lit = |m: &[[f32; 3]], x: f32| {
+        scene
+            .texels
+            .texels
+            .iter()
+            .filter(|t| (t.position.x - x).abs() < 0.2 && t.position.z.abs() < 2.0)
+            .all(|t| luminance(m[t.pixel as usize]) > 0.0)
+    };
+    assert!(
+        lit(&bake(&scene, &morning, &o).unwrap().sun, 1.5)
+            && !lit(&maps.sun, 1.5)
+            && lit(&maps.sun, -1.5)
+    );
 }
