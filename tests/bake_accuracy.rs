@@ -476,3 +476,55 @@ fn sun_only_rebake_reuses_the_scene_and_matches_a_fresh_bake() {
             && lit(&maps.sun, -1.5)
     );
 }
+
+#[test]
+fn cli_shade_study_lists_every_hypothesis() {
+    let exe = env!("CARGO_BIN_EXE_velum");
+    let res = std::process::Command::new(exe)
+        .args([
+            "shade-study",
+            "aspendos",
+            "--site",
+            "aspendos",
+            "--date",
+            "2025-07-15",
+            "--from",
+            "11:00",
+            "--to",
+            "11:00",
+        ])
+        .args([
+            "--texels-per-m",
+            "0.3",
+            "--sun-samples",
+            "4",
+            "--sky-samples",
+            "4",
+            "--sky-width",
+            "32",
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        res.status.success(),
+        "{}",
+        String::from_utf8_lossy(&res.stderr)
+    );
+    let text = String::from_utf8(res.stdout).unwrap();
+    let rows: Vec<Vec<String>> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(String::from).collect())
+        .collect();
+    assert_eq!(rows.len(), 4, "{text}");
+    let frac = |h: &str| {
+        rows.iter().find(|r| r[1] == h).unwrap()[2]
+            .parse::<f64>()
+            .unwrap()
+    };
+    // The velum shades the audience at late morning; the bare cavea is mostly in sun.
+    assert!(
+        frac("present-state") > 0.5 && frac("velum-izenour") < frac("present-state"),
+        "{text}"
+    );
+}

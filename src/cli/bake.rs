@@ -53,7 +53,8 @@ pub struct LightingArgs {
 }
 
 impl LightingArgs {
-    fn light(&self) -> Result<(SkyLight, Metadata)> {
+    /// The sky light (sun and disc-less panorama) these flags describe, and its metadata.
+    pub fn light(&self) -> Result<(SkyLight, Metadata)> {
         let resolved = self.sky.resolve()?;
         let probe = make_probe(&ProbeRequest {
             conditions: resolved.conditions.clone(),

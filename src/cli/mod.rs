@@ -6,6 +6,7 @@ pub mod bake;
 pub mod probe;
 pub mod prt;
 pub mod sh;
+pub mod shade;
 pub mod sites;
 pub mod sun;
 
@@ -46,6 +47,8 @@ pub enum Command {
     Bake(Box<bake::BakeArgs>),
     /// Irradiance at points of a scene (CSV), by the baker's own code.
     Illuminance(Box<bake::IlluminanceArgs>),
+    /// Fraction of a region in direct sun and its mean illuminance over a day, per hypothesis.
+    ShadeStudy(Box<shade::ShadeArgs>),
 }
 
 /// Where: a preset site, optionally overridden, or a bare latitude/longitude.
@@ -170,5 +173,6 @@ pub fn run() -> Result<()> {
         Command::Relight(args) => prt::relight(&args),
         Command::Bake(args) => bake::run_bake(&args),
         Command::Illuminance(args) => bake::run_illuminance(&args),
+        Command::ShadeStudy(args) => shade::run(&args),
     }
 }

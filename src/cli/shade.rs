@@ -1,0 +1,171 @@
+//! `velum shade-study SCENE --date D [--from 08:00 --to 20:00 --step 30m] [--region cavea]`:
+//! for each time step and every hypothesis of a theatre preset, the fraction of a region's
+//! texels in direct sun and its mean illuminance (sun + sky), as CSV. Uses the baker's texel
+//! setup and irradiance functions; the PNG chart is not made yet.
+
+use std::path::PathBuf;
+
+use anyhow::{Context, Result, bail};
+use clap::Args;
+use rayon::prelude::*;
+
+use super::bake::LightingArgs;
+use crate::bake::irradiance::{sky_irradiance, sun_irradiance, sun_visible_fraction};
+use crate::bake::{AtlasOptions, BakeScene};
+use crate::color::luminance;
+use crate::io::atomic::write_bytes_atomically;
+use crate::scene::preset::{load_scene, theatre_preset};
+
+/// `velum shade-study`.
+#[derive(Debug, Args)]
+pub struct ShadeArgs {
+    #[command(flatten)]
+    pub lighting: LightingArgs,
+    /// First local time, HH:MM.
+    #[arg(long, default_value = "08:00")]
+    pub from: String,
+    /// Last local time, HH:MM.
+    #[arg(long, default_value = "20:00")]
+    pub to: String,
+    /// Step: 30m, 1h or minutes.
+    #[arg(long, default_value = "30m")]
+    pub step: String,
+    /// Region: `cavea` (seats and diazoma) or a part name.
+    #[arg(long, default_value = "cavea")]
+    pub region: String,
+    /// Output CSV (default standard output).
+    #[arg(short = 'o', long)]
+    pub output: Option<PathBuf>,
+}
+
+fn minutes(hhmm: &str) -> Result<u32> {
+    let (h, m) = hhmm
+        .split_once(':')
+        .with_context(|| format!("'{hhmm}': expected HH:MM"))?;
+    let (h, m): (u32, u32) = (
+        h.parse()
+            .with_context(|| format!("'{hhmm}': expected HH:MM"))?,
+        m.parse()
+            .with_context(|| format!("'{hhmm}': expected HH:MM"))?,
+    );
+    if h > 23 || m > 59 {
+        bail!("'{hhmm}': expected 00:00–23:59");
+    }
+    Ok(h * 60 + m)
+}
+
+fn step_minutes(s: &str) -> Result<u32> {
+    let v = if let Some(h) = s.strip_suffix('h') {
+        h.parse::<u32>().map(|h| h * 60)
+    } else {
+        s.trim_end_matches('m').parse::<u32>()
+    };
+    match v {
+        Ok(m) if m > 0 => Ok(m),
+        _ => bail!("--step {s}: expected e.g. 30m, 1h or 15"),
+    }
+}
+
+/// Runs `velum shade-study`.
+pub fn run(args: &ShadeArgs) -> Result<()> {
+    let l = &args.lighting;
+    let (from, to, step) = (
+        minutes(&args.from)?,
+        minutes(&args.to)?,
+        step_minutes(&args.step)?,
+    );
+    if to < from {
+        bail!("--to {} is before --from {}", args.to, args.from);
+    }
+    let hypotheses: Vec<Option<String>> = match (&l.hypothesis, theatre_preset(&l.scene)?) {
+        (Some(h), _) => vec![Some(h.clone())],
+        (None, Some(p)) => p.hypothesis.keys().cloned().map(Some).collect(),
+        (None, None) => vec![None],
+    };
+    let wanted: Vec<String> = if args.region == "cavea" {
+        vec!["seats".into(), "diazoma".into()]
+    } else {
+        vec![args.region.clone()]
+    };
+    let mut studies = Vec::new();
+    for h in &hypotheses {
+        let mesh = load_scene(&l.scene, h.as_deref())?;
+        let scene = BakeScene::new(
+            &mesh,
+            AtlasOptions {
+                texels_per_m: l.texels_per_m,
+                ..AtlasOptions::default()
+            },
+        )?;
+        let region: Vec<usize> = (0..scene.texels.texels.len())
+            .filter(|&k| {
+                let v = mesh.triangles[scene.texels.texels[k].triangle as usize][0] as usize;
+                wanted.contains(&mesh.parts[mesh.vertex_part[v] as usize].name)
+            })
+            .collect();
+        if region.is_empty() {
+            bail!(
+                "region '{}' has no receiver texels in {}",
+                args.region,
+                l.scene
+            );
+        }
+        studies.push((h.clone().unwrap_or_else(|| "scene".into()), scene, region));
+    }
+    let mut text = String::from("local_time,hypothesis,sun_fraction,mean_E_lux\n");
+    let mut t = from;
+    while t <= to {
+        let hhmm = format!("{:02}:{:02}", t / 60, t % 60);
+        let mut at = l.clone();
+        at.sky.when.time = Some(hhmm.clone());
+        let (light, _) = at.light()?;
+        for (name, scene, region) in &studies {
+            let rows: Vec<(bool, f32)> = region
+                .par_iter()
+                .map(|&k| {
+                    let x = &scene.texels.texels[k];
+                    let c = scene.caster.as_ref();
+                    let lit = x.normal.dot(light.sun.direction) > 0.0
+                        && light.sun.direction.y > 0.0
+                        && sun_visible_fraction(
+                            c,
+                            x.origin,
+                            &light.sun,
+                            l.sun_samples.max(1),
+                            1,
+                            k as u64,
+                        ) >= 0.5;
+                    let e = luminance(sun_irradiance(
+                        c,
+                        x.origin,
+                        x.normal,
+                        &light.sun,
+                        l.sun_samples,
+                        1,
+                        k as u64,
+                    )) + luminance(sky_irradiance(
+                        c,
+                        x.origin,
+                        x.normal,
+                        &light.panorama,
+                        l.sky_samples,
+                        1,
+                        k as u64,
+                    ));
+                    (lit, e)
+                })
+                .collect();
+            let n = rows.len() as f64;
+            let lit = rows.iter().filter(|r| r.0).count() as f64 / n;
+            let mean = rows.iter().map(|r| f64::from(r.1)).sum::<f64>() / n;
+            text.push_str(&format!("{hhmm},{name},{lit:.4},{mean:.1}\n"));
+        }
+        t += step;
+    }
+    match &args.output {
+        Some(p) => write_bytes_atomically(p, text.as_bytes())
+            .with_context(|| format!("writing {}", p.display()))?,
+        None => print!("{text}"),
+    }
+    Ok(())
+}
