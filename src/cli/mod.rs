@@ -2,12 +2,14 @@
 //! subcommand calls library code; nothing is computed here. This file holds the arguments that
 //! several subcommands share (where: [`PlaceArgs`], when: [`WhenArgs`]).
 
+pub mod bake;
 pub mod brackets;
 pub mod merge;
 pub mod probe;
 pub mod prt;
 pub mod sequence;
 pub mod sh;
+pub mod shade;
 pub mod sites;
 pub mod sun;
 pub mod tonemap;
@@ -51,6 +53,12 @@ pub enum Command {
     Brackets(Box<brackets::BracketsArgs>),
     /// Expose and tone-map an HDR image to an 8-bit PNG (or match a camera's exposure).
     Tonemap(Box<tonemap::TonemapArgs>),
+    /// Lightmaps of a scene under a sky: direct sun, sky, bounced and total irradiance.
+    Bake(Box<bake::BakeArgs>),
+    /// Irradiance at points of a scene (CSV), by the baker's own code.
+    Illuminance(Box<bake::IlluminanceArgs>),
+    /// Fraction of a region in direct sun and its mean illuminance over a day, per hypothesis.
+    ShadeStudy(Box<shade::ShadeArgs>),
 }
 
 /// Where: a preset site, optionally overridden, or a bare latitude/longitude.
@@ -176,5 +184,8 @@ pub fn run() -> Result<()> {
         Command::Merge(args) => merge::run(&args),
         Command::Brackets(args) => brackets::run(&args),
         Command::Tonemap(args) => tonemap::run(&args),
+        Command::Bake(args) => bake::run_bake(&args),
+        Command::Illuminance(args) => bake::run_illuminance(&args),
+        Command::ShadeStudy(args) => shade::run(&args),
     }
 }

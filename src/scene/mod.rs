@@ -11,7 +11,9 @@ pub mod generate;
 pub mod gltf;
 pub mod mesh;
 pub mod obj;
+pub mod preset;
 pub mod scene_file;
+pub mod theatre;
 pub mod weld;
 
 pub use mesh::{Mesh, MeshStats, Part, Role};
