@@ -4,7 +4,6 @@
 //! adds light, and relighting matches brute-force integration of sky × cosine × visibility.
 #![allow(clippy::needless_range_loop)]
 // Per-channel and per-coefficient loops read like the formulas they check.
-#![allow(clippy::needless_range_loop)]
 
 use glam::Vec3;
 use velum::accel::{AccelKind, Bvh, RayCaster, triangles_of};

@@ -3,7 +3,6 @@
 //! rotated map, and the three.js / Unity evaluation formulas written out independently.
 #![allow(clippy::needless_range_loop)]
 // Per-coefficient loops read like the formulas they check.
-#![allow(clippy::needless_range_loop)]
 
 use glam::Vec3;
 use std::f64::consts::PI;
