@@ -440,20 +440,25 @@ impl PhysicalSky {
 
     /// World direction → local frame (y up, sun along +x).
     fn to_local(&self, direction: Vec3) -> Vec3A {
-        let d = direction.normalize_or(Vec3::Y);
-        let s = self.conditions.sun_direction;
-        let s_h = glam::Vec2::new(s.x, s.z);
-        let d_h = glam::Vec2::new(d.x, d.z);
-        let horizontal = d_h.length();
-        let (cos_phi, sin_phi) = if s_h.length() < 1e-6 || horizontal < 1e-6 {
-            (1.0, 0.0)
-        } else {
-            let a = s_h.normalize();
-            let b = d_h / horizontal;
-            (a.dot(b), a.perp_dot(b).abs())
-        };
-        Vec3A::new(horizontal * cos_phi, d.y, horizontal * sin_phi)
+        sun_local_frame(direction, self.conditions.sun_direction)
     }
+}
+
+/// A world direction in the sun's local frame (y up, the sun in the x–y plane at +x): the frame
+/// in which the physical sky and the reference tracer march, symmetric about the sun's vertical.
+pub fn sun_local_frame(direction: Vec3, sun_direction: Vec3) -> Vec3A {
+    let d = direction.normalize_or(Vec3::Y);
+    let s_h = glam::Vec2::new(sun_direction.x, sun_direction.z);
+    let d_h = glam::Vec2::new(d.x, d.z);
+    let horizontal = d_h.length();
+    let (cos_phi, sin_phi) = if s_h.length() < 1e-6 || horizontal < 1e-6 {
+        (1.0, 0.0)
+    } else {
+        let a = s_h.normalize();
+        let b = d_h / horizontal;
+        (a.dot(b), a.perp_dot(b).abs())
+    };
+    Vec3A::new(horizontal * cos_phi, d.y, horizontal * sin_phi)
 }
 
 fn validate(c: &SkyConditions) -> Result<(), SkyError> {

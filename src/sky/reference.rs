@@ -268,16 +268,7 @@ impl SkyModel for ReferenceSky {
 
     fn radiance(&self, direction: glam::Vec3) -> [f32; 3] {
         let d = direction.normalize_or(glam::Vec3::Y);
-        let s = self.conditions.sun_direction;
-        let (sh, dh) = (glam::Vec2::new(s.x, s.z), glam::Vec2::new(d.x, d.z));
-        let horizontal = dh.length();
-        let (c, sn) = if sh.length() < 1e-6 || horizontal < 1e-6 {
-            (1.0, 0.0)
-        } else {
-            let (a, b) = (sh.normalize(), dh / horizontal);
-            (a.dot(b), a.perp_dot(b).abs())
-        };
-        let local = Vec3A::new(horizontal * c, d.y, horizontal * sn);
+        let local = super::physical::sun_local_frame(d, self.conditions.sun_direction);
         // One stream per direction, from its bits, so results do not depend on thread order.
         let stream = u64::from(d.x.to_bits())
             ^ (u64::from(d.y.to_bits()) << 21)
