@@ -21,5 +21,6 @@ pub mod scene;
 pub mod sh;
 pub mod site;
 pub mod sky;
+pub mod studio;
 pub mod sun;
 pub mod time;

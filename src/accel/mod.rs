@@ -30,7 +30,7 @@ pub struct Hit {
 
 /// Occlusion and closest-hit queries over a fixed set of triangles. Hits count for
 /// `0 < t < t_max`, both faces.
-pub trait RayCaster: Sync {
+pub trait RayCaster: Send + Sync {
     /// Whether anything lies on the ray before `t_max`.
     fn occluded(&self, origin: Vec3, direction: Vec3, t_max: f32) -> bool;
     /// The nearest hit before `t_max`.

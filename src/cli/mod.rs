@@ -7,6 +7,7 @@ pub mod brackets;
 pub mod merge;
 pub mod probe;
 pub mod prt;
+pub mod render;
 pub mod sequence;
 pub mod sh;
 pub mod shade;
@@ -59,6 +60,10 @@ pub enum Command {
     Illuminance(Box<bake::IlluminanceArgs>),
     /// Fraction of a region in direct sun and its mean illuminance over a day, per hypothesis.
     ShadeStudy(Box<shade::ShadeArgs>),
+    /// Render a scene under a sky with the studio's GPU pipeline, offscreen, to a PNG.
+    Render(Box<render::RenderArgs>),
+    /// The lighting studio: a window with the scene, the sky, the time slider and hypotheses.
+    Studio(Box<render::StudioArgs>),
 }
 
 /// Where: a preset site, optionally overridden, or a bare latitude/longitude.
@@ -187,5 +192,7 @@ pub fn run() -> Result<()> {
         Command::Bake(args) => bake::run_bake(&args),
         Command::Illuminance(args) => bake::run_illuminance(&args),
         Command::ShadeStudy(args) => shade::run(&args),
+        Command::Render(args) => render::run_render(&args),
+        Command::Studio(args) => render::run_studio(&args),
     }
 }

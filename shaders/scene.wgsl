@@ -1,0 +1,221 @@
+// The studio's scene shader: DESIGN.md's lighting terms, multitextured as in the paper.
+//
+//   exit radiance = albedo · ( sky + (E_sun + E_bounce) / π )
+//   sky           = Σ_i T_i L_i   per vertex (transfer vector · the sky's radiance SH, RGB)
+//   E_sun         = sun lightmap layer (TEXCOORD_1) when a bake for this sun is in,
+//                   else E_n · max(0, n·s) · shadow-map visibility (real-time fallback)
+//   E_bounce      = bounce lightmap layer (TEXCOORD_1), 0 without one
+//
+// The result is exposed (× exposure scale of EV100, 1 = sensor saturation) into an Rgba16Float
+// target; `post.wgsl` tone-maps it. Units: radiance cd/m², irradiance lux (Y of linear Rec.709).
+// The fragment stage is loop-free: lavapipe runs loops as written (~10× the unrolled cost).
+
+struct Frame {
+    view_proj: mat4x4<f32>,
+    inv_view_proj: mat4x4<f32>,
+    sun_view_proj: mat4x4<f32>,
+    eye: vec4<f32>,
+    // xyz: unit direction to the sun; w: cos of its angular radius.
+    sun_direction: vec4<f32>,
+    // RGB normal irradiance of the sun (Y in lux); w: 1 when the sun is above the horizon.
+    sun_irradiance: vec4<f32>,
+    // RGB mean radiance of the disc (cd/m²) for the background.
+    sun_radiance: vec4<f32>,
+    // x: exposure scale; y: sky texture scale (texel × y = cd/m²);
+    // z, w: log10 lux range of the false-colour layer.
+    params: vec4<f32>,
+    // x: shadow map texel size in world metres; y: depth bias (shadow NDC units).
+    shadow: vec4<f32>,
+    // x: layer; y: SH coefficient count of the sky.
+    modes: vec4<u32>,
+    // Radiance SH of the sky without the sun disc, RGB, Velum's order i = l(l+1)+m.
+    sh: array<vec4<f32>, 64>,
+}
+
+struct MeshUniform {
+    // x: transfer stride (floats per vertex); y: channels (1 or 3); z: coefficients per
+    // channel; w: bit 0 sun layer valid for this sun, bit 1 bounce layer present.
+    counts: vec4<u32>,
+    // x: lightmap texel × x = lux.
+    scale: vec4<f32>,
+}
+
+@group(0) @binding(0) var<uniform> frame: Frame;
+@group(0) @binding(1) var shadow_map: texture_depth_2d;
+@group(0) @binding(2) var shadow_sampler: sampler_comparison;
+
+@group(1) @binding(0) var<uniform> mesh: MeshUniform;
+@group(1) @binding(1) var<storage, read> transfer: array<f32>;
+@group(1) @binding(2) var lightmap_sun: texture_2d<f32>;
+@group(1) @binding(3) var lightmap_bounce: texture_2d<f32>;
+@group(1) @binding(4) var lightmap_sampler: sampler;
+
+const PI: f32 = 3.14159265358979;
+const LAYER_COMBINED: u32 = 0u;
+const LAYER_ALBEDO: u32 = 1u;
+const LAYER_PRT: u32 = 2u;
+const LAYER_SUN: u32 = 3u;
+const LAYER_BOUNCE: u32 = 4u;
+const LAYER_FALSE_COLOUR: u32 = 5u;
+const LAYER_ROLES: u32 = 6u;
+const HALF_MAX: f32 = 65000.0;
+
+struct VertexIn {
+    @location(0) position: vec3<f32>,
+    @location(1) normal: vec3<f32>,
+    @location(2) albedo: vec3<f32>,
+    @location(3) uv1: vec2<f32>,
+    // bit 0: receiver; bit 1: has lightmap UVs.
+    @location(4) flags: u32,
+}
+
+struct VertexOut {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) world: vec3<f32>,
+    @location(1) normal: vec3<f32>,
+    @location(2) albedo: vec3<f32>,
+    @location(3) uv1: vec2<f32>,
+    @location(4) sky: vec3<f32>,
+    @location(5) @interpolate(flat) flags: u32,
+}
+
+// Σ_i T_i L_i for one channel's transfer starting at `base`; the first 9 terms written out.
+fn transfer_dot(base: u32, count: u32) -> vec3<f32> {
+    var s = transfer[base] * frame.sh[0].xyz
+        + transfer[base + 1u] * frame.sh[1].xyz
+        + transfer[base + 2u] * frame.sh[2].xyz
+        + transfer[base + 3u] * frame.sh[3].xyz;
+    if (count >= 9u) {
+        s += transfer[base + 4u] * frame.sh[4].xyz
+            + transfer[base + 5u] * frame.sh[5].xyz
+            + transfer[base + 6u] * frame.sh[6].xyz
+            + transfer[base + 7u] * frame.sh[7].xyz
+            + transfer[base + 8u] * frame.sh[8].xyz;
+    }
+    for (var i = 9u; i < count; i++) {
+        s += transfer[base + i] * frame.sh[i].xyz;
+    }
+    return s;
+}
+
+@vertex
+fn vs_main(v: VertexIn, @builtin(vertex_index) index: u32) -> VertexOut {
+    var out: VertexOut;
+    out.clip = frame.view_proj * vec4<f32>(v.position, 1.0);
+    out.world = v.position;
+    out.normal = v.normal;
+    out.albedo = v.albedo;
+    out.uv1 = v.uv1;
+    out.flags = v.flags;
+    let stride = mesh.counts.x;
+    let channels = mesh.counts.y;
+    let count = min(min(mesh.counts.z, frame.modes.y), 64u);
+    let base = index * stride;
+    if (count < 4u) {
+        out.sky = vec3<f32>(transfer[base] * frame.sh[0].xyz);
+    } else if (channels == 1u) {
+        out.sky = transfer_dot(base, count);
+    } else {
+        let n = mesh.counts.z;
+        out.sky = vec3<f32>(
+            transfer_dot(base, count).x,
+            transfer_dot(base + n, count).y,
+            transfer_dot(base + 2u * n, count).z,
+        );
+    }
+    out.sky = max(out.sky, vec3<f32>(0.0));
+    return out;
+}
+
+@vertex
+fn vs_shadow(v: VertexIn) -> @builtin(position) vec4<f32> {
+    return frame.sun_view_proj * vec4<f32>(v.position, 1.0);
+}
+
+// Fraction of the sun seen at `world` by the shadow map (hardware 2×2 PCF), offset along the
+// normal by a texel against acne.
+fn sun_visibility(world: vec3<f32>, n: vec3<f32>) -> f32 {
+    let texel_m = frame.shadow.x;
+    let p = frame.sun_view_proj * vec4<f32>(world + n * (1.5 * texel_m), 1.0);
+    let ndc = p.xyz / p.w;
+    let uv = vec2<f32>(ndc.x * 0.5 + 0.5, 0.5 - ndc.y * 0.5);
+    let inside = all(uv >= vec2<f32>(0.0)) && all(uv <= vec2<f32>(1.0)) && ndc.z <= 1.0;
+    let lit = textureSampleCompareLevel(shadow_map, shadow_sampler, clamp(uv, vec2<f32>(0.0), vec2<f32>(1.0)), ndc.z - frame.shadow.y);
+    return select(1.0, lit, inside);
+}
+
+// A perceptual rainbow (Mikhailov's "Turbo", polynomial fit) for the false-colour layer.
+fn turbo(t_in: f32) -> vec3<f32> {
+    let t = clamp(t_in, 0.0, 1.0);
+    let r = vec4<f32>(0.13572138, 4.61539260, -42.66032258, 132.13108234);
+    let g = vec4<f32>(0.09140261, 2.19418839, 4.84296658, -14.18503333);
+    let b = vec4<f32>(0.10667330, 12.64194608, -60.58204836, 110.36276771);
+    let r2 = vec2<f32>(-152.94239396, 59.28637943);
+    let g2 = vec2<f32>(4.27729857, 2.82956604);
+    let b2 = vec2<f32>(-89.90310912, 27.34824973);
+    let v4 = vec4<f32>(1.0, t, t * t, t * t * t);
+    let v2 = v4.zw * v4.z;
+    return clamp(vec3<f32>(
+        dot(v4, r) + dot(v2, r2),
+        dot(v4, g) + dot(v2, g2),
+        dot(v4, b) + dot(v2, b2),
+    ), vec3<f32>(0.0), vec3<f32>(1.0));
+}
+
+fn luminance(c: vec3<f32>) -> f32 {
+    return dot(c, vec3<f32>(0.2126, 0.7152, 0.0722));
+}
+
+@fragment
+fn fs_main(in: VertexOut) -> @location(0) vec4<f32> {
+    let n = normalize(in.normal);
+    let s = frame.sun_direction.xyz;
+    let has_uv1 = (in.flags & 2u) != 0u;
+    let sun_layer = (mesh.counts.w & 1u) != 0u && has_uv1;
+    let bounce_layer = (mesh.counts.w & 2u) != 0u && has_uv1;
+    let lm_sun = textureSampleLevel(lightmap_sun, lightmap_sampler, in.uv1, 0.0).rgb * mesh.scale.x;
+    let lm_bounce = textureSampleLevel(lightmap_bounce, lightmap_sampler, in.uv1, 0.0).rgb * mesh.scale.x;
+    let visibility = sun_visibility(in.world, n);
+    let e_sun_live = frame.sun_irradiance.xyz * (max(dot(n, s), 0.0) * visibility * frame.sun_irradiance.w);
+    let e_sun = select(e_sun_live, lm_sun, sun_layer);
+    let e_bounce = select(vec3<f32>(0.0), lm_bounce, bounce_layer);
+    let layer = frame.modes.x;
+    let exposure = frame.params.x;
+    var radiance: vec3<f32>;
+    switch layer {
+        case LAYER_ALBEDO: {
+            return vec4<f32>(in.albedo, 1.0);
+        }
+        case LAYER_PRT: {
+            radiance = in.albedo * in.sky;
+        }
+        case LAYER_SUN: {
+            radiance = in.albedo * e_sun / PI;
+        }
+        case LAYER_BOUNCE: {
+            radiance = in.albedo * e_bounce / PI;
+        }
+        case LAYER_FALSE_COLOUR: {
+            // Illuminance on the surface, lux: E_sky = π Σ T_i L_i (T carries the 1/π).
+            let lux = luminance(PI * in.sky + e_sun + e_bounce);
+            let t = (log2(max(lux, 1e-6)) * 0.30103 - frame.params.z) / (frame.params.w - frame.params.z);
+            return vec4<f32>(turbo(t), 1.0);
+        }
+        case LAYER_ROLES: {
+            let shade = 0.35 + 0.65 * max(dot(n, normalize(vec3<f32>(0.3, 1.0, 0.5))), 0.0);
+            let receiver = (in.flags & 1u) != 0u;
+            let colour = select(vec3<f32>(0.15, 0.3, 0.9), vec3<f32>(0.9, 0.6, 0.3), receiver);
+            return vec4<f32>(colour * shade, 1.0);
+        }
+        default: {
+            radiance = in.albedo * (in.sky + (e_sun + e_bounce) / PI);
+        }
+    }
+    return vec4<f32>(min(radiance * exposure, vec3<f32>(HALF_MAX)), 1.0);
+}
+
+// Wireframe overlay (drawn with PolygonMode::Line where the adapter has it).
+@fragment
+fn fs_wire() -> @location(0) vec4<f32> {
+    return vec4<f32>(0.02, 0.02, 0.02, 1.0);
+}

@@ -1,0 +1,59 @@
+// The probe as the viewport's background: the sky panorama (without its disc, ground below the
+// horizon) sampled from an equirectangular Rgba16Float texture in DESIGN.md's mapping, with the
+// sun disc drawn analytically at its mean radiance (a 0.53° disc would be a few texels of a
+// preview panorama, and 1.6·10⁹ cd/m² overflows half floats). Exposed like the scene.
+
+struct Frame {
+    view_proj: mat4x4<f32>,
+    inv_view_proj: mat4x4<f32>,
+    sun_view_proj: mat4x4<f32>,
+    eye: vec4<f32>,
+    sun_direction: vec4<f32>,
+    sun_irradiance: vec4<f32>,
+    sun_radiance: vec4<f32>,
+    params: vec4<f32>,
+    shadow: vec4<f32>,
+    modes: vec4<u32>,
+    sh: array<vec4<f32>, 64>,
+}
+
+@group(0) @binding(0) var<uniform> frame: Frame;
+@group(0) @binding(1) var sky_texture: texture_2d<f32>;
+@group(0) @binding(2) var sky_sampler: sampler;
+
+const PI: f32 = 3.14159265358979;
+const HALF_MAX: f32 = 65000.0;
+
+struct VertexOut {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) ndc: vec2<f32>,
+}
+
+// One triangle that covers the screen.
+@vertex
+fn vs_fullscreen(@builtin(vertex_index) i: u32) -> VertexOut {
+    let xy = vec2<f32>(f32((i << 1u) & 2u), f32(i & 2u)) * 2.0 - 1.0;
+    var out: VertexOut;
+    out.clip = vec4<f32>(xy, 0.0, 1.0);
+    out.ndc = xy;
+    return out;
+}
+
+// Equirectangular texture coordinates of a world direction: azimuth A = atan2(x, −z) clockwise
+// from north (u = A / 2π), elevation h = asin(y) (v = ½ − h/π).
+fn equirect_uv(d: vec3<f32>) -> vec2<f32> {
+    let azimuth = atan2(d.x, -d.z);
+    let u = fract(azimuth / (2.0 * PI) + 1.0);
+    let v = 0.5 - asin(clamp(d.y, -1.0, 1.0)) / PI;
+    return vec2<f32>(u, v);
+}
+
+@fragment
+fn fs_sky(in: VertexOut) -> @location(0) vec4<f32> {
+    let far = frame.inv_view_proj * vec4<f32>(in.ndc, 1.0, 1.0);
+    let d = normalize(far.xyz / far.w - frame.eye.xyz);
+    let sky = textureSampleLevel(sky_texture, sky_sampler, equirect_uv(d), 0.0).rgb * frame.params.y;
+    let in_disc = dot(d, frame.sun_direction.xyz) >= frame.sun_direction.w;
+    let radiance = select(sky, frame.sun_radiance.xyz, in_disc && frame.sun_irradiance.w > 0.0);
+    return vec4<f32>(min(radiance * frame.params.x, vec3<f32>(HALF_MAX)), 1.0);
+}

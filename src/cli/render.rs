@@ -1,0 +1,279 @@
+//! `velum render` (the studio's pipeline offscreen, to a PNG) and `velum studio` (the window).
+
+use std::path::PathBuf;
+
+use anyhow::{Context, Result, bail};
+use clap::Args;
+
+use crate::hdr::tonemap::Operator;
+use crate::io::ldr::write_png_rgb8;
+use crate::studio::camera::Camera;
+use crate::studio::headless::{RenderRequest, render, rgb8};
+use crate::studio::renderer::Layer;
+use crate::studio::session::camera_presets;
+use crate::studio::settings::{Exposure, StudioSettings};
+
+/// The view and sky flags `render` and `studio` share.
+#[derive(Debug, Clone, Args)]
+pub struct ViewArgs {
+    /// Scene preset (aspendos) or a .glb/.gltf/.obj/.toml path.
+    pub scene: Option<String>,
+    /// Restoration hypothesis (theatre presets): present-state, velum-izenour, velum-debernardi,
+    /// roof-lanckoronski.
+    #[arg(long)]
+    pub hypothesis: Option<String>,
+    /// Settings TOML saved by the studio; the flags below override it.
+    #[arg(long)]
+    pub settings: Option<PathBuf>,
+    /// Site preset name or .toml path.
+    #[arg(long)]
+    pub site: Option<String>,
+    /// Local date, YYYY-MM-DD.
+    #[arg(long, allow_hyphen_values = true)]
+    pub date: Option<String>,
+    /// Local time, HH:MM.
+    #[arg(long)]
+    pub time: Option<String>,
+    /// Weather preset or .toml path.
+    #[arg(long)]
+    pub weather: Option<String>,
+    /// Sky model.
+    #[arg(long)]
+    pub model: Option<String>,
+    /// Turbidity, 1–10.
+    #[arg(long)]
+    pub turbidity: Option<f64>,
+    /// Ground albedo, 0–1.
+    #[arg(long)]
+    pub albedo: Option<f64>,
+    /// Cloud cover, 0–1.
+    #[arg(long = "cloud-cover")]
+    pub cloud_cover: Option<f64>,
+    /// Exposure EV100 (default: metered from the sky's horizontal illuminance).
+    #[arg(long, allow_negative_numbers = true)]
+    pub ev100: Option<f64>,
+    /// Tone-mapping operator: linear, reinhard, aces, agx.
+    #[arg(long)]
+    pub operator: Option<String>,
+    /// Layer shown.
+    #[arg(long, value_enum)]
+    pub layer: Option<Layer>,
+    /// Camera preset name (see `--camera list`).
+    #[arg(long, conflicts_with_all = ["eye", "target"])]
+    pub camera: Option<String>,
+    /// Camera position x,y,z (metres, world frame), with --target.
+    #[arg(long, requires = "target", allow_hyphen_values = true)]
+    pub eye: Option<String>,
+    /// Point looked at x,y,z, with --eye.
+    #[arg(long, requires = "eye", allow_hyphen_values = true)]
+    pub target: Option<String>,
+    /// Rays per vertex of the receivers' shadowed transfer (0: unshadowed DUO only).
+    #[arg(long = "prt-rays")]
+    pub prt_rays: Option<usize>,
+    /// Bake lightmaps at this density, texels per metre (0: none; the shadow map gives the sun).
+    #[arg(long = "texels-per-m")]
+    pub texels_per_m: Option<f32>,
+    /// Bounces of the lightmap bake.
+    #[arg(long)]
+    pub bounces: Option<usize>,
+}
+
+fn parse_vec3(flag: &str, text: &str) -> Result<[f32; 3]> {
+    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+    if parts.len() != 3 {
+        bail!("{flag} {text}: expected x,y,z (three numbers, metres)");
+    }
+    let mut out = [0.0f32; 3];
+    for (o, p) in out.iter_mut().zip(&parts) {
+        *o = p
+            .parse::<f32>()
+            .ok()
+            .filter(|v| v.is_finite())
+            .with_context(|| format!("{flag} {text}: '{p}' is not a number"))?;
+    }
+    Ok(out)
+}
+
+/// Parses an operator name.
+pub fn parse_operator(name: &str) -> Result<Operator> {
+    Ok(match name {
+        "linear" => Operator::Linear,
+        "reinhard" => Operator::Reinhard,
+        "aces" => Operator::Aces,
+        "agx" => Operator::Agx,
+        other => bail!("--operator {other}: expected linear, reinhard, aces or agx"),
+    })
+}
+
+impl ViewArgs {
+    /// The settings these flags describe (over `--settings`, over the defaults).
+    pub fn settings(&self) -> Result<StudioSettings> {
+        let mut s = match &self.settings {
+            Some(path) => StudioSettings::load(path).map_err(anyhow::Error::msg)?,
+            None => StudioSettings::default(),
+        };
+        if let Some(scene) = &self.scene {
+            if *scene != s.scene {
+                s.hypothesis = None;
+                s.camera = None;
+            }
+            s.scene = scene.clone();
+        }
+        if self.hypothesis.is_some() {
+            s.hypothesis = self.hypothesis.clone();
+        }
+        if let Some(v) = &self.site {
+            s.site = v.clone();
+        }
+        if let Some(v) = &self.date {
+            s.date = v.clone();
+        }
+        if let Some(t) = &self.time {
+            let time = crate::time::parse_time_of_day(t)?;
+            s.minutes = f64::from(chrono::Timelike::num_seconds_from_midnight(&time)) / 60.0;
+        }
+        if let Some(v) = &self.weather {
+            s.weather = v.clone();
+        }
+        if self.model.is_some() {
+            s.model = self.model.clone();
+        }
+        s.turbidity = self.turbidity.or(s.turbidity);
+        s.albedo = self.albedo.or(s.albedo);
+        s.cloud_cover = self.cloud_cover.or(s.cloud_cover);
+        if let Some(ev) = self.ev100 {
+            s.exposure = Exposure::Manual(ev);
+        }
+        if let Some(op) = &self.operator {
+            s.operator = parse_operator(op)?;
+        }
+        if let Some(layer) = self.layer {
+            s.layer = layer;
+        }
+        if let (Some(eye), Some(target)) = (&self.eye, &self.target) {
+            s.camera = Some(Camera {
+                eye: parse_vec3("--eye", eye)?,
+                target: parse_vec3("--target", target)?,
+                fov_deg: 50.0,
+            });
+        }
+        if let Some(r) = self.prt_rays {
+            s.prt_rays = r;
+        }
+        if let Some(t) = self.texels_per_m {
+            if !(0.0..=50.0).contains(&t) {
+                bail!("--texels-per-m {t}: expected 0 (no bake) to 50");
+            }
+            s.texels_per_m = t;
+        }
+        if let Some(b) = self.bounces {
+            s.bounces = b;
+        }
+        Ok(s)
+    }
+}
+
+/// `velum render`.
+#[derive(Debug, Args)]
+pub struct RenderArgs {
+    #[command(flatten)]
+    pub view: ViewArgs,
+    /// Image width, pixels.
+    #[arg(long, default_value_t = 1280)]
+    pub width: u32,
+    /// Image height, pixels.
+    #[arg(long, default_value_t = 720)]
+    pub height: u32,
+    /// SH bands of the sky and the transfer.
+    #[arg(long, default_value_t = 3)]
+    pub bands: usize,
+    /// Also time this many frames after the first and print the mean frame time.
+    #[arg(long, default_value_t = 0)]
+    pub bench: usize,
+    /// Output PNG.
+    #[arg(short = 'o', long)]
+    pub output: PathBuf,
+}
+
+/// Runs `velum render`.
+pub fn run_render(args: &RenderArgs) -> Result<()> {
+    let mut settings = args.view.settings()?;
+    if !(1..=8).contains(&args.bands) {
+        bail!("--bands {}: expected 1 to 8", args.bands);
+    }
+    if args.width == 0 || args.height == 0 || args.width > 8192 || args.height > 8192 {
+        bail!(
+            "--width/--height {}×{}: expected 1 to 8192",
+            args.width,
+            args.height
+        );
+    }
+    if let Some(name) = &args.view.camera {
+        let variant = crate::studio::session::SceneVariant::load(
+            &settings.scene,
+            settings.hypothesis_arg(),
+            1,
+        )?;
+        let presets = camera_presets(&settings.scene, &variant.render);
+        match presets.iter().find(|p| p.name == *name) {
+            Some(p) => settings.camera = Some(p.camera),
+            None => bail!(
+                "--camera {name}: no such preset for {}; presets: {}",
+                settings.scene,
+                presets
+                    .iter()
+                    .map(|p| format!("'{}'", p.name))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+        }
+    }
+    let shot = render(&RenderRequest {
+        settings,
+        width: args.width,
+        height: args.height,
+        bands: args.bands,
+        timed_frames: args.bench,
+    })?;
+    eprintln!("adapter: {}", shot.adapter);
+    write_png_rgb8(
+        &args.output,
+        shot.width as usize,
+        shot.height as usize,
+        &rgb8(&shot.rgba8),
+    )?;
+    println!(
+        "wrote {} ({}×{}, {} triangles)",
+        args.output.display(),
+        shot.width,
+        shot.height,
+        shot.triangles
+    );
+    if let Some(ms) = shot.frame_ms {
+        println!(
+            "frame: {ms:.2} ms mean over {} frames ({:.1} fps)",
+            args.bench,
+            1e3 / ms
+        );
+    }
+    Ok(())
+}
+
+/// `velum studio`.
+#[derive(Debug, Args)]
+pub struct StudioArgs {
+    #[command(flatten)]
+    pub view: ViewArgs,
+    /// Close the window after this many seconds (smoke tests, screenshots).
+    #[arg(long = "quit-after-s")]
+    pub quit_after_s: Option<f64>,
+    /// Once the viewport has rendered, save a screenshot of the window to this PNG and quit.
+    #[arg(long)]
+    pub screenshot: Option<PathBuf>,
+}
+
+/// Runs `velum studio`.
+pub fn run_studio(args: &StudioArgs) -> Result<()> {
+    let settings = args.view.settings()?;
+    crate::studio::app::run_window(settings, args.quit_after_s, args.screenshot.clone())
+}

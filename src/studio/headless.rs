@@ -1,0 +1,218 @@
+//! Offscreen rendering with the studio's renderer: `velum render` and the GPU tests. Loads the
+//! scene, computes its transfer (and lightmaps if asked) and the sky exactly as the window does,
+//! renders one view and reads it back — the same pipeline, without a window.
+
+use std::time::Instant;
+
+use super::camera::Camera;
+use super::gpu::{Gpu, describe, headless};
+use super::readback::{read_hdr, read_output};
+use super::renderer::{FrameInputs, GpuScene, LightmapLayers, Renderer, Targets};
+use super::session::{SceneVariant, default_camera, frame_inputs, joint_bounds};
+use super::settings::StudioSettings;
+use super::sky_light::{LiveSky, PREVIEW_WIDTH};
+use crate::bake::{BakeOptions, SkyLight};
+use crate::panorama::Panorama;
+
+/// A rendered view.
+pub struct Shot {
+    /// Width, pixels.
+    pub width: u32,
+    /// Height, pixels.
+    pub height: u32,
+    /// Tone-mapped sRGB, RGBA8.
+    pub rgba8: Vec<u8>,
+    /// Exposed linear HDR (before tone mapping), RGBA.
+    pub hdr: Vec<[f32; 4]>,
+    /// The adapter, in words.
+    pub adapter: String,
+    /// The inputs of the frame.
+    pub inputs: FrameInputs,
+    /// Milliseconds per frame (GPU submit + wait), mean over the timed frames.
+    pub frame_ms: Option<f64>,
+    /// Triangles drawn.
+    pub triangles: u32,
+}
+
+/// An offscreen renderer with its device.
+pub struct Offscreen {
+    /// The device.
+    pub gpu: Gpu,
+    /// The renderer.
+    pub renderer: Renderer,
+}
+
+impl Offscreen {
+    /// Opens the default adapter and builds the pipelines.
+    pub fn new() -> Result<Offscreen, super::gpu::GpuError> {
+        let gpu = headless()?;
+        let renderer = Renderer::new(&gpu.device, &gpu.queue, gpu.wireframe);
+        Ok(Offscreen { gpu, renderer })
+    }
+
+    /// The adapter in words.
+    pub fn adapter(&self) -> String {
+        describe(&self.gpu.adapter_info)
+    }
+
+    /// Uploads a laid-out mesh (no lightmaps).
+    pub fn upload_mesh(&self, mesh: &super::render_mesh::RenderMesh) -> GpuScene {
+        self.renderer.upload(&self.gpu.device, mesh)
+    }
+
+    /// Uploads a variant (with its lightmaps, if baked).
+    pub fn upload(&self, variant: &SceneVariant) -> GpuScene {
+        let mut scene = self.renderer.upload(&self.gpu.device, &variant.render);
+        if let Some(b) = &variant.baked {
+            self.renderer.set_lightmaps(
+                &self.gpu.device,
+                &self.gpu.queue,
+                &mut scene,
+                Some(LightmapLayers {
+                    width: b.maps.width as u32,
+                    height: b.maps.height as u32,
+                    sun: Some(&b.maps.sun),
+                    bounce: Some(&b.maps.bounce),
+                }),
+            );
+        }
+        scene
+    }
+
+    /// Renders `scene` with `inputs` into fresh `width` × `height` targets and reads them back;
+    /// with `timed_frames` > 0 also measures that many further frames.
+    pub fn shoot(
+        &mut self,
+        scene: &GpuScene,
+        inputs: FrameInputs,
+        width: u32,
+        height: u32,
+        timed_frames: usize,
+    ) -> Result<Shot, String> {
+        let targets: Targets = self.renderer.targets(&self.gpu.device, width, height);
+        let device = &self.gpu.device;
+        let queue = &self.gpu.queue;
+        let frame = |renderer: &Renderer| -> Result<(), String> {
+            renderer.prepare(queue, &[scene], &inputs);
+            let mut encoder = device.create_command_encoder(&Default::default());
+            renderer.encode(&mut encoder, scene, &targets, &inputs);
+            queue.submit([encoder.finish()]);
+            device
+                .poll(eframe::wgpu::PollType::wait_indefinitely())
+                .map(|_| ())
+                .map_err(|e| format!("waiting for the GPU: {e}"))
+        };
+        frame(&self.renderer)?;
+        let frame_ms = if timed_frames > 0 {
+            let start = Instant::now();
+            for _ in 0..timed_frames {
+                frame(&self.renderer)?;
+            }
+            Some(start.elapsed().as_secs_f64() * 1e3 / timed_frames as f64)
+        } else {
+            None
+        };
+        let rgba8 = read_output(
+            device,
+            queue,
+            &targets.output,
+            targets.width,
+            targets.height,
+        )?;
+        let hdr = read_hdr(device, queue, &targets.hdr, targets.width, targets.height)?;
+        Ok(Shot {
+            width: targets.width,
+            height: targets.height,
+            rgba8,
+            hdr,
+            adapter: self.adapter(),
+            inputs,
+            frame_ms,
+            triangles: scene.triangle_count(),
+        })
+    }
+
+    /// Uploads the sky's background panorama.
+    pub fn set_sky(&mut self, sky: &LiveSky) {
+        self.renderer
+            .set_sky(&self.gpu.device, &self.gpu.queue, sky.width, &sky.pixels);
+    }
+}
+
+/// What `velum render` asks for besides the settings.
+#[derive(Debug, Clone)]
+pub struct RenderRequest {
+    /// Settings (scene, hypothesis, sky, exposure, layer, camera).
+    pub settings: StudioSettings,
+    /// Width, pixels.
+    pub width: u32,
+    /// Height, pixels.
+    pub height: u32,
+    /// SH bands of sky and transfer.
+    pub bands: usize,
+    /// Frames to time after the first (0: none).
+    pub timed_frames: usize,
+}
+
+/// The scene and sky of `request`, prepared as the window prepares them (DSR and bake run to
+/// completion here instead of in the background).
+pub fn prepare(request: &RenderRequest) -> anyhow::Result<(SceneVariant, LiveSky, Camera)> {
+    let s = &request.settings;
+    let resolved = s.resolve_sky()?;
+    let sky = LiveSky::compute(&resolved, PREVIEW_WIDTH.max(512), request.bands)?;
+    let mut variant = SceneVariant::load(&s.scene, s.hypothesis_arg(), request.bands)?;
+    variant.compute_dsr(s.prt_rays, request.bands)?;
+    if s.texels_per_m > 0.0 {
+        let light = SkyLight {
+            panorama: Panorama::from_pixels(sky.width, sky.width / 2, sky.pixels.clone())?,
+            sun: sky.sun,
+        };
+        let options = BakeOptions {
+            bounces: s.bounces,
+            ..BakeOptions::default()
+        };
+        let job = super::jobs::Job::spawn("bake", {
+            let mesh = variant.mesh.clone();
+            let texels = s.texels_per_m;
+            move |p| super::jobs::bake_layers(&mesh, &light, texels, &options, None, p)
+        });
+        variant.set_baked(job.wait().map_err(anyhow::Error::msg)?);
+    }
+    let camera = s
+        .camera
+        .unwrap_or_else(|| default_camera(&s.scene, &variant.render));
+    Ok((variant, sky, camera))
+}
+
+/// Renders `request` headless.
+pub fn render(request: &RenderRequest) -> anyhow::Result<Shot> {
+    let (variant, sky, camera) = prepare(request)?;
+    let mut offscreen = Offscreen::new()?;
+    offscreen.set_sky(&sky);
+    let scene = offscreen.upload(&variant);
+    let inputs = frame_inputs(
+        &request.settings,
+        &sky,
+        &camera,
+        request.width as f32 / request.height.max(1) as f32,
+        joint_bounds(&[&variant]),
+        request.bands * request.bands,
+    );
+    offscreen
+        .shoot(
+            &scene,
+            inputs,
+            request.width,
+            request.height,
+            request.timed_frames,
+        )
+        .map_err(anyhow::Error::msg)
+}
+
+/// Drops the alpha of RGBA8 pixels.
+pub fn rgb8(rgba8: &[u8]) -> Vec<u8> {
+    rgba8
+        .chunks_exact(4)
+        .flat_map(|p| [p[0], p[1], p[2]])
+        .collect()
+}

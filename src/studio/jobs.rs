@@ -1,0 +1,244 @@
+//! Background work of the studio, off the UI thread, with progress and cancellation: the
+//! shadowed transfer (DSR) of a scene's receivers, computed progressively in vertex chunks
+//! over the unshadowed (DUO) start, and the lightmap bake (atlas, sun, sky, bounce), re-baking
+//! only the sun layer when only the sun moved. A cancelled job stops at its next chunk or
+//! phase boundary and its result is dropped; a finished job's result is taken once.
+
+use std::sync::atomic::{AtomicBool, AtomicU32, Ordering};
+use std::sync::{Arc, Mutex};
+use std::thread::JoinHandle;
+use std::time::Instant;
+
+use crate::accel::{AccelKind, build, triangles_of};
+use crate::bake::{AtlasOptions, BakeOptions, BakeScene, Lightmaps, SkyLight};
+use crate::prt::{PrtOptions, Transfer, dsr, duo, offset};
+use crate::scene::{Mesh, Role};
+
+/// Handed to a job's body: report progress, ask whether to stop.
+#[derive(Clone)]
+pub struct Progress {
+    cancel: Arc<AtomicBool>,
+    permille: Arc<AtomicU32>,
+    phase: Arc<Mutex<String>>,
+}
+
+impl Progress {
+    /// Sets the fraction done, 0–1, and what is being done.
+    pub fn set(&self, fraction: f32, phase: &str) {
+        self.permille.store(
+            (fraction.clamp(0.0, 1.0) * 1000.0) as u32,
+            Ordering::Relaxed,
+        );
+        if let Ok(mut p) = self.phase.lock() {
+            phase.clone_into(&mut p);
+        }
+    }
+
+    /// Whether the job was cancelled.
+    pub fn cancelled(&self) -> bool {
+        self.cancel.load(Ordering::Relaxed)
+    }
+}
+
+/// A running or finished background job producing `T`.
+pub struct Job<T> {
+    /// What it does, for the UI.
+    pub label: String,
+    progress: Progress,
+    result: Arc<Mutex<Option<Result<T, String>>>>,
+    handle: Option<JoinHandle<()>>,
+    started: Instant,
+}
+
+impl<T: Send + 'static> Job<T> {
+    /// Starts `body` on its own thread.
+    pub fn spawn(
+        label: impl Into<String>,
+        body: impl FnOnce(&Progress) -> Result<T, String> + Send + 'static,
+    ) -> Job<T> {
+        let progress = Progress {
+            cancel: Arc::new(AtomicBool::new(false)),
+            permille: Arc::new(AtomicU32::new(0)),
+            phase: Arc::new(Mutex::new(String::from("starting"))),
+        };
+        let result = Arc::new(Mutex::new(None));
+        let (p, r) = (progress.clone(), result.clone());
+        let handle = std::thread::Builder::new()
+            .name("velum-studio-job".into())
+            .spawn(move || {
+                let out = body(&p);
+                if let Ok(mut slot) = r.lock() {
+                    *slot = Some(out);
+                }
+            })
+            .ok();
+        Job {
+            label: label.into(),
+            progress,
+            result,
+            handle,
+            started: Instant::now(),
+        }
+    }
+
+    /// Fraction done, 0–1.
+    pub fn fraction(&self) -> f32 {
+        self.progress.permille.load(Ordering::Relaxed) as f32 / 1000.0
+    }
+
+    /// What it is doing now.
+    pub fn phase(&self) -> String {
+        self.progress
+            .phase
+            .lock()
+            .map(|p| p.clone())
+            .unwrap_or_default()
+    }
+
+    /// Seconds since it started.
+    pub fn elapsed_s(&self) -> f64 {
+        self.started.elapsed().as_secs_f64()
+    }
+
+    /// Asks the job to stop at its next boundary.
+    pub fn cancel(&self) {
+        self.progress.cancel.store(true, Ordering::Relaxed);
+    }
+
+    /// Whether it was cancelled.
+    pub fn is_cancelled(&self) -> bool {
+        self.progress.cancelled()
+    }
+
+    /// The result once finished (taken once), `None` while running.
+    pub fn take(&mut self) -> Option<Result<T, String>> {
+        let out = self.result.lock().ok()?.take()?;
+        if let Some(h) = self.handle.take() {
+            let _ = h.join();
+        }
+        Some(out)
+    }
+
+    /// Blocks until the job ends and returns its result.
+    pub fn wait(mut self) -> Result<T, String> {
+        if let Some(h) = self.handle.take() {
+            let _ = h.join();
+        }
+        self.result
+            .lock()
+            .ok()
+            .and_then(|mut r| r.take())
+            .unwrap_or_else(|| Err("the job ended without a result".into()))
+    }
+}
+
+/// Vertices per DSR chunk (progress and cancellation granularity).
+const DSR_CHUNK: usize = 4096;
+
+/// The studio's transfer: DUO for every vertex, then DSR for the receivers (DESIGN.md's rule;
+/// occluders keep DUO), chunk by chunk. Returns `Err("cancelled")` when cancelled.
+pub fn progressive_dsr(
+    mesh: &Mesh,
+    options: &PrtOptions,
+    progress: &Progress,
+) -> Result<Transfer, String> {
+    let mut transfer = duo::duo_transfer(&mesh.normals, options.bands);
+    let receivers: Vec<usize> = (0..mesh.positions.len())
+        .filter(|&v| mesh.role(v) == Role::Receiver)
+        .collect();
+    if receivers.is_empty() {
+        progress.set(1.0, "no receivers: DUO only");
+        return Ok(transfer);
+    }
+    progress.set(0.0, "building the BVH");
+    let caster = build(
+        AccelKind::Bvh,
+        triangles_of(&mesh.positions, &mesh.triangles).map_err(|e| e.to_string())?,
+    )
+    .map_err(|e| e.to_string())?;
+    let origins = offset::ray_origins(mesh, options.offset);
+    let mut shadowed = vec![false; mesh.positions.len()];
+    for (k, chunk) in receivers.chunks(DSR_CHUNK).enumerate() {
+        if progress.cancelled() {
+            return Err("cancelled".into());
+        }
+        shadowed.iter_mut().for_each(|s| *s = false);
+        for &v in chunk {
+            shadowed[v] = true;
+        }
+        dsr::dsr_transfer(
+            caster.as_ref(),
+            mesh,
+            &origins,
+            &shadowed,
+            options,
+            &mut transfer,
+        );
+        let done = ((k + 1) * DSR_CHUNK).min(receivers.len());
+        progress.set(
+            done as f32 / receivers.len() as f32,
+            &format!("DSR: {done} of {} receiver vertices", receivers.len()),
+        );
+    }
+    Ok(transfer)
+}
+
+/// A finished bake with the scene it was made on (kept for sun-only re-bakes).
+pub struct Baked {
+    /// The atlas, texels and caster.
+    pub scene: Arc<BakeScene>,
+    /// The layers.
+    pub maps: Lightmaps,
+    /// Sun direction the sun layer is valid for.
+    pub sun_direction: glam::Vec3,
+}
+
+/// Bakes every layer of `mesh` under `light`, or — given the `previous` bake of the same
+/// scene — only the sun layer (the bounce layer keeps the old sun's indirect light).
+pub fn bake_layers(
+    mesh: &Mesh,
+    light: &SkyLight,
+    texels_per_m: f32,
+    options: &BakeOptions,
+    previous: Option<(Arc<BakeScene>, Lightmaps)>,
+    progress: &Progress,
+) -> Result<Baked, String> {
+    let sun_direction = light.sun.direction;
+    if let Some((scene, mut maps)) = previous {
+        progress.set(0.1, "re-baking the sun layer");
+        crate::bake::rebake_sun(&scene, light, options, &mut maps);
+        progress.set(1.0, "sun layer baked");
+        return Ok(Baked {
+            scene,
+            maps,
+            sun_direction,
+        });
+    }
+    progress.set(0.02, "atlas and texels");
+    let scene = BakeScene::new(
+        mesh,
+        AtlasOptions {
+            texels_per_m,
+            ..AtlasOptions::default()
+        },
+    )
+    .map_err(|e| e.to_string())?;
+    if progress.cancelled() {
+        return Err("cancelled".into());
+    }
+    progress.set(
+        0.2,
+        &format!(
+            "sun, sky and {} bounce(s) over {} texels",
+            options.bounces,
+            scene.texels.texels.len()
+        ),
+    );
+    let maps = crate::bake::bake(&scene, light, options).map_err(|e| e.to_string())?;
+    progress.set(1.0, "baked");
+    Ok(Baked {
+        scene: Arc::new(scene),
+        maps,
+        sun_direction,
+    })
+}

@@ -1,0 +1,157 @@
+//! A scene mesh laid out for the GPU: one vertex per (mesh vertex, lightmap chart) pair, so a
+//! vertex that sits on a chart seam gets one copy per chart with its own TEXCOORD_1, and the
+//! per-vertex transfer vectors copied alongside. Knows no wgpu; [`super::renderer`] uploads it.
+
+use std::collections::HashMap;
+
+use bytemuck::{Pod, Zeroable};
+use glam::{Vec2, Vec3};
+
+use crate::bake::Atlas;
+use crate::prt::Transfer;
+use crate::scene::{Mesh, Role};
+
+/// Vertex flag: the vertex belongs to a receiver part.
+pub const FLAG_RECEIVER: u32 = 1;
+/// Vertex flag: the vertex has lightmap coordinates.
+pub const FLAG_LIGHTMAP: u32 = 2;
+
+/// One GPU vertex (`shaders/scene.wgsl`'s `VertexIn`).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
+pub struct GpuVertex {
+    /// World position, metres.
+    pub position: [f32; 3],
+    /// Unit normal.
+    pub normal: [f32; 3],
+    /// Diffuse albedo, linear RGB.
+    pub albedo: [f32; 3],
+    /// Lightmap coordinates (TEXCOORD_1), [0, 1]².
+    pub uv1: [f32; 2],
+    /// [`FLAG_RECEIVER`] | [`FLAG_LIGHTMAP`].
+    pub flags: u32,
+}
+
+/// The mesh as the renderer draws it.
+#[derive(Debug, Clone)]
+pub struct RenderMesh {
+    /// Vertices.
+    pub vertices: Vec<GpuVertex>,
+    /// Triangles, three indices each.
+    pub indices: Vec<u32>,
+    /// Transfer coefficients per GPU vertex (`stride` floats each: channel-major).
+    pub transfer: Vec<f32>,
+    /// Floats per vertex in `transfer`.
+    pub transfer_stride: usize,
+    /// 1 (scalar transfer) or 3 (RGB).
+    pub channels: usize,
+    /// Coefficients per channel (bands²).
+    pub coefficients: usize,
+    /// The mesh vertex each GPU vertex copies.
+    pub source_vertex: Vec<u32>,
+    /// Axis-aligned bounds, metres.
+    pub bounds: (Vec3, Vec3),
+}
+
+impl RenderMesh {
+    /// Lays out `mesh` with its `transfer` (one vector per mesh vertex) and, when given, the
+    /// lightmap `atlas`'s per-triangle coordinates (texels, normalised here to [0, 1]).
+    pub fn new(mesh: &Mesh, transfer: &Transfer, atlas: Option<&Atlas>) -> RenderMesh {
+        let stride = transfer.stride();
+        let mut vertices = Vec::with_capacity(mesh.positions.len());
+        let mut source_vertex = Vec::with_capacity(mesh.positions.len());
+        let mut indices = Vec::with_capacity(mesh.triangles.len() * 3);
+        let mut copies: HashMap<(u32, [u32; 2]), u32> = HashMap::new();
+        let mut plain: Vec<u32> = vec![u32::MAX; mesh.positions.len()];
+        for (t, tri) in mesh.triangles.iter().enumerate() {
+            let uv = atlas.and_then(|a| {
+                let size = Vec2::new(a.width as f32, a.height as f32);
+                a.triangle_uv
+                    .get(t)
+                    .copied()
+                    .flatten()
+                    .map(|uvs| uvs.map(|texel| texel / size))
+            });
+            for (corner, &v) in tri.iter().enumerate() {
+                let index = match uv {
+                    Some(uvs) => {
+                        let uv1 = uvs[corner];
+                        let key = (v, [uv1.x.to_bits(), uv1.y.to_bits()]);
+                        *copies.entry(key).or_insert_with(|| {
+                            push_vertex(mesh, v, Some(uv1), &mut vertices, &mut source_vertex)
+                        })
+                    }
+                    None => {
+                        if plain[v as usize] == u32::MAX {
+                            plain[v as usize] =
+                                push_vertex(mesh, v, None, &mut vertices, &mut source_vertex);
+                        }
+                        plain[v as usize]
+                    }
+                };
+                indices.push(index);
+            }
+        }
+        let mut coefficients_out = Vec::with_capacity(source_vertex.len() * stride);
+        for &v in &source_vertex {
+            let v = v as usize;
+            coefficients_out
+                .extend_from_slice(&transfer.coefficients[v * stride..(v + 1) * stride]);
+        }
+        let (mut lo, mut hi) = (Vec3::splat(f32::MAX), Vec3::splat(f32::MIN));
+        for p in &mesh.positions {
+            lo = lo.min(*p);
+            hi = hi.max(*p);
+        }
+        if mesh.positions.is_empty() {
+            (lo, hi) = (Vec3::ZERO, Vec3::ZERO);
+        }
+        RenderMesh {
+            vertices,
+            indices,
+            transfer: coefficients_out,
+            transfer_stride: stride,
+            channels: transfer.channels,
+            coefficients: transfer.bands * transfer.bands,
+            source_vertex,
+            bounds: (lo, hi),
+        }
+    }
+
+    /// Centre and radius of a sphere around the bounds.
+    pub fn bounding_sphere(&self) -> (Vec3, f32) {
+        let (lo, hi) = self.bounds;
+        ((lo + hi) * 0.5, ((hi - lo) * 0.5).length().max(1e-3))
+    }
+}
+
+fn push_vertex(
+    mesh: &Mesh,
+    v: u32,
+    uv1: Option<Vec2>,
+    vertices: &mut Vec<GpuVertex>,
+    source: &mut Vec<u32>,
+) -> u32 {
+    let i = v as usize;
+    let mut flags = 0;
+    if mesh.role(i) == Role::Receiver {
+        flags |= FLAG_RECEIVER;
+    }
+    if uv1.is_some() {
+        flags |= FLAG_LIGHTMAP;
+    }
+    vertices.push(GpuVertex {
+        position: mesh.positions[i].to_array(),
+        normal: mesh.normals[i].to_array(),
+        albedo: mesh.albedo(i),
+        uv1: uv1.map_or([0.0; 2], |u| u.to_array()),
+        flags,
+    });
+    source.push(v);
+    (vertices.len() - 1) as u32
+}
+
+/// Union of two bounds.
+pub fn union_bounds(a: (Vec3, Vec3), b: (Vec3, Vec3)) -> (Vec3, Vec3) {
+    (a.0.min(b.0), a.1.max(b.1))
+}

@@ -1,0 +1,177 @@
+//! What the studio shows, as one value: site, date and time, weather and sky model, exposure,
+//! scene and hypothesis, layer and camera. It is what the controls edit, what `velum render`
+//! builds from its flags, and what "save settings" writes as a preset TOML (read back with
+//! `velum studio --settings FILE` or `velum render --settings FILE`).
+
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use super::camera::Camera;
+use super::renderer::Layer;
+use crate::cli::probe::{ResolvedSky, SkyArgs};
+use crate::cli::{PlaceArgs, WhenArgs};
+use crate::hdr::tonemap::Operator;
+use crate::sky::probe::ProbeQuality;
+use crate::time::Fold;
+
+/// Exposure: a fixed EV100 or metered from the sky.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case", tag = "mode", content = "ev100")]
+pub enum Exposure {
+    /// Manual EV100.
+    Manual(f64),
+    /// A reflected-light meter (K = 12.5) on the horizontal illuminance: EV100 of a grey card
+    /// of albedo 0.18 lit by the global horizontal illuminance.
+    Auto,
+}
+
+/// The studio's settings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct StudioSettings {
+    /// Site preset name or .toml path.
+    pub site: String,
+    /// Local date, YYYY-MM-DD (astronomical years allowed).
+    pub date: String,
+    /// Local time of day, minutes after midnight.
+    pub minutes: f64,
+    /// Weather preset name or .toml path.
+    pub weather: String,
+    /// Sky model (None: the weather preset's, else physical).
+    pub model: Option<String>,
+    /// Turbidity override.
+    pub turbidity: Option<f64>,
+    /// Ground albedo override.
+    pub albedo: Option<f64>,
+    /// Cloud cover override.
+    pub cloud_cover: Option<f64>,
+    /// Exposure.
+    pub exposure: Exposure,
+    /// Tone-mapping operator.
+    pub operator: Operator,
+    /// Scene preset or path.
+    pub scene: String,
+    /// Restoration hypothesis (theatre presets).
+    pub hypothesis: Option<String>,
+    /// Second hypothesis for the split view (None: single view).
+    pub split_hypothesis: Option<String>,
+    /// Layer shown.
+    pub layer: Layer,
+    /// Wireframe overlay.
+    pub wireframe: bool,
+    /// Camera.
+    pub camera: Option<Camera>,
+    /// Rays per vertex of the background DSR (0: DUO only).
+    pub prt_rays: usize,
+    /// Lightmap texel density of the background bake (0: no bake; the shadow map gives the sun).
+    pub texels_per_m: f32,
+    /// Bounces of the background bake.
+    pub bounces: usize,
+}
+
+impl Default for StudioSettings {
+    fn default() -> Self {
+        StudioSettings {
+            site: "aspendos".into(),
+            date: "2025-06-21".into(),
+            minutes: 9.0 * 60.0,
+            weather: "clear".into(),
+            model: None,
+            turbidity: None,
+            albedo: None,
+            cloud_cover: None,
+            exposure: Exposure::Auto,
+            operator: Operator::Aces,
+            scene: "aspendos".into(),
+            hypothesis: Some("present-state".into()),
+            split_hypothesis: None,
+            layer: Layer::Combined,
+            wireframe: false,
+            camera: None,
+            prt_rays: 128,
+            texels_per_m: 0.0,
+            bounces: 1,
+        }
+    }
+}
+
+/// "HH:MM" of minutes after midnight.
+pub fn format_minutes(minutes: f64) -> String {
+    let m = minutes.clamp(0.0, 24.0 * 60.0 - 1.0).round() as i64;
+    format!("{:02}:{:02}", m / 60, m % 60)
+}
+
+impl StudioSettings {
+    /// The sky's inputs as `velum probe` takes them.
+    pub fn sky_args(&self) -> SkyArgs {
+        SkyArgs {
+            place: PlaceArgs {
+                site: Some(self.site.clone()),
+                ..PlaceArgs::default()
+            },
+            when: WhenArgs {
+                utc: None,
+                date: Some(self.date.clone()),
+                time: Some(format_minutes(self.minutes)),
+                fold: Fold::Earlier,
+            },
+            weather: self.weather.clone(),
+            model: self.model.clone(),
+            cie_type: None,
+            turbidity: self.turbidity,
+            aod: None,
+            albedo: self.albedo,
+            cloud_cover: self.cloud_cover,
+            horizontal_illuminance_lux: None,
+            sun_elevation_deg: None,
+            sun_azimuth_deg: None,
+            quality: ProbeQuality::Standard,
+            dni_wm2: None,
+            dhi_wm2: None,
+            dni_lux: None,
+            dhi_lux: None,
+            epw: None,
+        }
+    }
+
+    /// Resolves site, instant and weather into the sky (same code as `velum probe`).
+    pub fn resolve_sky(&self) -> anyhow::Result<ResolvedSky> {
+        self.sky_args().resolve()
+    }
+
+    /// The hypothesis argument for scene loading (None for a plain mesh or present state).
+    pub fn hypothesis_arg(&self) -> Option<&str> {
+        self.hypothesis.as_deref()
+    }
+
+    /// Reads settings from a TOML file; unknown keys and bad values are errors naming the file.
+    pub fn load(path: &Path) -> Result<StudioSettings, String> {
+        let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+        toml::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))
+    }
+
+    /// Writes the settings as TOML, atomically.
+    pub fn save(&self, path: &Path) -> Result<(), String> {
+        let text = toml::to_string_pretty(self).map_err(|e| e.to_string())?;
+        crate::io::atomic::write_atomically(path, |w| {
+            use std::io::Write;
+            w.write_all(
+                format!("# Velum studio settings (velum studio --settings FILE)\n{text}")
+                    .as_bytes(),
+            )
+        })
+        .map_err(|e| format!("{}: {e}", path.display()))
+    }
+}
+
+/// EV100 for `exposure` under a sky delivering `horizontal_lux` on the ground: the meter reads
+/// a grey card (albedo 0.18) with luminance 0.18 · E / π.
+pub fn ev100_for(exposure: Exposure, horizontal_lux: f64) -> f64 {
+    match exposure {
+        Exposure::Manual(ev) => ev,
+        Exposure::Auto => crate::hdr::exposure::ev100_from_average_luminance(
+            (0.18 * horizontal_lux / std::f64::consts::PI).max(1e-4),
+        ),
+    }
+}

@@ -1,0 +1,140 @@
+//! The studio's window, driven headless with egui_kittest on the wgpu renderer (Mesa's lavapipe
+//! where there is no GPU): the time slider moves the sun the way SPA says and changes the
+//! picture; the hypothesis picker adds the velum's parts and changes the picture; split view
+//! shows two viewports. Under `CI=true` a missing adapter fails instead of skipping.
+
+use eframe::egui;
+use eframe::egui::accesskit::Role;
+use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable;
+use velum::studio::app::StudioApp;
+use velum::studio::gpu::{headless, required_by_ci};
+use velum::studio::settings::StudioSettings;
+
+fn gpu_available() -> bool {
+    match headless() {
+        Ok(_) => true,
+        Err(e) if required_by_ci() => panic!("CI=true and no GPU adapter: {e}"),
+        Err(e) => {
+            eprintln!("skipping: {e}");
+            false
+        }
+    }
+}
+
+fn settings() -> StudioSettings {
+    StudioSettings {
+        // DUO only and no bake: the UI test exercises the UI, not the ray caster.
+        prt_rays: 0,
+        texels_per_m: 0.0,
+        minutes: 9.0 * 60.0,
+        ..StudioSettings::default()
+    }
+}
+
+fn harness(s: StudioSettings) -> Harness<'static, StudioApp> {
+    Harness::builder()
+        .with_size(egui::vec2(1280.0, 800.0))
+        .wgpu()
+        .build_eframe(move |_cc| StudioApp::new(s))
+}
+
+/// Fraction of pixels that differ by more than 8 levels in any channel.
+fn changed_fraction(a: &image::RgbaImage, b: &image::RgbaImage) -> f64 {
+    let differ = a
+        .pixels()
+        .zip(b.pixels())
+        .filter(|(p, q)| p.0.iter().zip(q.0.iter()).any(|(x, y)| x.abs_diff(*y) > 8))
+        .count();
+    differ as f64 / a.pixels().len() as f64
+}
+
+#[test]
+fn time_slider_moves_the_sun_and_relights_the_theatre() {
+    if !gpu_available() {
+        return;
+    }
+    let mut h = harness(settings());
+    h.run_steps(3);
+    let before = h.render().expect("render");
+    let sun_before = h.state().sky.as_ref().expect("sky").sun.direction;
+    let frames_before = h.state().frames_rendered;
+    assert!(frames_before >= 1, "the viewport rendered");
+    // Aspendos, 21 June: 09:00 local (UTC+3) the sun is in the east-south-east; 15:00 in the west.
+    h.get_by_role_and_label(Role::Slider, "time")
+        .set_value_accesskit(15.0 * 60.0);
+    h.run_steps(3);
+    let app = h.state();
+    assert!(
+        (app.settings.minutes - 900.0).abs() < 1e-9,
+        "minutes {}",
+        app.settings.minutes
+    );
+    let sky = app.sky.as_ref().expect("sky");
+    assert!(
+        sky.sun_azimuth_deg > 240.0 && sky.sun_azimuth_deg < 280.0,
+        "15:00 azimuth {}",
+        sky.sun_azimuth_deg
+    );
+    assert!(
+        sky.sun.direction.x < 0.0 && sun_before.x > 0.0,
+        "the sun went from east to west"
+    );
+    assert!(
+        app.frames_rendered > frames_before,
+        "a new frame was rendered"
+    );
+    let after = h.render().expect("render");
+    let changed = changed_fraction(&before, &after);
+    assert!(changed > 0.05, "only {changed:.3} of the pixels changed");
+}
+
+#[test]
+fn hypothesis_picker_adds_the_velum() {
+    if !gpu_available() {
+        return;
+    }
+    let mut h = harness(settings());
+    h.run_steps(3);
+    let before = h.render().expect("render");
+    let triangles_before = h.state().scenes[0].variant.mesh.triangles.len();
+    h.get_by_role_and_label(Role::ComboBox, "hypothesis")
+        .click();
+    h.run_steps(2);
+    h.get_by_label("velum-izenour").click();
+    h.run_steps(3);
+    let app = h.state();
+    assert_eq!(app.settings.hypothesis.as_deref(), Some("velum-izenour"));
+    let mesh = &app.scenes[0].variant.mesh;
+    assert!(
+        mesh.triangles.len() > triangles_before,
+        "the velum adds parts"
+    );
+    assert!(
+        mesh.parts.iter().any(|p| p.name.contains("velum")),
+        "a velum part is loaded"
+    );
+    let after = h.render().expect("render");
+    assert!(
+        changed_fraction(&before, &after) > 0.01,
+        "the picture changed"
+    );
+}
+
+#[test]
+fn split_view_shows_two_hypotheses_under_one_sky() {
+    if !gpu_available() {
+        return;
+    }
+    let mut s = settings();
+    s.split_hypothesis = Some("roof-lanckoronski".into());
+    let mut h = harness(s);
+    h.run_steps(3);
+    let app = h.state();
+    assert_eq!(app.scenes.len(), 2);
+    assert_eq!(
+        app.scenes[1].variant.hypothesis.as_deref(),
+        Some("roof-lanckoronski")
+    );
+    assert!(app.frames_rendered >= 1);
+}
