@@ -4,7 +4,7 @@
 #![allow(clippy::needless_range_loop)]
 
 use glam::Vec3;
-use velum::accel::{Bvh, Grid, RayCaster, Triangle, triangles_of};
+use velum::accel::{Bvh, Grid, RayCaster, RayFilter, Triangle, triangles_of};
 use velum::prt::offset::{OffsetMode, ray_origins};
 use velum::scene::generate::{TierOptions, stepped_tiers};
 
@@ -110,4 +110,64 @@ fn empty_and_non_finite_inputs_are_refused() {
     )];
     assert!(Bvh::build(bad.clone()).is_err());
     assert!(Grid::build(bad, 4.0).is_err());
+}
+
+#[test]
+fn filtered_queries_agree_with_brute_force() {
+    // The paper's self-hit heuristics inside every kernel: hits at t <= t_min and on excluded
+    // triangles do not count. Origins exactly at the vertices (no offset) make both bite.
+    let mesh = stepped_tiers(&TierOptions {
+        tiers: 4,
+        segments: 24,
+        ..Default::default()
+    })
+    .unwrap();
+    let tris = triangles_of(&mesh.positions, &mesh.triangles).unwrap();
+    let bvh = Bvh::build(tris.clone()).unwrap();
+    let single = Bvh::build(tris.clone()).unwrap().with_packets(false);
+    let grid = Grid::build(tris.clone(), 4.0).unwrap();
+    let mut disagreements = [0usize; 3];
+    let mut changed = 0;
+    let mut n = 0;
+    for v in (0..mesh.positions.len()).step_by(5) {
+        let o = mesh.positions[v];
+        // The triangles using this vertex index, and a t_min of a few centimetres.
+        let exclude: Vec<u32> = (0..mesh.triangles.len() as u32)
+            .filter(|&t| mesh.triangles[t as usize].contains(&(v as u32)))
+            .collect();
+        let filter = RayFilter {
+            t_min: 0.03,
+            exclude: &exclude,
+        };
+        let dirs: Vec<Vec3> = (0..16)
+            .map(|k| {
+                let s = (v * 16 + k) as u32;
+                let d = Vec3::new(
+                    hash(3 * s) * 2.0 - 1.0,
+                    hash(3 * s + 1) * 2.0 - 1.0,
+                    hash(3 * s + 2) * 2.0 - 1.0,
+                )
+                .normalize_or(Vec3::Y);
+                if d.dot(mesh.normals[v]) < 0.0 { -d } else { d }
+            })
+            .collect();
+        for (c, caster) in [&bvh as &dyn RayCaster, &single, &grid].iter().enumerate() {
+            let mut got = vec![false; dirs.len()];
+            caster.occluded_from_filtered(o, &dirs, f32::INFINITY, &filter, &mut got);
+            for (k, &d) in dirs.iter().enumerate() {
+                let truth = tris.iter().enumerate().any(|(t, tri)| {
+                    !exclude.contains(&(t as u32))
+                        && tri.intersect_range(o, d, 0.03, f32::INFINITY).is_some()
+                });
+                disagreements[c] += usize::from(got[k] != truth);
+                if c == 0 {
+                    changed += usize::from(truth != brute_occluded(&tris, o, d));
+                    n += 1;
+                }
+            }
+        }
+    }
+    assert_eq!(disagreements, [0, 0, 0], "bvh packets, bvh single, grid");
+    // The filter must matter on this scene, or the test proves nothing.
+    assert!(changed > n / 50, "{changed}/{n}");
 }

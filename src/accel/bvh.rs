@@ -2,30 +2,32 @@
 //! separate), collapsed from the binary tree by opening the largest child until four remain.
 //! Nodes keep their children's boxes as structure-of-arrays so the four slab tests run as one
 //! loop the compiler vectorises. Occlusion stops at the first hit; the rays of one vertex go
-//! through together as 8-ray packets that share the origin (and so the `o − v0`, `(o − v0) × e1`
-//! of every triangle they test), each ray leaving the packet once occluded.
+//! through together as 8-ray packets that share the origin ([`super::packet`]), each ray
+//! leaving the packet once occluded.
 //! Boxes are tested conservatively (far distance scaled by 1 + 2γ₃, Ize 2013), so the BVH tests
 //! every triangle whose box the ray crosses, as the grid does.
 
 use glam::Vec3;
 
-use super::{AccelError, Hit, RayCaster, Triangle};
+use super::packet::{WIDTH, occluded_packet};
+use super::{AccelError, Hit, RayCaster, RayFilter, Triangle};
 
-const EMPTY: u32 = u32::MAX;
-const LEAF: u32 = 1 << 31;
+pub(super) const EMPTY: u32 = u32::MAX;
+pub(super) const LEAF: u32 = 1 << 31;
 const MAX_LEAF: usize = 8;
 const BINS: usize = 16;
 /// SAH cost of a node visit relative to one triangle test.
 const TRAVERSAL_COST: f32 = 0.3;
 /// 1 + 2γ₃ with γ₃ = 3u/(1 − 3u), u = 2⁻²⁴.
-const ROBUST: f32 = 1.0 + 2.0 * (3.0 * f32::EPSILON * 0.5) / (1.0 - 3.0 * f32::EPSILON * 0.5);
+pub(super) const ROBUST: f32 =
+    1.0 + 2.0 * (3.0 * f32::EPSILON * 0.5) / (1.0 - 3.0 * f32::EPSILON * 0.5);
 
 #[derive(Debug, Clone)]
-struct Node4 {
-    min: [[f32; 4]; 3],
-    max: [[f32; 4]; 3],
+pub(super) struct Node4 {
+    pub(super) min: [[f32; 4]; 3],
+    pub(super) max: [[f32; 4]; 3],
     /// Internal: node index. Leaf: LEAF | start << 4 | count. Empty: EMPTY.
-    child: [u32; 4],
+    pub(super) child: [u32; 4],
 }
 
 /// A 4-wide bounding volume hierarchy over triangles.
@@ -33,9 +35,11 @@ struct Node4 {
 pub struct Bvh {
     /// Trace a vertex's rays as 8-ray packets (default) or one by one.
     packets: bool,
-    nodes: Vec<Node4>,
-    tris: Vec<Triangle>,
-    ids: Vec<u32>,
+    /// The CPU has AVX2 (8-wide packet kernel).
+    pub(super) avx2: bool,
+    pub(super) nodes: Vec<Node4>,
+    pub(super) tris: Vec<Triangle>,
+    pub(super) ids: Vec<u32>,
 }
 
 enum Build {
@@ -214,6 +218,7 @@ impl Bvh {
         let tris = idx.iter().map(|&i| triangles[i as usize]).collect();
         let mut bvh = Bvh {
             packets: true,
+            avx2: has_avx2(),
             nodes: Vec::new(),
             tris,
             ids: idx,
@@ -326,106 +331,8 @@ impl Bvh {
         start..start + (code & 15) as usize
     }
 
-    /// Occlusion of up to 8 rays from one origin; `out` gets true for occluded rays.
-    fn occluded8(&self, o: Vec3, dirs: &[Vec3], t_max: f32, out: &mut [bool]) {
-        let n = dirs.len().min(8);
-        let mut ix = [0.0f32; 8];
-        let mut iy = [0.0f32; 8];
-        let mut iz = [0.0f32; 8];
-        for r in 0..n {
-            ix[r] = 1.0 / dirs[r].x;
-            iy[r] = 1.0 / dirs[r].y;
-            iz[r] = 1.0 / dirs[r].z;
-        }
-        let mut active: u32 = (1u32 << n) - 1;
-        let mut stack = [(0u32, 0u32); 128];
-        stack[0] = (0, active);
-        let mut sp = 1;
-        while sp > 0 {
-            sp -= 1;
-            let (node, m) = stack[sp];
-            let m = m & active;
-            if m == 0 {
-                continue;
-            }
-            let nd = &self.nodes[node as usize];
-            for lane in 0..4 {
-                let code = nd.child[lane];
-                if code == EMPTY {
-                    continue;
-                }
-                let (x0, x1) = (nd.min[0][lane] - o.x, nd.max[0][lane] - o.x);
-                let (y0, y1) = (nd.min[1][lane] - o.y, nd.max[1][lane] - o.y);
-                let (z0, z1) = (nd.min[2][lane] - o.z, nd.max[2][lane] - o.z);
-                let mut hit = 0u32;
-                for r in 0..8 {
-                    let (tx0, tx1) = (x0 * ix[r], x1 * ix[r]);
-                    let (ty0, ty1) = (y0 * iy[r], y1 * iy[r]);
-                    let (tz0, tz1) = (z0 * iz[r], z1 * iz[r]);
-                    let tn = tx0.min(tx1).max(ty0.min(ty1)).max(tz0.min(tz1)).max(0.0);
-                    let tf = (tx0.max(tx1).min(ty0.max(ty1)).min(tz0.max(tz1)) * ROBUST).min(t_max);
-                    hit |= u32::from(tn <= tf) << r;
-                }
-                let hit = hit & m & active;
-                if hit == 0 {
-                    continue;
-                }
-                if code & LEAF != 0 {
-                    for k in Self::leaf_range(code) {
-                        let tri = &self.tris[k];
-                        // Shared by every ray of the packet (same expressions as Triangle::intersect).
-                        let s = o - tri.v0;
-                        let q = s.cross(tri.e1);
-                        let tq = tri.e2.dot(q);
-                        let mut bits = hit & active;
-                        while bits != 0 {
-                            let r = bits.trailing_zeros() as usize;
-                            bits &= bits - 1;
-                            if shared_hit(tri, s, q, tq, dirs[r], t_max) {
-                                out[r] = true;
-                                active &= !(1 << r);
-                            }
-                        }
-                        if hit & active == 0 {
-                            break;
-                        }
-                    }
-                    if active == 0 {
-                        return;
-                    }
-                } else if sp < stack.len() {
-                    stack[sp] = (code, hit);
-                    sp += 1;
-                }
-            }
-        }
-    }
-}
-
-/// Möller–Trumbore with `s = o − v0`, `q = s × e1`, `tq = e2 · q` precomputed: the same
-/// arithmetic as [`Triangle::intersect`], so the same answer bit for bit.
-#[inline(always)]
-fn shared_hit(tri: &Triangle, s: Vec3, q: Vec3, tq: f32, d: Vec3, t_max: f32) -> bool {
-    let p = d.cross(tri.e2);
-    let det = tri.e1.dot(p);
-    if det == 0.0 || !det.is_finite() {
-        return false;
-    }
-    let inv = 1.0 / det;
-    let u = s.dot(p) * inv;
-    if !(0.0..=1.0).contains(&u) {
-        return false;
-    }
-    let v = d.dot(q) * inv;
-    if v < 0.0 || u + v > 1.0 {
-        return false;
-    }
-    let t = tq * inv;
-    t > 0.0 && t < t_max
-}
-
-impl RayCaster for Bvh {
-    fn occluded(&self, o: Vec3, d: Vec3, t_max: f32) -> bool {
+    /// Single-ray occlusion ignoring hits at `t <= t_min` and on the triangles `exclude`.
+    fn occluded_single(&self, o: Vec3, d: Vec3, t_max: f32, filter: &RayFilter) -> bool {
         let inv = d.recip();
         let mut stack = [0u32; 128];
         let mut sp = 1;
@@ -442,7 +349,13 @@ impl RayCaster for Bvh {
                 }
                 if code & LEAF != 0 {
                     for k in Self::leaf_range(code) {
-                        if self.tris[k].intersect(o, d, t_max).is_some() {
+                        if !filter.exclude.is_empty() && filter.exclude.contains(&self.ids[k]) {
+                            continue;
+                        }
+                        if self.tris[k]
+                            .intersect_range(o, d, filter.t_min, t_max)
+                            .is_some()
+                        {
                             return true;
                         }
                     }
@@ -453,6 +366,23 @@ impl RayCaster for Bvh {
             }
         }
         false
+    }
+}
+
+fn has_avx2() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::arch::is_x86_feature_detected!("avx2")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
+impl RayCaster for Bvh {
+    fn occluded(&self, o: Vec3, d: Vec3, t_max: f32) -> bool {
+        self.occluded_single(o, d, t_max, &RayFilter::default())
     }
 
     fn closest_hit(&self, o: Vec3, d: Vec3, t_max: f32) -> Option<Hit> {
@@ -505,15 +435,26 @@ impl RayCaster for Bvh {
     }
 
     fn occluded_from(&self, origin: Vec3, directions: &[Vec3], t_max: f32, out: &mut [bool]) {
+        self.occluded_from_filtered(origin, directions, t_max, &RayFilter::default(), out);
+    }
+
+    fn occluded_from_filtered(
+        &self,
+        origin: Vec3,
+        directions: &[Vec3],
+        t_max: f32,
+        filter: &RayFilter,
+        out: &mut [bool],
+    ) {
         if !self.packets {
             for (o, d) in out.iter_mut().zip(directions) {
-                *o = self.occluded(origin, *d, t_max);
+                *o = self.occluded_single(origin, *d, t_max, filter);
             }
             return;
         }
-        for (dirs, o) in directions.chunks(8).zip(out.chunks_mut(8)) {
+        for (dirs, o) in directions.chunks(WIDTH).zip(out.chunks_mut(WIDTH)) {
             o.fill(false);
-            self.occluded8(origin, dirs, t_max, o);
+            occluded_packet(self, origin, dirs, t_max, filter, o);
         }
     }
 

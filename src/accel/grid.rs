@@ -5,7 +5,7 @@
 
 use glam::{IVec3, Vec3};
 
-use super::{AccelError, Hit, RayCaster, Triangle};
+use super::{AccelError, Hit, RayCaster, RayFilter, Triangle};
 
 /// A uniform grid over triangles.
 #[derive(Debug, Clone)]
@@ -175,12 +175,19 @@ fn sign(x: f32) -> i32 {
     }
 }
 
-impl RayCaster for Grid {
-    fn occluded(&self, o: Vec3, d: Vec3, t_max: f32) -> bool {
+impl Grid {
+    /// Occlusion ignoring hits at `t <= t_min` and on the triangles `filter.exclude`.
+    fn occluded_single(&self, o: Vec3, d: Vec3, t_max: f32, filter: &RayFilter) -> bool {
         let mut hit = false;
         self.walk(o, d, t_max, |c, _| {
             for &k in &self.refs[self.start[c] as usize..self.start[c + 1] as usize] {
-                if self.tris[k as usize].intersect(o, d, t_max).is_some() {
+                if !filter.exclude.is_empty() && filter.exclude.contains(&k) {
+                    continue;
+                }
+                if self.tris[k as usize]
+                    .intersect_range(o, d, filter.t_min, t_max)
+                    .is_some()
+                {
                     hit = true;
                     return true;
                 }
@@ -188,6 +195,25 @@ impl RayCaster for Grid {
             false
         });
         hit
+    }
+}
+
+impl RayCaster for Grid {
+    fn occluded(&self, o: Vec3, d: Vec3, t_max: f32) -> bool {
+        self.occluded_single(o, d, t_max, &RayFilter::default())
+    }
+
+    fn occluded_from_filtered(
+        &self,
+        origin: Vec3,
+        directions: &[Vec3],
+        t_max: f32,
+        filter: &RayFilter,
+        out: &mut [bool],
+    ) {
+        for (o, d) in out.iter_mut().zip(directions) {
+            *o = self.occluded_single(origin, *d, t_max, filter);
+        }
     }
 
     fn closest_hit(&self, o: Vec3, d: Vec3, t_max: f32) -> Option<Hit> {

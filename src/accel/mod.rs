@@ -7,6 +7,7 @@
 
 pub mod bvh;
 pub mod grid;
+pub mod packet;
 pub mod triangle;
 
 pub use bvh::Bvh;
@@ -28,6 +29,23 @@ pub struct Hit {
     pub v: f32,
 }
 
+/// Which hits an occlusion query ignores: the paper's two self-intersection heuristics, a
+/// minimum hit distance and the faces sharing the ray's vertex. The default ignores nothing.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct RayFilter<'a> {
+    /// Hits count only beyond this distance (`t_min < t`); 0 = every hit with `t > 0`.
+    pub t_min: f32,
+    /// Triangles (input ids, as in [`Hit::triangle`]) that never occlude: a vertex's one-ring.
+    pub exclude: &'a [u32],
+}
+
+impl RayFilter<'_> {
+    /// Whether a hit at `t` on `triangle` counts.
+    pub fn accepts(&self, t: f32, triangle: u32) -> bool {
+        t > self.t_min && !self.exclude.contains(&triangle)
+    }
+}
+
 /// Occlusion and closest-hit queries over a fixed set of triangles. Hits count for
 /// `0 < t < t_max`, both faces.
 pub trait RayCaster: Sync {
@@ -39,6 +57,33 @@ pub trait RayCaster: Sync {
     fn occluded_from(&self, origin: Vec3, directions: &[Vec3], t_max: f32, out: &mut [bool]) {
         for (o, d) in out.iter_mut().zip(directions) {
             *o = self.occluded(origin, *d, t_max);
+        }
+    }
+    /// [`RayCaster::occluded_from`] ignoring the hits `filter` rejects. The default walks the
+    /// ray from hit to hit with [`RayCaster::closest_hit`] (re-cast from each rejected hit);
+    /// the BVH and the grid filter inside their traversal instead.
+    fn occluded_from_filtered(
+        &self,
+        origin: Vec3,
+        directions: &[Vec3],
+        t_max: f32,
+        filter: &RayFilter,
+        out: &mut [bool],
+    ) {
+        for (o, d) in out.iter_mut().zip(directions) {
+            *o = false;
+            let (mut start, mut travelled) = (origin, 0.0f32);
+            for _ in 0..64 {
+                let Some(h) = self.closest_hit(start, *d, t_max - travelled) else {
+                    break;
+                };
+                if filter.accepts(travelled + h.t, h.triangle) {
+                    *o = true;
+                    break;
+                }
+                travelled += h.t;
+                start = origin + *d * travelled;
+            }
         }
     }
     /// Name for reports.

@@ -38,6 +38,18 @@ impl Triangle {
     /// `(t, u, v)` of the hit, if `0 < t < t_max` and inside (edges included).
     #[inline(always)]
     pub fn intersect(&self, o: Vec3, d: Vec3, t_max: f32) -> Option<(f32, f32, f32)> {
+        self.intersect_range(o, d, 0.0, t_max)
+    }
+
+    /// `(t, u, v)` of the hit, if `t_min < t < t_max` and inside (edges included).
+    #[inline(always)]
+    pub fn intersect_range(
+        &self,
+        o: Vec3,
+        d: Vec3,
+        t_min: f32,
+        t_max: f32,
+    ) -> Option<(f32, f32, f32)> {
         let p = d.cross(self.e2);
         let det = self.e1.dot(p);
         if det == 0.0 || !det.is_finite() {
@@ -55,6 +67,6 @@ impl Triangle {
             return None;
         }
         let t = self.e2.dot(q) * inv;
-        (t > 0.0 && t < t_max).then_some((t, u, v))
+        (t > t_min && t < t_max).then_some((t, u, v))
     }
 }

@@ -40,6 +40,14 @@ pub struct PrtArgs {
     /// Seed of the sample jitter.
     #[arg(long, default_value_t = 0x5EED_0001)]
     pub seed: u64,
+    /// The paper's minimum hit distance, as a fraction of the scene's size (its bounding-box
+    /// diagonal or largest coordinate, whichever is larger); 0 = off.
+    #[arg(long, default_value_t = 0.0)]
+    pub min_hit_rel: f32,
+    /// The paper's other heuristic: ignore the triangles around each ray's vertex (leaks at
+    /// concave creases; the corner-aware offset is the default fix).
+    #[arg(long)]
+    pub ignore_one_ring: bool,
     /// Output .prt file (written atomically).
     #[arg(short = 'o', long)]
     pub output: PathBuf,
@@ -61,6 +69,10 @@ pub fn run(args: &PrtArgs) -> Result<()> {
         accel: args.accel,
         offset: args.offset,
         seed: args.seed,
+        self_hit: crate::prt::selfhit::SelfHit {
+            min_hit_rel: args.min_hit_rel,
+            ignore_one_ring: args.ignore_one_ring,
+        },
     };
     let (transfer, report) = compute(&mesh, &options)?;
     let file = PrtFile {

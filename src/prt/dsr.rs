@@ -7,8 +7,9 @@ use glam::Vec3;
 use rayon::prelude::*;
 
 use super::sampling::cosine_directions;
+use super::selfhit::{OneRing, min_hit_distance_m};
 use super::{PrtOptions, Transfer};
-use crate::accel::RayCaster;
+use crate::accel::{RayCaster, RayFilter};
 use crate::scene::Mesh;
 use crate::sh::ShBasis;
 
@@ -27,8 +28,40 @@ pub fn vertex_transfer(
     acc: &mut [f64],
     t: &mut [f32],
 ) -> usize {
+    vertex_transfer_filtered(
+        caster,
+        basis,
+        origin,
+        normal,
+        vertex,
+        seed,
+        &RayFilter::default(),
+        dirs,
+        occluded,
+        y,
+        acc,
+        t,
+    )
+}
+
+/// [`vertex_transfer`] with hits rejected by `filter` (minimum distance, ignored triangles).
+#[allow(clippy::too_many_arguments)]
+pub fn vertex_transfer_filtered(
+    caster: &dyn RayCaster,
+    basis: &ShBasis,
+    origin: Vec3,
+    normal: Vec3,
+    vertex: u64,
+    seed: u64,
+    filter: &RayFilter,
+    dirs: &mut [Vec3],
+    occluded: &mut [bool],
+    y: &mut [f64],
+    acc: &mut [f64],
+    t: &mut [f32],
+) -> usize {
     cosine_directions(normal, seed, vertex, dirs);
-    caster.occluded_from(origin, dirs, f32::INFINITY, occluded);
+    caster.occluded_from_filtered(origin, dirs, f32::INFINITY, filter, occluded);
     acc.fill(0.0);
     let mut visible = 0;
     for (d, &o) in dirs.iter().zip(occluded.iter()) {
@@ -60,6 +93,8 @@ pub fn dsr_transfer(
     let n = options.bands * options.bands;
     let rays = options.rays;
     let basis = ShBasis::new(options.bands).expect("bands checked");
+    let t_min = min_hit_distance_m(mesh, options.self_hit.min_hit_rel);
+    let ring = options.self_hit.ignore_one_ring.then(|| OneRing::new(mesh));
     let visible: Vec<usize> = transfer
         .coefficients
         .par_chunks_mut(n)
@@ -79,13 +114,18 @@ pub fn dsr_transfer(
                     return 0;
                 }
                 *kind = 1;
-                vertex_transfer(
+                let filter = RayFilter {
+                    t_min,
+                    exclude: ring.as_ref().map_or(&[], |r| r.of(v)),
+                };
+                vertex_transfer_filtered(
                     caster,
                     &basis,
                     origins[v],
                     mesh.normals[v],
                     v as u64,
                     options.seed,
+                    &filter,
                     dirs,
                     occ,
                     y,

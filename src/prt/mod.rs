@@ -4,7 +4,8 @@
 //!
 //! * [`duo`]: unshadowed, closed form (no rays): occluders, and the reference.
 //! * [`dsr`]: shadowed, by ray casting over stratified cosine-weighted samples seeded by
-//!   (vertex, sample) ([`sampling`]), from crease-safe origins ([`offset`]): receivers.
+//!   (vertex, sample) ([`sampling`]), from crease-safe origins ([`offset`]): receivers; the
+//!   paper's self-hit heuristics (minimum hit distance, ignored one-ring) in [`selfhit`].
 //! * [`dsi`]: interreflected, N bounces gathering the neighbours' albedo × transfer.
 //! * [`format`]: the `.prt` file; [`relight`]: the dot product and vertex-colour output.
 //!
@@ -18,6 +19,7 @@ pub mod format;
 pub mod offset;
 pub mod relight;
 pub mod sampling;
+pub mod selfhit;
 
 use std::time::Instant;
 
@@ -59,6 +61,8 @@ pub struct PrtOptions {
     pub offset: OffsetMode,
     /// Seed of the sample jitter.
     pub seed: u64,
+    /// The paper's self-intersection heuristics (off by default).
+    pub self_hit: selfhit::SelfHit,
 }
 
 impl Default for PrtOptions {
@@ -71,6 +75,7 @@ impl Default for PrtOptions {
             accel: AccelKind::Bvh,
             offset: OffsetMode::CornerAware,
             seed: 0x5EED_0001,
+            self_hit: selfhit::SelfHit::default(),
         }
     }
 }
@@ -143,6 +148,12 @@ pub fn compute(mesh: &Mesh, options: &PrtOptions) -> Result<(Transfer, PrtReport
         return Err(PrtError::Option(format!(
             "bands {}: expected 1 to 16",
             options.bands
+        )));
+    }
+    let rel = options.self_hit.min_hit_rel;
+    if !(rel.is_finite() && (0.0..0.5).contains(&rel)) {
+        return Err(PrtError::Option(format!(
+            "min-hit-rel {rel}: expected a fraction of the scene size from 0 to below 0.5"
         )));
     }
     let needs_rays = options.transfer != TransferKind::Duo;

@@ -20,6 +20,10 @@ pub enum OffsetMode {
     CornerAware,
     /// Along the vertex's own normal (the usual "bias"; leaks or self-shadows at creases).
     Normal,
+    /// At the vertex itself, no offset: the paper's setting, where only the self-hit
+    /// heuristics of [`super::selfhit`] (minimum hit distance, ignored one-ring) keep a vertex
+    /// from shadowing itself.
+    Vertex,
 }
 
 /// The offset distance for a mesh: 256 ulps of its largest coordinate, at least 1e-5 m.
@@ -31,6 +35,7 @@ pub fn epsilon_m(mesh: &Mesh) -> f32 {
 pub fn ray_origins(mesh: &Mesh, mode: OffsetMode) -> Vec<Vec3> {
     let eps = epsilon_m(mesh);
     match mode {
+        OffsetMode::Vertex => mesh.positions.clone(),
         OffsetMode::Normal => mesh
             .positions
             .iter()
