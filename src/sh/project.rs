@@ -1,6 +1,10 @@
 //! Projection onto the SH basis: `c_i = ∫ L(s) Y_i(s) ds`, summed over pixels with their exact
 //! solid angles (equirect rows from [`Panorama::pixel_solid_angle`]; cube texels from the
 //! closed-form area element `atan(xy / √(x²+y²+1))`), accumulated in f64, rows in parallel.
+//! For bands ≤ 3 the basis polynomials separate into a row part (elevation) and a column
+//! part (azimuth): each row is reduced to five column moments `Σ L · {1, sin A, cos A, sin 2A,
+//! cos 2A}` per channel (15 multiply–adds per pixel, no basis evaluation), which the row's
+//! elevation terms then turn into the 9 coefficients.
 //! Also the reverse: reconstruction of a panorama from coefficients.
 
 use rayon::prelude::*;
@@ -13,10 +17,11 @@ pub fn project_panorama(p: &Panorama, bands: usize) -> Result<ShCoefficients, Sh
     let basis = ShBasis::new(bands)?;
     let (w, h) = (p.width(), p.height());
     let n = coefficient_count(bands);
-    // Column azimuths once: sin A, cos A.
+    // Column azimuths once: sin A, cos A (and sin 2A, cos 2A for the fast path).
     let cols: Vec<(f64, f64)> = (0..w)
         .map(|i| (std::f64::consts::TAU * (i as f64 + 0.5) / w as f64).sin_cos())
         .collect();
+    let trig = ColumnTrig::new(w);
     let rows: Vec<Vec<[f64; 3]>> = (0..h)
         .into_par_iter()
         .map(|j| {
@@ -26,7 +31,7 @@ pub fn project_panorama(p: &Panorama, bands: usize) -> Result<ShCoefficients, Sh
             let row = &p.pixels()[j * w..(j + 1) * w];
             let mut acc = vec![[0.0f64; 3]; n];
             if bands <= 3 {
-                project_row_fast(bands, row, &cols, sh, ch, &mut acc);
+                project_row_fast(bands, row, &trig, sh, ch, &mut acc);
             } else {
                 let mut y = vec![0.0; n];
                 for (px, &(sa, ca)) in row.iter().zip(&cols) {
@@ -58,37 +63,88 @@ pub fn project_panorama(p: &Panorama, bands: usize) -> Result<ShCoefficients, Sh
     ShCoefficients::from_rgb(bands, rgb)
 }
 
-/// One row, bands ≤ 3, closed-form basis (the hot path of `velum sh project`).
+/// Per-column azimuth terms of the separable fast path, as separate arrays.
+struct ColumnTrig {
+    sin: Vec<f64>,
+    cos: Vec<f64>,
+    sin2: Vec<f64>,
+    cos2: Vec<f64>,
+}
+
+impl ColumnTrig {
+    fn new(w: usize) -> ColumnTrig {
+        let a = |i: usize| std::f64::consts::TAU * (i as f64 + 0.5) / w as f64;
+        let (sin, cos) = (0..w).map(|i| a(i).sin_cos()).unzip();
+        let (sin2, cos2) = (0..w).map(|i| (2.0 * a(i)).sin_cos()).unzip();
+        ColumnTrig {
+            sin,
+            cos,
+            sin2,
+            cos2,
+        }
+    }
+}
+
+/// Lanes of independent partial sums (lets the compiler vectorise the moment loop).
+const LANES: usize = 4;
+
+/// One row, bands ≤ 3. With `d = (ch sin A, sh, −ch cos A)` the closed-form basis of three.js'
+/// order is a sum of (elevation term) × (one of 1, sin A, cos A, sin 2A, cos 2A), so the row's
+/// sums `Σ L Y_i` follow from five column moments of `L` per channel.
 fn project_row_fast(
     bands: usize,
     row: &[[f32; 3]],
-    cols: &[(f64, f64)],
+    trig: &ColumnTrig,
     sh: f64,
     ch: f64,
     acc: &mut [[f64; 3]],
 ) {
-    let mut y = [0.0f64; 9];
-    let mut sums = [[0.0f64; 3]; 9];
-    let n = bands * bands;
-    for (px, &(sa, ca)) in row.iter().zip(cols) {
-        let (x, yy, z) = (ch * sa, sh, -ch * ca);
-        y[0] = 0.282_094_791_773_878_14;
-        y[1] = 0.488_602_511_902_919_9 * yy;
-        y[2] = 0.488_602_511_902_919_9 * z;
-        y[3] = 0.488_602_511_902_919_9 * x;
-        y[4] = 1.092_548_430_592_079_1 * x * yy;
-        y[5] = 1.092_548_430_592_079_1 * yy * z;
-        y[6] = 0.315_391_565_252_520_05 * (3.0 * z * z - 1.0);
-        y[7] = 1.092_548_430_592_079_1 * x * z;
-        y[8] = 0.546_274_215_296_039_6 * (x * x - yy * yy);
-        let l = [f64::from(px[0]), f64::from(px[1]), f64::from(px[2])];
-        for i in 0..n {
-            sums[i][0] += l[0] * y[i];
-            sums[i][1] += l[1] * y[i];
-            sums[i][2] += l[2] * y[i];
+    // moments[k][c][lane]: k = 1, sin A, cos A, sin 2A, cos 2A.
+    let mut m = [[[0.0f64; LANES]; 3]; 5];
+    let w = row.len();
+    let full = w - w % LANES;
+    let add = |i: usize, lane: usize, m: &mut [[[f64; LANES]; 3]; 5]| {
+        let px = row[i];
+        let t = [1.0, trig.sin[i], trig.cos[i], trig.sin2[i], trig.cos2[i]];
+        for c in 0..3 {
+            let l = f64::from(px[c]);
+            for k in 0..5 {
+                m[k][c][lane] += l * t[k];
+            }
+        }
+    };
+    for base in (0..full).step_by(LANES) {
+        for lane in 0..LANES {
+            add(base + lane, lane, &mut m);
         }
     }
-    acc[..n].copy_from_slice(&sums[..n]);
+    for i in full..w {
+        add(i, 0, &mut m);
+    }
+    let sum = |k: usize, c: usize| m[k][c].iter().sum::<f64>();
+    const K0: f64 = 0.282_094_791_773_878_14;
+    const K1: f64 = 0.488_602_511_902_919_9;
+    const K2: f64 = 1.092_548_430_592_079_1;
+    const K3: f64 = 0.315_391_565_252_520_05;
+    const K4: f64 = 0.546_274_215_296_039_6;
+    let n = bands * bands;
+    for c in 0..3 {
+        let (m1, ms, mc, ms2, mc2) = (sum(0, c), sum(1, c), sum(2, c), sum(3, c), sum(4, c));
+        let all = [
+            K0 * m1,
+            K1 * sh * m1,
+            -K1 * ch * mc,
+            K1 * ch * ms,
+            K2 * ch * sh * ms,
+            -K2 * sh * ch * mc,
+            K3 * (1.5 * ch * ch * (m1 + mc2) - m1),
+            -0.5 * K2 * ch * ch * ms2,
+            K4 * (0.5 * ch * ch * (m1 - mc2) - sh * sh * m1),
+        ];
+        for i in 0..n {
+            acc[i][c] = all[i];
+        }
+    }
 }
 
 /// A square cube-map face of linear RGB, row-major from the top.
@@ -181,6 +237,46 @@ pub fn reconstruct_panorama(c: &ShCoefficients, width: usize) -> Option<Panorama
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn separable_row_sums_equal_the_basis_per_pixel() {
+        // The moment form against the closed-form basis evaluated pixel by pixel.
+        let w = 67; // not a multiple of the lanes
+        let trig = ColumnTrig::new(w);
+        let row: Vec<[f32; 3]> = (0..w)
+            .map(|i| {
+                let x = i as f32;
+                [(0.37 * x).sin() + 1.5, (i % 7) as f32, 1.0 / (1.0 + x)]
+            })
+            .collect();
+        let basis = ShBasis::new(3).unwrap();
+        for el in [1.2f64, 0.3, 0.0, -0.9, -1.5] {
+            let (sh, ch) = el.sin_cos();
+            let mut fast = vec![[0.0f64; 3]; 9];
+            project_row_fast(3, &row, &trig, sh, ch, &mut fast);
+            let mut want = [[0.0f64; 3]; 9];
+            let mut y = [0.0f64; 9];
+            for (i, px) in row.iter().enumerate() {
+                basis.eval([ch * trig.sin[i], sh, -ch * trig.cos[i]], &mut y);
+                for k in 0..9 {
+                    for c in 0..3 {
+                        want[k][c] += f64::from(px[c]) * y[k];
+                    }
+                }
+            }
+            for k in 0..9 {
+                for c in 0..3 {
+                    let scale = 1.0 + want[k][c].abs();
+                    assert!(
+                        (fast[k][c] - want[k][c]).abs() < 1e-12 * scale * w as f64,
+                        "elevation {el}, coefficient {k}, channel {c}: {} vs {}",
+                        fast[k][c],
+                        want[k][c]
+                    );
+                }
+            }
+        }
+    }
 
     #[test]
     fn cube_faces_cover_the_sphere() {
