@@ -51,6 +51,28 @@ pub fn onb(n: Vec3) -> (Vec3, Vec3) {
     )
 }
 
+/// `(sin 2πx, cos 2πx)` for `x` in turns, inlined (no library call, so the sample loop stays
+/// in registers): reduced to the nearest quarter turn, then Taylor polynomials on
+/// [−π/4, π/4] (degree 9 and 10; error below 3e-7 absolute, tested against the f64 library).
+#[inline(always)]
+pub fn sin_cos_turns(x: f32) -> (f32, f32) {
+    let q = (4.0 * x).round();
+    let r = std::f32::consts::TAU * (x - 0.25 * q);
+    let r2 = r * r;
+    let s =
+        r * (1.0 + r2 * (-1.0 / 6.0 + r2 * (1.0 / 120.0 + r2 * (-1.0 / 5040.0 + r2 / 362_880.0))));
+    let c = 1.0
+        + r2 * (-0.5
+            + r2 * (1.0 / 24.0 + r2 * (-1.0 / 720.0 + r2 * (1.0 / 40_320.0 - r2 / 3_628_800.0))));
+    // Rotate by q quarter turns.
+    match (q as i32).rem_euclid(4) {
+        0 => (s, c),
+        1 => (c, -s),
+        2 => (-s, -c),
+        _ => (-c, s),
+    }
+}
+
 /// Fills `out` with the `out.len()` cosine-weighted directions of vertex `vertex` about `n`.
 pub fn cosine_directions(n: Vec3, seed: u64, vertex: u64, out: &mut [Vec3]) {
     let (rows, cols) = strata(out.len());
@@ -69,7 +91,7 @@ pub fn cosine_directions(n: Vec3, seed: u64, vertex: u64, out: &mut [Vec3]) {
         let u1 = (row as f32 + jr) / rows as f32;
         let u2 = (col as f32 + jc) / cols as f32;
         let r = u1.sqrt();
-        let (s, c) = (std::f32::consts::TAU * u2).sin_cos();
+        let (s, c) = sin_cos_turns(u2);
         let z = (1.0 - u1).max(0.0).sqrt();
         *d = (t * (r * c) + b * (r * s) + n * z).normalize_or(n);
     }
@@ -90,6 +112,15 @@ mod tests {
             d.iter()
                 .all(|v| v.dot(n) >= 0.0 && (v.length() - 1.0).abs() < 1e-5)
         );
+        for k in 0..=4096 {
+            let x = k as f32 / 4096.0;
+            let (s, c) = sin_cos_turns(x);
+            let (ws, wc) = (f64::from(x) * std::f64::consts::TAU).sin_cos();
+            assert!(
+                (f64::from(s) - ws).abs() < 3e-7 && (f64::from(c) - wc).abs() < 3e-7,
+                "{x}"
+            );
+        }
         // Mean of cos θ under the cosine pdf is 2/3.
         let mean: f32 = d.iter().map(|v| v.dot(n)).sum::<f32>() / 512.0;
         assert!((mean - 2.0 / 3.0).abs() < 5e-3, "{mean}");
