@@ -270,8 +270,7 @@ fn triangle_mask(tri: &Triangle, o: Vec3, p: &Packet, t_min: f32, t_max: f32) ->
         // Non-short-circuit `&`: one vector mask per condition.
         let ok = (det != 0.0)
             & (det.abs() < f32::INFINITY)
-            & (u >= 0.0)
-            & (u <= 1.0)
+            & (0.0..=1.0).contains(&u)
             & !((v < 0.0) | (u + v > 1.0))
             & (t > t_min)
             & (t < t_max);
