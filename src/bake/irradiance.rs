@@ -2,7 +2,8 @@
 //! samples over the solar disc (uniform disc of the sky module's `SunLight`: angular radius,
 //! mean radiance; soft shadows), the sky by stratified cosine-weighted rays into the probe's
 //! panorama (visibility by ray casting). The baker and `velum illuminance` both call these.
-//! Jitter is hashed from (seed, point id, sample): results do not depend on threads.
+//! Jitter is hashed from (seed, point id, sample): results do not depend on threads. The sun
+//! probes 9 rim-and-centre samples first and traces the rest only in the penumbra.
 
 use glam::Vec3;
 
@@ -64,6 +65,47 @@ pub fn sun_directions(sun: &SunLight, seed: u64, id: u64, out: &mut [Vec3]) {
     }
 }
 
+/// The 9 strata probed first: the four corners and four edge midpoints of the strata grid (the
+/// concentric map sends the square's boundary to the disc's rim) and the centre.
+fn probe_strata(rows: usize, cols: usize) -> [usize; 9] {
+    let (r, c) = (rows - 1, cols - 1);
+    [
+        (0, 0),
+        (0, c),
+        (r, 0),
+        (r, c),
+        (0, cols / 2),
+        (r, cols / 2),
+        (rows / 2, 0),
+        (rows / 2, c),
+        (rows / 2, cols / 2),
+    ]
+    .map(|(i, j)| i * cols + j)
+}
+
+/// Shadow probe of the disc (for ≥ 16 samples on a grid of ≥ 4 × 4 strata): `Some(true)` when
+/// the 9 rim-and-centre samples are all occluded (umbra), `Some(false)` when none is (lit),
+/// `None` in the penumbra, where every sample is traced. An occluder narrower than the gap
+/// between probes (~0.27° of arc, 23 cm at 50 m) that covers none of them is missed: its
+/// partial shadow would dim the disc by at most the strata it covers.
+fn probe_disc(caster: &dyn RayCaster, origin: Vec3, dirs: &[Vec3]) -> Option<bool> {
+    let (rows, cols) = square_strata(dirs.len().max(1));
+    if dirs.len() < 16 || rows < 4 || cols < 4 {
+        return None;
+    }
+    let probes = probe_strata(rows, cols);
+    let d = probes.map(|k| dirs[k]);
+    let mut h = [false; 9];
+    caster.occluded_from(origin, &d, f32::INFINITY, &mut h);
+    if h.iter().all(|x| *x) {
+        Some(true)
+    } else if h.iter().all(|x| !*x) {
+        Some(false)
+    } else {
+        None
+    }
+}
+
 /// Direct sun irradiance (linear RGB; Y in lux) at `origin` with normal `normal`.
 pub fn sun_irradiance(
     caster: &dyn RayCaster,
@@ -85,7 +127,11 @@ pub fn sun_irradiance(
     let mut dirs = vec![Vec3::ZERO; samples];
     sun_directions(sun, seed, id, &mut dirs);
     let mut hit = vec![false; samples];
-    caster.occluded_from(origin, &dirs, f32::INFINITY, &mut hit);
+    match probe_disc(caster, origin, &dirs) {
+        Some(true) => return [0.0; 3],
+        Some(false) => {}
+        None => caster.occluded_from(origin, &dirs, f32::INFINITY, &mut hit),
+    }
     let mut cos_sum = 0.0f64;
     for (d, h) in dirs.iter().zip(&hit) {
         if !h {

@@ -1,6 +1,7 @@
 //! Lightmaps: the UV atlas of the receivers ([`atlas`]), the texel setup ([`texels`]), direct
 //! sun and sky irradiance ([`irradiance`]), diffuse bounces by gathering ([`bounce`]),
-//! dilation ([`dilate`]) and the files ([`output`]). Layers are irradiance (linear RGB, Y in
+//! dilation ([`dilate`]), the files ([`output`]) and the `.glb` ([`glb`]) with the re-indexed
+//! mesh's lightmap UVs ([`lightmap_mesh`]); [`bake_mesh`] does it all for a library caller. Layers are irradiance (linear RGB, Y in
 //! lux): direct sun, direct sky, bounced, and their sum (DESIGN.md, lighting terms).
 //! [`BakeScene`] caches the atlas, texels and BVH, so a sun-only re-bake reuses them.
 //! Knows meshes, rays and the sky's light; nothing of the CLI or the studio.
@@ -8,8 +9,11 @@
 pub mod atlas;
 pub mod bounce;
 pub mod dilate;
+pub mod glb;
 pub mod irradiance;
+pub mod lightmap_mesh;
 pub mod output;
+pub mod sparse;
 pub mod texels;
 
 use glam::Vec3;
@@ -17,6 +21,8 @@ use rayon::prelude::*;
 
 pub use atlas::{Atlas, AtlasError, AtlasOptions};
 pub use irradiance::SkyLight;
+pub use lightmap_mesh::{LightmapMesh, lightmap_mesh};
+pub use sparse::Sparsity;
 pub use texels::{Texel, TexelSetup};
 
 use crate::accel::{AccelError, AccelKind, RayCaster, build, triangles_of};
@@ -52,6 +58,10 @@ pub struct BakeOptions {
     pub tolerance: f32,
     /// Sample jitter seed.
     pub seed: u64,
+    /// Sparse evaluation of the sky layer ([`sparse`]; stride 1: every texel).
+    pub sky_sparsity: Sparsity,
+    /// Sparse evaluation of each bounce iteration.
+    pub bounce_sparsity: Sparsity,
 }
 
 impl Default for BakeOptions {
@@ -63,6 +73,14 @@ impl Default for BakeOptions {
             bounces: 1,
             tolerance: 1e-3,
             seed: 0x5EED_0001,
+            sky_sparsity: Sparsity {
+                stride: 2,
+                tolerance: 0.1,
+            },
+            bounce_sparsity: Sparsity {
+                stride: 4,
+                tolerance: 0.25,
+            },
         }
     }
 }
@@ -81,6 +99,8 @@ pub struct BakeScene {
     pub triangle_albedo: Vec<[f32; 3]>,
     /// Role per triangle.
     pub triangle_role: Vec<Role>,
+    /// Chart per triangle (`u32::MAX` outside the atlas).
+    pub chart_of_triangle: Vec<u32>,
 }
 
 impl BakeScene {
@@ -113,7 +133,9 @@ impl BakeScene {
         let eps = crate::prt::offset::epsilon_m(mesh);
         let texels =
             texels::rasterise(&atlas, &mesh.positions, &mesh.normals, &mesh.triangles, eps);
+        let chart_of_triangle = lightmap_mesh::chart_of_triangle(&atlas, mesh.triangles.len());
         Ok(BakeScene {
+            chart_of_triangle,
             caster,
             atlas,
             texels,
@@ -172,15 +194,20 @@ fn check(options: &BakeOptions) -> Result<(), BakeError> {
     Ok(())
 }
 
-fn per_texel(scene: &BakeScene, f: impl Fn(&Texel, u64) -> [f32; 3] + Sync) -> Vec<[f32; 3]> {
+fn per_texel(
+    scene: &BakeScene,
+    sparsity: Sparsity,
+    f: impl Fn(&Texel, u64) -> [f32; 3] + Sync,
+) -> Vec<[f32; 3]> {
     let mut image = vec![[0.0f32; 3]; scene.atlas.width * scene.atlas.height];
-    let values: Vec<[f32; 3]> = scene
-        .texels
-        .texels
-        .par_iter()
-        .enumerate()
-        .map(|(k, t)| f(t, k as u64))
-        .collect();
+    let values = sparse::per_texel_sparse(
+        &scene.texels,
+        scene.atlas.width,
+        scene.atlas.height,
+        &scene.chart_of_triangle,
+        sparsity,
+        f,
+    );
     for (t, v) in scene.texels.texels.iter().zip(values) {
         image[t.pixel as usize] = v;
     }
@@ -197,7 +224,11 @@ fn per_texel(scene: &BakeScene, f: impl Fn(&Texel, u64) -> [f32; 3] + Sync) -> V
 
 /// The direct-sun layer alone (what a time change re-bakes).
 pub fn bake_sun(scene: &BakeScene, light: &SkyLight, options: &BakeOptions) -> Vec<[f32; 3]> {
-    per_texel(scene, |t, k| {
+    let dense = Sparsity {
+        stride: 1,
+        tolerance: 0.0,
+    };
+    per_texel(scene, dense, |t, k| {
         irradiance::sun_irradiance(
             scene.caster.as_ref(),
             t.origin,
@@ -237,7 +268,7 @@ pub fn bake_bounces(
             },
         };
         let seed = options.seed.wrapping_add(it as u64 * 0x9E37);
-        let next = per_texel(scene, |t, k| {
+        let next = per_texel(scene, options.bounce_sparsity, |t, k| {
             bounce::gather(
                 scene,
                 t.origin,
@@ -273,7 +304,7 @@ pub fn bake(
 ) -> Result<Lightmaps, BakeError> {
     check(options)?;
     let sun = bake_sun(scene, light, options);
-    let sky = per_texel(scene, |t, k| {
+    let sky = per_texel(scene, options.sky_sparsity, |t, k| {
         irradiance::sky_irradiance(
             scene.caster.as_ref(),
             t.origin,
@@ -298,6 +329,30 @@ pub fn bake(
         bounce,
         bounce_iterations,
     })
+}
+
+/// A baked mesh: the geometry (kept for sun-only re-bakes), the mesh re-indexed with its
+/// per-vertex lightmap UVs (TEXCOORD_1), and the layers (`maps.width × maps.height`).
+pub struct MeshBake {
+    /// Caster, atlas and texels.
+    pub scene: BakeScene,
+    /// Vertices with `uv1`.
+    pub mesh: LightmapMesh,
+    /// Sun, sky and bounce irradiance layers, atlas-sized.
+    pub maps: Lightmaps,
+}
+
+/// Bakes `mesh` under `light`: atlas, texels, layers, and the re-indexed mesh with its UVs.
+pub fn bake_mesh(
+    mesh: &Mesh,
+    atlas_options: AtlasOptions,
+    light: &SkyLight,
+    options: &BakeOptions,
+) -> Result<MeshBake, BakeError> {
+    let scene = BakeScene::new(mesh, atlas_options)?;
+    let maps = bake(&scene, light, options)?;
+    let mesh = lightmap_mesh(mesh, &scene.atlas);
+    Ok(MeshBake { scene, mesh, maps })
 }
 
 /// Re-bakes only the sun layer of `maps` for a new sun (time change), reusing the scene's

@@ -1,10 +1,13 @@
 //! Lightmap files: one f32 EXR per layer (`sun`, `sky`, `bounce`, `total`) with `velum:`
 //! metadata, a tone-mapped PNG preview of each (one exposure for all, from the total), and a
-//! JSON side-car with the atlas and the bake's figures. Everything through atomic writes.
+//! JSON side-car with the atlas and the bake's figures, and the scene as a `.glb` with the
+//! total's preview as its lightmap ([`write_scene_glb`]). Everything through atomic writes.
 
 use std::path::{Path, PathBuf};
 
 use super::Lightmaps;
+use super::glb::{GlbOptions, write_glb};
+use super::lightmap_mesh::LightmapMesh;
 use crate::color::luminance;
 use crate::hdr::tonemap::{Operator, tonemap_to_srgb8};
 use crate::io::atomic::write_bytes_atomically;
@@ -12,15 +15,8 @@ use crate::io::exr::{ExrPrecision, write_rgb};
 use crate::io::ldr::write_png_rgb8;
 use crate::io::metadata::Metadata;
 
-/// Writes the layers into `dir`; returns the files written.
-pub fn write_lightmaps(
-    dir: &Path,
-    maps: &Lightmaps,
-    metadata: &Metadata,
-    report: &serde_json::Value,
-) -> anyhow::Result<Vec<PathBuf>> {
-    std::fs::create_dir_all(dir)?;
-    let total = maps.total();
+/// The one exposure of the PNG previews: 1.5 / the 99th percentile of the lit pixels' lux.
+pub fn preview_scale_per_lux(total: &[[f32; 3]]) -> f32 {
     let mut lum: Vec<f32> = total
         .iter()
         .map(|p| luminance(*p))
@@ -32,7 +28,19 @@ pub fn write_lightmaps(
         .copied()
         .unwrap_or(1.0)
         .max(1e-6);
-    let scale = 1.5 / p99;
+    1.5 / p99
+}
+
+/// Writes the layers into `dir`; returns the files written.
+pub fn write_lightmaps(
+    dir: &Path,
+    maps: &Lightmaps,
+    metadata: &Metadata,
+    report: &serde_json::Value,
+) -> anyhow::Result<Vec<PathBuf>> {
+    std::fs::create_dir_all(dir)?;
+    let total = maps.total();
+    let scale = preview_scale_per_lux(&total);
     let mut written = Vec::new();
     for (name, layer) in [
         ("sun", &maps.sun),
@@ -74,4 +82,49 @@ pub fn write_lightmaps(
     write_bytes_atomically(&json, serde_json::to_string_pretty(&side)?.as_bytes())?;
     written.push(json);
     Ok(written)
+}
+
+/// Writes `dir/scene.glb`: the re-indexed mesh with TEXCOORD_1 and the total layer's preview
+/// (the same exposure as `total.png`) embedded as its `MOZ_lightmap`; the HDR layers are the
+/// EXRs [`write_lightmaps`] puts beside it.
+pub fn write_scene_glb(
+    dir: &Path,
+    lm: &LightmapMesh,
+    maps: &Lightmaps,
+    metadata: &Metadata,
+    name: &str,
+) -> anyhow::Result<PathBuf> {
+    use image::ImageEncoder;
+    std::fs::create_dir_all(dir)?;
+    let total = maps.total();
+    let scale = preview_scale_per_lux(&total);
+    let rgb = tonemap_to_srgb8(&total, scale, Operator::Aces);
+    let mut png = Vec::new();
+    image::codecs::png::PngEncoder::new(&mut png).write_image(
+        &rgb,
+        maps.width as u32,
+        maps.height as u32,
+        image::ExtendedColorType::Rgb8,
+    )?;
+    let path = dir.join("scene.glb");
+    let extras = serde_json::json!({
+        "metadata": metadata.to_json(),
+        "lightmap": "total.png: ACES tone map of the total irradiance at preview_scale_per_lux, sRGB",
+        "preview_scale_per_lux": scale,
+        "layers_exr": {"sun": "sun.exr", "sky": "sky.exr", "bounce": "bounce.exr", "total": "total.exr"},
+        "units": "irradiance, scene-linear Rec.709 RGB, CIE Y in lux; exit radiance = albedo/pi * E",
+        "atlas": [maps.width, maps.height],
+    });
+    write_glb(
+        &path,
+        lm,
+        &GlbOptions {
+            lightmap_png: &png,
+            intensity: 1.0,
+            name,
+            extras,
+        },
+    )
+    .map_err(|e| anyhow::anyhow!("writing {}: {e}", path.display()))?;
+    Ok(path)
 }

@@ -10,9 +10,10 @@ use glam::Vec3;
 use serde_json::json;
 
 use super::probe::SkyArgs;
-use crate::bake::output::write_lightmaps;
+use crate::bake::output::{write_lightmaps, write_scene_glb};
 use crate::bake::{
-    AtlasOptions, BakeOptions, BakeScene, Point, SkyLight, bake, irradiance_at_points,
+    AtlasOptions, BakeOptions, BakeScene, Point, SkyLight, Sparsity, bake, irradiance_at_points,
+    lightmap_mesh,
 };
 use crate::color::luminance;
 use crate::io::atomic::write_bytes_atomically;
@@ -47,6 +48,12 @@ pub struct LightingArgs {
     /// Diffuse bounces (0 skips the pass).
     #[arg(long, default_value_t = 1)]
     pub bounces: usize,
+    /// Sparse grid stride of the sky layer, texels (1: every texel; see `bake::sparse`).
+    #[arg(long = "sky-stride", default_value_t = 2)]
+    pub sky_stride: usize,
+    /// Sparse grid stride of the bounce layer, texels (1: every texel).
+    #[arg(long = "bounce-stride", default_value_t = 4)]
+    pub bounce_stride: usize,
     /// Width of the sky panorama the sky light is sampled from.
     #[arg(long = "sky-width", default_value_t = 512)]
     pub sky_width: usize,
@@ -75,12 +82,21 @@ impl LightingArgs {
     }
 
     fn options(&self) -> BakeOptions {
+        let d = BakeOptions::default();
         BakeOptions {
             sun_samples: self.sun_samples,
             sky_samples: self.sky_samples,
             bounce_samples: self.bounce_samples,
             bounces: self.bounces,
-            ..BakeOptions::default()
+            sky_sparsity: Sparsity {
+                stride: self.sky_stride,
+                ..d.sky_sparsity
+            },
+            bounce_sparsity: Sparsity {
+                stride: self.bounce_stride,
+                ..d.bounce_sparsity
+            },
+            ..d
         }
     }
 }
@@ -90,7 +106,7 @@ impl LightingArgs {
 pub struct BakeArgs {
     #[command(flatten)]
     pub lighting: LightingArgs,
-    /// Output directory (sun/sky/bounce/total .exr and .png, lightmaps.json).
+    /// Output directory (sun/sky/bounce/total .exr and .png, lightmaps.json, scene.glb).
     #[arg(short = 'o', long)]
     pub output: PathBuf,
 }
@@ -135,6 +151,17 @@ pub fn run_bake(args: &BakeArgs) -> Result<()> {
         "bounce_iterations": maps.bounce_iterations, "sky_s": sky_s, "setup_s": setup_s, "bake_s": bake_s,
     });
     write_lightmaps(&args.output, &maps, &meta, &report)?;
+    let name = match &l.hypothesis {
+        Some(h) => format!("{} ({h})", l.scene),
+        None => l.scene.clone(),
+    };
+    write_scene_glb(
+        &args.output,
+        &lightmap_mesh(&mesh, &scene.atlas),
+        &maps,
+        &meta,
+        &name,
+    )?;
     eprintln!(
         "{} triangles, {} charts, {} texels in {}×{}: sun {} + sky {} + {} bounce(s) in {:.2} s (setup {:.2} s, sky {:.2} s) → {}",
         mesh.triangles.len(),

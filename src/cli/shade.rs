@@ -1,7 +1,8 @@
 //! `velum shade-study SCENE --date D [--from 08:00 --to 20:00 --step 30m] [--region cavea]`:
 //! for each time step and every hypothesis of a theatre preset, the fraction of a region's
 //! texels in direct sun and its mean illuminance (sun + sky), as CSV. Uses the baker's texel
-//! setup and irradiance functions; the PNG chart is not made yet.
+//! setup and irradiance functions. The PNG chart (fraction in sun vs local time, one line per
+//! hypothesis) goes to `--png`, or beside the `-o` CSV.
 
 use std::path::PathBuf;
 
@@ -14,6 +15,8 @@ use crate::bake::irradiance::{sky_irradiance, sun_irradiance, sun_visible_fracti
 use crate::bake::{AtlasOptions, BakeScene};
 use crate::color::luminance;
 use crate::io::atomic::write_bytes_atomically;
+use crate::io::ldr::write_png_rgb8;
+use crate::io::line_chart::{LineChart, Series, render};
 use crate::scene::preset::{load_scene, theatre_preset};
 
 /// `velum shade-study`.
@@ -36,6 +39,56 @@ pub struct ShadeArgs {
     /// Output CSV (default standard output).
     #[arg(short = 'o', long)]
     pub output: Option<PathBuf>,
+    /// PNG chart of the sun fraction (default: the CSV's path with .png, none without -o).
+    #[arg(long)]
+    pub png: Option<PathBuf>,
+}
+
+/// The chart of `rows` (minutes, hypothesis index, sun fraction).
+fn chart(
+    args: &ShadeArgs,
+    names: &[String],
+    rows: &[(u32, usize, f64)],
+    from: u32,
+    to: u32,
+) -> LineChart {
+    let (a, b) = (
+        f64::from(from / 60 * 60),
+        f64::from(to.div_ceil(60) * 60).max(f64::from(from / 60 * 60 + 60)),
+    );
+    let hour_step = if b - a > 8.0 * 60.0 { 120 } else { 60 };
+    let x_ticks = (a as u32..=b as u32)
+        .step_by(hour_step)
+        .map(|m| (f64::from(m), format!("{:02}:00", m / 60)))
+        .collect();
+    let y_ticks = (0..=4)
+        .map(|k| (k as f64 * 0.25, format!("{}%", k * 25)))
+        .collect();
+    let date = args.lighting.sky.when.date.clone().unwrap_or_default();
+    LineChart {
+        title: format!(
+            "{} IN DIRECT SUN, {} {date}",
+            args.region, args.lighting.scene
+        ),
+        x_label: "LOCAL TIME".into(),
+        y_label: format!("FRACTION OF {} AREA IN SUN", args.region),
+        x_range: (a, b),
+        y_range: (0.0, 1.0),
+        x_ticks,
+        y_ticks,
+        series: names
+            .iter()
+            .enumerate()
+            .map(|(k, n)| Series {
+                name: n.clone(),
+                points: rows
+                    .iter()
+                    .filter(|r| r.1 == k)
+                    .map(|r| (f64::from(r.0), r.2))
+                    .collect(),
+            })
+            .collect(),
+    }
 }
 
 fn minutes(hhmm: &str) -> Result<u32> {
@@ -113,13 +166,14 @@ pub fn run(args: &ShadeArgs) -> Result<()> {
         studies.push((h.clone().unwrap_or_else(|| "scene".into()), scene, region));
     }
     let mut text = String::from("local_time,hypothesis,sun_fraction,mean_E_lux\n");
+    let mut chart_rows = Vec::new();
     let mut t = from;
     while t <= to {
         let hhmm = format!("{:02}:{:02}", t / 60, t % 60);
         let mut at = l.clone();
         at.sky.when.time = Some(hhmm.clone());
         let (light, _) = at.light()?;
-        for (name, scene, region) in &studies {
+        for (index, (name, scene, region)) in studies.iter().enumerate() {
             let rows: Vec<(bool, f32)> = region
                 .par_iter()
                 .map(|&k| {
@@ -159,6 +213,7 @@ pub fn run(args: &ShadeArgs) -> Result<()> {
             let lit = rows.iter().filter(|r| r.0).count() as f64 / n;
             let mean = rows.iter().map(|r| f64::from(r.1)).sum::<f64>() / n;
             text.push_str(&format!("{hhmm},{name},{lit:.4},{mean:.1}\n"));
+            chart_rows.push((t, index, lit));
         }
         t += step;
     }
@@ -166,6 +221,16 @@ pub fn run(args: &ShadeArgs) -> Result<()> {
         Some(p) => write_bytes_atomically(p, text.as_bytes())
             .with_context(|| format!("writing {}", p.display()))?,
         None => print!("{text}"),
+    }
+    let png = args
+        .png
+        .clone()
+        .or_else(|| args.output.as_ref().map(|p| p.with_extension("png")));
+    if let Some(p) = png {
+        let names: Vec<String> = studies.iter().map(|s| s.0.clone()).collect();
+        let (w, h) = (960, 600);
+        let rgb = render(&chart(args, &names, &chart_rows, from, to), w, h);
+        write_png_rgb8(&p, w, h, &rgb).with_context(|| format!("writing {}", p.display()))?;
     }
     Ok(())
 }

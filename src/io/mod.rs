@@ -7,5 +7,6 @@ pub mod atomic;
 pub mod epw;
 pub mod exr;
 pub mod ldr;
+pub mod line_chart;
 pub mod metadata;
 pub mod sun_batch;
