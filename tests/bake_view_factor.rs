@@ -75,7 +75,7 @@ fn ground_under_an_opaque_disc_has_the_analytic_view_factor() {
     let mut mesh = plane(12.0, 6);
     add_disc(&mut mesh, r, h);
     mesh.finish("disc").unwrap();
-    let scene = BakeScene::new(&mesh, density(3.0)).unwrap();
+    let scene = BakeScene::new(&mesh, density(6.0)).unwrap();
     let maps = bake(&scene, &uniform(), &sky_only(256)).unwrap();
     let (mut n, mut sum_err, mut on_axis) = (0, 0.0f32, Vec::new());
     for t in &scene.texels.texels {
@@ -85,8 +85,9 @@ fn ground_under_an_opaque_disc_has_the_analytic_view_factor() {
         }
         let got = luminance(maps.sky[t.pixel as usize]) / (PI * L);
         let want = 1.0 - disc_blocked(a, h, r);
+        // 4σ of a 256-sample stratified estimate across the disc's rim (σ ≈ 0.0125).
         assert!(
-            (got - want).abs() < 0.03,
+            (got - want).abs() < 0.05,
             "texel {a:.2} m off the axis sees {got}, analytic {want}"
         );
         sum_err += (got - want).abs();
@@ -95,7 +96,7 @@ fn ground_under_an_opaque_disc_has_the_analytic_view_factor() {
             on_axis.push((a, got, want));
         }
     }
-    assert!(n > 600, "{n} texels");
+    assert!(n > 2400, "{n} texels");
     let mean_err = sum_err / n as f32;
     assert!(mean_err < 0.006, "mean error {mean_err}");
     // On the axis: E = πL h²/(h² + r²).

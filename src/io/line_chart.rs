@@ -179,7 +179,7 @@ pub fn render(chart: &LineChart, width: usize, height: usize) -> Vec<u8> {
         .max()
         .unwrap_or(0);
     let legend_rows = chart.series.len().div_ceil(2);
-    let (left, right) = ((longest_y + 24) as i64, width as i64 - 24);
+    let (left, right) = ((longest_y + 24) as i64, width as i64 - 40);
     let (top, bottom) = (64i64, height as i64 - 60 - 22 * legend_rows as i64);
     let px = |x: f64| {
         let (a, b) = chart.x_range;
@@ -265,7 +265,7 @@ mod tests {
             [img[i], img[i + 1], img[i + 2]]
         };
         // Plot box from the layout above: left = 4 glyphs + 24, one legend row.
-        let (left, right, top, bottom) = (text_width("100%") + 24, w - 24, 64usize, h - 60 - 22);
+        let (left, right, top, bottom) = (text_width("100%") + 24, w - 40, 64usize, h - 60 - 22);
         // Series a's midpoint (5, 0.5) and series b's quarter point (2.5, 0.75).
         let mid = ((left + right) / 2, (top + bottom) / 2);
         let c = at(mid.0, mid.1);
