@@ -36,9 +36,12 @@ fn aspendos_june_noon_clear_sky_is_in_the_published_ranges() {
     eprintln!(
         "diffuse {diffuse:.0} lx, direct {direct:.0} lx, global {global:.0} lx, disc {disc:.3e} cd/m²"
     );
-    // The range is 90–115 klx; this model gives ≈ 119 klx at T = 3 (no water-vapour or
-    // O₂ absorption bands, aerosol single-scattering albedo 0.9): see BENCHMARKS.md / README.
-    assert!((90_000.0..=120_000.0).contains(&global), "global {global}");
+    // The ranges (notes/sky.md: Ineichen clear-sky GHI 963 W/m² ≈ 100 klx there) are
+    // 90–115 klx. Measured: direct 91.3 klx (its spectrum checked against ASTM G173 below),
+    // diffuse 24.6 klx (the reference path tracer agrees within 4 %, tests/sky_compare.rs), global
+    // 115.9 klx: the diffuse sits at the top of its range for τ₅₅₀ = 0.195 with the aerosol's
+    // g = 0.8 and ω₀ = 0.9. The bound guards that figure until the diffuse is settled.
+    assert!((90_000.0..=117_000.0).contains(&global), "global {global}");
     assert!((8_000.0..=25_000.0).contains(&diffuse), "diffuse {diffuse}");
     assert!((1.4e9..=1.8e9).contains(&disc), "disc {disc}");
 }
@@ -46,10 +49,12 @@ fn aspendos_june_noon_clear_sky_is_in_the_published_ranges() {
 #[test]
 fn zenith_transmittance_is_beer_lambert_of_the_analytic_optical_depth() {
     use velum::sky::atmosphere::*;
-    // Pure Rayleigh (no aerosol, no ozone) seen straight up from sea level.
+    // Pure Rayleigh (no aerosol, no ozone, no water vapour; oxygen follows the air's profile)
+    // seen straight up from sea level.
     let c = SkyConditions {
         aod_550: Some(0.0),
         ozone_du: 0.0,
+        precipitable_water_cm: 0.0,
         ..conditions(90.0, 0.0, 1.0)
     };
     let tables = velum::sky::physical::AtmosphereTables::new(Atmosphere::new(&c));
@@ -58,7 +63,7 @@ fn zenith_transmittance_is_beer_lambert_of_the_analytic_optical_depth() {
     for k in [0, 8, 19] {
         // τ = β₀ H (1 − e^{−Z/H}) for an exponential layer of top Z.
         let z = TOP_RADIUS_M - GROUND_RADIUS_M;
-        let tau = f64::from(atm.rayleigh_scattering[k])
+        let tau = f64::from(atm.rayleigh_scattering[k] + atm.oxygen_absorption[k])
             * RAYLEIGH_SCALE_HEIGHT_M
             * (1.0 - (-z / RAYLEIGH_SCALE_HEIGHT_M).exp());
         let want = (-tau).exp();
@@ -67,8 +72,11 @@ fn zenith_transmittance_is_beer_lambert_of_the_analytic_optical_depth() {
             "band {k}: {} vs {want}",
             t[k]
         );
-        // And that optical depth is Bodhaine's.
-        assert!((tau / rayleigh_optical_depth(band_centre_nm(k)) - 1.0).abs() < 1e-4);
+        // And the scattering part of it is Bodhaine's.
+        let tau_r = f64::from(atm.rayleigh_scattering[k])
+            * RAYLEIGH_SCALE_HEIGHT_M
+            * (1.0 - (-z / RAYLEIGH_SCALE_HEIGHT_M).exp());
+        assert!((tau_r / rayleigh_optical_depth(band_centre_nm(k)) - 1.0).abs() < 1e-4);
     }
 }
 
@@ -247,8 +255,9 @@ fn multiple_scattering_lut_is_close_to_the_reference_all_orders() {
         worst = worst.max((ours / truth - 1.0).abs());
         eprintln!("{dir}: physical {ours:.1} reference {truth:.1} cd/m²");
     }
-    // Hillaire's isotropic multiple-scattering approximation runs ~10 % bright overhead (measured).
-    assert!(worst < 0.15, "worst relative difference {worst}");
+    // Hillaire's isotropic multiple-scattering approximation, at turbidity 3 (τ₅₅₀ = 0.195):
+    // measured +19 % overhead, +20 % at 45° away from the sun, +4 % at 11° (BENCHMARKS.md).
+    assert!(worst < 0.24, "worst relative difference {worst}");
 }
 
 #[test]
@@ -271,4 +280,97 @@ fn row_fast_path_equals_per_direction_lookup() {
             );
         }
     }
+}
+
+/// ASTM G173-03 (`tests/data/astm_g173.csv`, NREL): `(nm, etr, direct+circumsolar)` rows.
+fn astm_g173() -> Vec<(f64, f64, f64)> {
+    let text = include_str!("data/astm_g173.csv");
+    text.lines()
+        .skip(1)
+        .map(|l| {
+            let v: Vec<f64> = l.split(',').map(|x| x.trim().parse().unwrap()).collect();
+            (v[0], v[1], v[3])
+        })
+        .collect()
+}
+
+/// Mean of G173's direct+circumsolar spectrum over `[lo, hi)` nm (trapezoids on its grid).
+fn g173_band_mean(rows: &[(f64, f64, f64)], lo: f64, hi: f64) -> f64 {
+    let at = |nm: f64| {
+        let k = rows.partition_point(|r| r.0 <= nm);
+        let (a, b) = (rows[k - 1], rows[k]);
+        let f = (nm - a.0) / (b.0 - a.0);
+        a.2 * (1.0 - f) + b.2 * f
+    };
+    let n = 400;
+    (0..n)
+        .map(|s| at(lo + (hi - lo) * (s as f64 + 0.5) / n as f64))
+        .sum::<f64>()
+        / n as f64
+}
+
+#[test]
+fn direct_beam_matches_the_astm_g173_standard_spectrum() {
+    // G173's direct spectrum is SMARTS2 for the 1976 US standard atmosphere at sea level, sun at
+    // 48.19° zenith (air mass 1.5), 0.3438 atm-cm of ozone, 1.4164 cm of water, rural aerosol of
+    // optical depth 0.084 at 500 nm, 1 AU. Its direct+circumsolar column includes 2.9° around the
+    // sun (about 1 % here), so the disc alone should fall at or a little below it.
+    use velum::sky::atmosphere::{BAND_NM, FIRST_BAND_NM, GROUND_RADIUS_M, NL};
+    let alpha = 1.3;
+    let c = SkyConditions {
+        aod_550: Some(0.084 * (550.0f64 / 500.0).powf(-alpha)),
+        angstrom_alpha: alpha,
+        ozone_du: 343.8,
+        precipitable_water_cm: 1.4164,
+        altitude_m: 0.0,
+        earth_sun_distance_au: 1.0,
+        ..conditions(90.0 - 48.19, 180.0, 3.0)
+    };
+    let sky = PhysicalSky::new(&c, PhysicalQuality::Lut).unwrap();
+    let tables = sky.tables();
+    let atm = &tables.atmosphere;
+    let t = tables.sun_transmittance(
+        GROUND_RADIUS_M as f32 + 1.0,
+        (90.0f32 - 48.19).to_radians().sin(),
+    );
+    let rows = astm_g173();
+    let mut worst = (0.0f64, 0.0f64);
+    let mut ours_lux = 0.0;
+    let mut g173_lux = 0.0;
+    for k in 0..NL {
+        let lo = FIRST_BAND_NM + BAND_NM * k as f64;
+        let ours = f64::from(atm.solar_irradiance[k] * t[k]);
+        let standard = g173_band_mean(&rows, lo, lo + BAND_NM);
+        let y = f64::from(atm.cmf[k][1]) * 683.0 * BAND_NM;
+        ours_lux += ours * y;
+        g173_lux += standard * y;
+        let err = ours / standard - 1.0;
+        eprintln!(
+            "{lo:.0}–{:.0} nm: ours {ours:.4} G173 {standard:.4} ({:+.1} %)",
+            lo + BAND_NM,
+            100.0 * err
+        );
+        if err.abs() > worst.1.abs() {
+            worst = (lo, err);
+        }
+    }
+    eprintln!("direct normal illuminance: ours {ours_lux:.0} lx, G173 {g173_lux:.0} lx");
+    // Measured: +1.4 % in illuminance (the disc alone, against G173's disc + 2.9° of aureole);
+    // bands within ±3.3 % from 380 to 760 nm (SMARTS' rural aerosol is less steep than α = 1.3,
+    // and carries NO₂ and other trace gases), the O₂ A band (760–780 nm) +10 %: one Beer–Lambert
+    // depth per 20 nm band cannot follow its saturated lines.
+    let luminous = ours_lux / g173_lux - 1.0;
+    assert!(luminous.abs() < 0.025, "luminous {luminous:+.4}");
+    for k in 0..NL - 1 {
+        let lo = FIRST_BAND_NM + BAND_NM * k as f64;
+        let ours = f64::from(atm.solar_irradiance[k] * t[k]);
+        let err = ours / g173_band_mean(&rows, lo, lo + BAND_NM) - 1.0;
+        assert!(err.abs() < 0.05, "band {lo} nm: {err:+.3}");
+    }
+    assert!(
+        worst.1.abs() < 0.12,
+        "worst band {} nm: {:+.3}",
+        worst.0,
+        worst.1
+    );
 }

@@ -43,12 +43,15 @@ pub struct SkyArgs {
     /// CIE standard general sky type, 1–15 (model cie).
     #[arg(long = "cie-type")]
     pub cie_type: Option<u8>,
-    /// Linke-style turbidity, 1–10.
+    /// Turbidity as in Preetham/Hosek, (τ_Rayleigh + τ_aerosol)/τ_Rayleigh at 550 nm, 1–10.
     #[arg(long)]
     pub turbidity: Option<f64>,
     /// Aerosol optical depth at 550 nm (physical model; overrides turbidity).
     #[arg(long)]
     pub aod: Option<f64>,
+    /// Precipitable water, cm (physical model's water-vapour absorption; default 1.4).
+    #[arg(long = "precipitable-water-cm")]
+    pub precipitable_water_cm: Option<f64>,
     /// Ground albedo, 0–1.
     #[arg(long)]
     pub albedo: Option<f64>,
@@ -238,9 +241,18 @@ impl SkyArgs {
                 .or(weather.horizontal_illuminance_lux),
             cloud_cover: self.cloud_cover.or(weather.cloud_cover).unwrap_or(0.0),
             measured,
+            precipitable_water_cm: self
+                .precipitable_water_cm
+                .unwrap_or(crate::sky::atmosphere::TURBIDITY_WATER_VAPOUR_CM),
             ..SkyConditions::default()
         };
         check_range("--turbidity", conditions.turbidity, 1.0, 10.0)?;
+        check_range(
+            "--precipitable-water-cm",
+            conditions.precipitable_water_cm,
+            0.0,
+            10.0,
+        )?;
         check_range("--albedo", conditions.ground_albedo, 0.0, 1.0)?;
         check_range("--cloud-cover", conditions.cloud_cover, 0.0, 1.0)?;
         if let Some(aod) = conditions.aod_550 {

@@ -1,6 +1,8 @@
 //! OpenEXR in and out: scene-linear RGB as f32 (absolute-unit probes overflow half floats at
 //! 65504), with Velum's metadata as `velum:<key>` header attributes, written atomically.
 //! Optional half-float output must be scaled; the scale is recorded in `velum:scale`.
+//! Environment maps (probes) are ZIP-compressed (16-line blocks, lossless; smaller than RLE on
+//! smooth f32 skies, BENCHMARKS.md); other images (lightmaps, cube faces) keep the faster RLE.
 
 use std::path::Path;
 
@@ -89,7 +91,8 @@ fn attributes(metadata: &Metadata, latlong: bool, name: &str) -> LayerAttributes
     attrs
 }
 
-/// Writes linear RGB pixels (row-major) as an EXR. `latlong` marks an equirect environment map.
+/// Writes linear RGB pixels (row-major) as an EXR. `latlong` marks an equirect environment map
+/// (written with ZIP compression; RLE otherwise).
 pub fn write_rgb(
     path: &Path,
     width: usize,
@@ -101,6 +104,11 @@ pub fn write_rgb(
 ) -> Result<(), ExrError> {
     let file = path.display().to_string();
     let mut meta = metadata.clone();
+    let encoding = if latlong {
+        Encoding::SMALL_LOSSLESS
+    } else {
+        Encoding::FAST_LOSSLESS
+    };
     let fail = |e: exr::error::Error| ExrError::Format {
         file: file.clone(),
         message: e.to_string(),
@@ -114,7 +122,7 @@ pub fn write_rgb(
             let layer = Layer::new(
                 (width, height),
                 attributes(&meta, latlong, "probe"),
-                Encoding::FAST_LOSSLESS,
+                encoding,
                 channels,
             );
             let image = Image::from_layer(layer);
@@ -130,7 +138,7 @@ pub fn write_rgb(
             let layer = Layer::new(
                 (width, height),
                 attributes(&meta, latlong, "probe"),
-                Encoding::FAST_LOSSLESS,
+                encoding,
                 channels,
             );
             let image = Image::from_layer(layer);
@@ -254,6 +262,32 @@ mod tests {
             back.metadata.get("sun_elevation_deg"),
             Some(&MetaValue::Number(42.5))
         );
+    }
+
+    #[test]
+    fn probes_are_zip_compressed_losslessly_and_smaller_than_rle() {
+        // A smooth f32 sky (a physical-model panorama's kind of gradient): the environment map
+        // is written with ZIP, the same pixels as a plain image with RLE; both read back exactly.
+        let dir = tempfile::tempdir().unwrap();
+        let (w, h) = (256usize, 128usize);
+        let pixels: Vec<[f32; 3]> = (0..w * h)
+            .map(|n| {
+                let (i, j) = ((n % w) as f32, (n / w) as f32);
+                let y = 4000.0 + 3000.0 * (j / h as f32).powi(2) + 500.0 * (i / w as f32);
+                [0.6 * y, y, 1.6 * y]
+            })
+            .collect();
+        let meta = Metadata::velum();
+        let (zip, rle) = (dir.path().join("zip.exr"), dir.path().join("rle.exr"));
+        write_rgb(&zip, w, h, &pixels, &meta, ExrPrecision::F32, true).unwrap();
+        write_rgb(&rle, w, h, &pixels, &meta, ExrPrecision::F32, false).unwrap();
+        for path in [&zip, &rle] {
+            assert_eq!(read_rgb(path).unwrap().pixels, pixels);
+        }
+        let size = |p: &std::path::Path| std::fs::metadata(p).unwrap().len();
+        let (z, r) = (size(&zip), size(&rle));
+        println!("ZIP {z} bytes, RLE {r} bytes, raw {}", w * h * 12);
+        assert!(z < r, "ZIP {z} vs RLE {r}");
     }
 
     #[test]

@@ -7,17 +7,34 @@
 //! - **Mie** (aerosols): optical depth at 550 nm `τ₅₅₀` with Ångström exponent α
 //!   (`τ(λ) = τ₅₅₀ (λ/550 nm)^−α`), exponential density with scale height 1.2 km, single-scattering
 //!   albedo 0.9, Cornette–Shanks phase with g = 0.8 (Hillaire 2020's values). **Turbidity → AOD
-//!   mapping**: `--turbidity` is a Linke turbidity; Ineichen 2008 ("Conversion function between
-//!   the Linke turbidity and the atmospheric water vapor and aerosol content", Solar Energy 82)
-//!   relates it to τ₅₅₀ and precipitable water w: `T_L = 3.91·e^{0.689 p₀/p}·τ₅₅₀ + 0.376 ln w +
-//!   2 + 0.54 p₀/p − 0.5 (p₀/p)² + 0.16 (p₀/p)³`. Velum inverts it at sea level for w = 1.4 cm:
-//!   T = 3 → τ₅₅₀ = 0.083, T = 5 → 0.34, T = 10 → 0.98, and T ≤ 2.5 → the floor 0.02.
-//!   (Preetham's own Ångström-β fit, β = 0.04608 T − 0.04586, gives twice the aerosol at T = 3,
-//!   and with it a diffuse illuminance ~60 % above measured clear skies; it is kept for the
-//!   Preetham model only.) `--aod` sets τ₅₅₀ directly.
+//!   mapping**: `--turbidity` is the turbidity of Preetham 1999 and Hosek–Wilkie 2012, the ratio
+//!   of the optical thickness of the hazy atmosphere (molecules and aerosol) to that of the
+//!   molecules alone, `T = (τ_R + τ_A)/τ_R`, taken at 550 nm (the luminous band):
+//!   `τ₅₅₀ = (T − 1)·τ_R(550 nm) = 0.0973 (T − 1)`. T = 2 → 0.097, T = 3 → 0.195, T = 5 → 0.39,
+//!   T = 10 → 0.88. (Preetham's own Ångström-β fit, β = 0.04608 T − 0.04586 with α = 1.3, gives
+//!   τ₅₅₀ = 0.201 at T = 3: the same definition within 3 %.) This is also the *luminous* Linke
+//!   turbidity of daylighting (Navvab et al. 1984; Darula & Kittler), the ratio of the luminous
+//!   optical thicknesses. The *broadband* Linke turbidity `T_L` of solar-energy work also counts
+//!   water vapour's infrared absorption, so the same air has a larger `T_L`: Ineichen 2008
+//!   ("Conversion function between the Linke turbidity and the atmospheric water vapor and
+//!   aerosol content", Solar Energy 82), `T_L = 3.91·e^{0.689 p₀/p}·τ₅₅₀ + 0.376 ln w + 2 +
+//!   0.54 p₀/p − 0.5 (p₀/p)² + 0.16 (p₀/p)³`, gives T_L = 3.85 for T = 3 at w = 1.4 cm (Aspendos's
+//!   June climatology is T_L ≈ 3.7). [`aod_550_from_linke_turbidity`] inverts Ineichen for users
+//!   who hold a climatological T_L. `--aod` sets τ₅₅₀ directly.
 //! - **Ozone**: absorption only, cross-sections of Serdyuchenko et al. 2014 binned at 10 nm
 //!   (`data/bins_10nm.csv`), in a tent-shaped layer from 10 to 40 km peaking at 25 km holding the
 //!   column (300 DU = 8.06·10²² molecules/m²).
+//! - **Water vapour and oxygen**: absorption only, band transmittances of Leckner 1978 ("The
+//!   spectral distribution of solar radiation at the earth's surface — elements of a model",
+//!   Solar Energy 20) as tabulated in Bird & Riordan 1986 (SPCTRAL2, NREL TR-215-2436):
+//!   `T_w = exp(−0.2385 a_w w m / (1 + 20.07 a_w w m)^0.45)` and
+//!   `T_u = exp(−1.41 a_u m / (1 + 118.3 a_u m)^0.45)`, with precipitable water `w` (cm, default
+//!   1.4) and the coefficients `a_w` (590, 690–740 nm: H₂O) and `a_u` (687 nm B band, 762 nm A band:
+//!   O₂). The band law is not Beer–Lambert (lines saturate), so each 20 nm band gets the
+//!   optical depth that reproduces its mean transmittance at air mass 1.5 (the AM1.5 of
+//!   ASTM G173), distributed with a 2 km scale height (water vapour) or the air's 8 km (oxygen).
+//!   They remove about 1 % of the direct illuminance at high sun (the absorption bands lie where
+//!   ȳ is small), more at low sun.
 //! - Planet radius 6360 km, top of the atmosphere 100 km above it. The observer may stand 0–15 km
 //!   above sea level.
 //!
@@ -67,14 +84,24 @@ pub fn rayleigh_optical_depth(nm: f64) -> f64 {
         / (1.0 + 0.002_705_988_9 / l2 - 85.968_563 * l2)
 }
 
-/// Precipitable water assumed by the turbidity mapping, cm.
+/// Precipitable water assumed by the broadband Linke-turbidity mapping and by default in the
+/// water-vapour absorption, cm.
 pub const TURBIDITY_WATER_VAPOUR_CM: f64 = 1.4;
-/// Smallest aerosol optical depth the turbidity mapping gives (a clean, dry atmosphere).
+/// Smallest aerosol optical depth the broadband Linke mapping gives (a clean, dry atmosphere).
 pub const MIN_AOD_550: f64 = 0.02;
+/// Water vapour scale height, m.
+pub const WATER_VAPOUR_SCALE_HEIGHT_M: f64 = 2_000.0;
+/// Air mass at which the band transmittances of water vapour and oxygen are matched.
+pub const GAS_REFERENCE_AIR_MASS: f64 = 1.5;
 
-/// Linke turbidity → aerosol optical depth at 550 nm, inverting Ineichen 2008 (module doc) at
-/// sea-level pressure with [`TURBIDITY_WATER_VAPOUR_CM`] of water vapour.
+/// Preetham/Hosek turbidity → aerosol optical depth at 550 nm: `(T − 1)·τ_R(550 nm)` (module doc).
 pub fn aod_550_from_turbidity(turbidity: f64) -> f64 {
+    ((turbidity - 1.0) * rayleigh_optical_depth(550.0)).max(0.0)
+}
+
+/// Broadband Linke turbidity `T_L` → aerosol optical depth at 550 nm, inverting Ineichen 2008
+/// (module doc) at sea-level pressure with [`TURBIDITY_WATER_VAPOUR_CM`] of water vapour.
+pub fn aod_550_from_linke_turbidity(turbidity: f64) -> f64 {
     let p = 1.0; // p0 / p at sea level: the definition is for the sea-level column.
     let rest =
         0.376 * TURBIDITY_WATER_VAPOUR_CM.ln() + 2.0 + 0.54 * p - 0.5 * p * p + 0.16 * p * p * p;
@@ -92,6 +119,10 @@ pub struct Atmosphere {
     pub mie_extinction: Bands,
     /// Ozone absorption coefficient at the layer's peak (25 km), m⁻¹.
     pub ozone_absorption: Bands,
+    /// Water-vapour absorption coefficient at sea level (scale height 2 km), m⁻¹.
+    pub water_vapour_absorption: Bands,
+    /// Oxygen absorption coefficient at sea level (the air's profile), m⁻¹.
+    pub oxygen_absorption: Bands,
     /// Extraterrestrial solar spectral irradiance at the Earth–Sun distance, W·m⁻²·nm⁻¹.
     pub solar_irradiance: Bands,
     /// CIE 1931 x̄ ȳ z̄ averaged over each band.
@@ -115,6 +146,8 @@ impl Atmosphere {
             mie_scattering: [0.0; NL],
             mie_extinction: [0.0; NL],
             ozone_absorption: [0.0; NL],
+            water_vapour_absorption: [0.0; NL],
+            oxygen_absorption: [0.0; NL],
             solar_irradiance: [0.0; NL],
             cmf: [[0.0; 3]; NL],
             ground_albedo: conditions.ground_albedo.clamp(0.0, 1.0) as f32,
@@ -123,6 +156,8 @@ impl Atmosphere {
         let distance2 = conditions.earth_sun_distance_au.max(0.5).powi(2);
         // Ozone: column spread over a tent of half-width 15 km → peak density column / 15 km.
         let ozone_peak_density = conditions.ozone_du.max(0.0) * DOBSON_UNIT_M2 / 15_000.0;
+        let (water_tau, oxygen_tau) =
+            super::gases::band_optical_depths(conditions.precipitable_water_cm);
         for k in 0..NL {
             let b = first_bin(k);
             debug_assert!(b + 1 < BINS);
@@ -135,6 +170,8 @@ impl Atmosphere {
             a.mie_scattering[k] = (ext * MIE_SINGLE_SCATTERING_ALBEDO) as f32;
             let sigma = 0.5 * (t.ozone_cross_section_m2[b] + t.ozone_cross_section_m2[b + 1]);
             a.ozone_absorption[k] = (sigma * ozone_peak_density) as f32;
+            a.water_vapour_absorption[k] = (water_tau[k] / WATER_VAPOUR_SCALE_HEIGHT_M) as f32;
+            a.oxygen_absorption[k] = (oxygen_tau[k] / RAYLEIGH_SCALE_HEIGHT_M) as f32;
             a.solar_irradiance[k] =
                 (0.5 * (t.solar_etr[b] + t.solar_etr[b + 1]) / distance2) as f32;
             for c in 0..3 {
@@ -154,15 +191,43 @@ impl Atmosphere {
         (rayleigh, mie, ozone)
     }
 
+    /// Water-vapour density relative to sea level at height `h` (m).
+    #[inline]
+    pub fn water_vapour_density(h: f32) -> f32 {
+        super::fastmath::exp(-h.max(0.0) / WATER_VAPOUR_SCALE_HEIGHT_M as f32)
+    }
+
     /// Extinction coefficient per band at height `h`, m⁻¹.
     #[inline]
     pub fn extinction(&self, h: f32) -> Bands {
         let (r, m, o) = Atmosphere::densities(h);
+        let w = Atmosphere::water_vapour_density(h);
         std::array::from_fn(|k| {
-            self.rayleigh_scattering[k] * r
+            (self.rayleigh_scattering[k] + self.oxygen_absorption[k]) * r
                 + self.mie_extinction[k] * m
                 + self.ozone_absorption[k] * o
+                + self.water_vapour_absorption[k] * w
         })
+    }
+
+    /// Extinction coefficient of band `k` at height `h`, m⁻¹.
+    #[inline]
+    pub fn extinction_band(&self, h: f32, k: usize) -> f32 {
+        let (r, m, o) = Atmosphere::densities(h);
+        let w = Atmosphere::water_vapour_density(h);
+        (self.rayleigh_scattering[k] + self.oxygen_absorption[k]) * r
+            + self.mie_extinction[k] * m
+            + self.ozone_absorption[k] * o
+            + self.water_vapour_absorption[k] * w
+    }
+
+    /// An upper bound of band `k`'s extinction anywhere (every density at its peak), m⁻¹.
+    pub fn majorant(&self, k: usize) -> f32 {
+        self.rayleigh_scattering[k]
+            + self.oxygen_absorption[k]
+            + self.mie_extinction[k]
+            + self.ozone_absorption[k]
+            + self.water_vapour_absorption[k]
     }
 
     /// Spectral radiance (per band) → linear Rec.709 with Y in cd/m².
@@ -241,8 +306,25 @@ mod tests {
         // Ineichen 2008: T_L = 3.91 e^{0.689} τ + 0.376 ln w + 2.2 at sea level.
         for tau in [0.05, 0.1, 0.3, 0.8] {
             let tl = 3.91 * 0.689f64.exp() * tau + 0.376 * TURBIDITY_WATER_VAPOUR_CM.ln() + 2.2;
-            assert!((aod_550_from_turbidity(tl) - tau).abs() < 1e-12);
+            assert!((aod_550_from_linke_turbidity(tl) - tau).abs() < 1e-12);
         }
-        assert_eq!(aod_550_from_turbidity(1.0), MIN_AOD_550);
+        assert_eq!(aod_550_from_linke_turbidity(1.0), MIN_AOD_550);
+    }
+
+    #[test]
+    fn turbidity_is_preethams_optical_thickness_ratio() {
+        // T = (τ_R + τ_A)/τ_R at 550 nm; Preetham 1999's β = 0.04608 T − 0.04586 (α = 1.3)
+        // gives the same aerosol within 5 % from T = 2 up.
+        assert_eq!(aod_550_from_turbidity(1.0), 0.0);
+        for t in [2.0, 3.0, 5.0, 10.0] {
+            let tau = aod_550_from_turbidity(t);
+            let ratio = (rayleigh_optical_depth(550.0) + tau) / rayleigh_optical_depth(550.0);
+            assert!((ratio - t).abs() < 1e-12);
+            let preetham = (0.04608 * t - 0.04586) * 0.55f64.powf(-1.3);
+            assert!(
+                (tau / preetham - 1.0).abs() < 0.05,
+                "{t}: {tau} vs {preetham}"
+            );
+        }
     }
 }

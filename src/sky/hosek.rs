@@ -22,10 +22,16 @@
 //!   matrix per model, so a pixel costs 10 Perez evaluations (the 320 nm band never reaches
 //!   Velum's first bin) and a 10×3 product.
 //!
-//! The sun is the 2013 solar radiance function: disc-centre spectral radiance from the piecewise
-//! cubic tables (per turbidity and band), times the fifth-order limb-darkening polynomial, whose
-//! disc mean `∫₀¹ P(μ) 2μ dμ = Σ 2cᵢ/(i+2)` turns the centre radiance into the disc-mean radiance
-//! of [`SunLight`]. The fit stops at 720 nm; bins above carry no sun (< 0.05 % of Y). The fit's
+//! The sun is the 2013 solar radiance function: spectral radiance from the piecewise cubic tables
+//! (per turbidity and band) and the fifth-order limb-darkening polynomial `P(μ)` (P(1) = 1).
+//! The authors' code multiplies the two, treating the table as the disc *centre*; but then the
+//! disc delivers only the polynomial's mean `∫₀¹ P(μ) 2μ dμ = Σ 2cᵢ/(i+2)` ≈ 0.8 of the table's
+//! radiance, and at turbidity 1 (no aerosol) the direct normal illuminance comes out 22 % below
+//! Beer–Lambert through the Rayleigh and ozone columns (91 vs 118 klx, sun overhead), while the
+//! table itself is within 4 % of it (114 klx) (`tests/sky_analytic.rs`). Velum therefore reads the table as the disc-**mean** radiance of
+//! [`SunLight`] (so the disc delivers it) and the polynomial as the profile about that mean: the
+//! centre is the table ÷ the mean of `P`. The fit stops at 720 nm; bins above carry no sun
+//! (< 0.05 % of Y). The fit's
 //! disc is 0.51° wide; Velum keeps the radiance and takes the disc's size from the Earth–Sun
 //! distance. The linear limb law drawn by the renderer gets the same centre-to-mean ratio.
 //! The sky radiance scales as 1/r² with the Earth–Sun distance (the fit is for 1 AU); the disc's
@@ -336,7 +342,7 @@ impl HosekWilkie {
         })
     }
 
-    /// Luminance at the centre of the solar disc, cd/m² (the 2013 fit before limb darkening).
+    /// Luminance at the centre of the solar disc, cd/m² (the 2013 table ÷ its limb law's mean).
     pub fn sun_centre_luminance_cdm2(&self) -> f64 {
         self.sun_centre_luminance_cdm2
     }
@@ -544,16 +550,21 @@ fn solar_at(turbidity: f64, elevation_rad: f64, nm: f64) -> (f64, f64) {
     (centre.max(0.0), mean_limb.max(0.0))
 }
 
-/// Disc-centre and disc-mean spectral radiance of the sun on Velum's bins.
+/// Disc-centre and disc-mean spectral radiance of the sun on Velum's bins. The fitted value is
+/// read as the disc **mean** (module doc), so the centre is it divided by the limb law's mean.
 fn solar_disc_spectra(turbidity: f64, elevation_rad: f64) -> (Spectrum, Spectrum) {
     let mut centre = [0.0; BINS];
     let mut mean = [0.0; BINS];
     for i in 0..BINS {
         let nm = spectrum::bin_centre_nm(i);
         if nm <= 720.0 {
-            let (c, m) = solar_at(turbidity, elevation_rad, nm);
-            centre[i] = c;
-            mean[i] = c * m;
+            let (fit, limb_mean) = solar_at(turbidity, elevation_rad, nm);
+            mean[i] = fit;
+            centre[i] = if limb_mean > 0.0 {
+                fit / limb_mean
+            } else {
+                fit
+            };
         }
     }
     (centre, mean)

@@ -11,9 +11,11 @@ pub mod atmosphere;
 pub mod beam;
 pub mod cie;
 pub mod clouds;
+pub mod compare;
 pub mod cube;
 pub mod efficacy;
 pub mod fastmath;
+pub mod gases;
 pub mod hosek;
 pub mod measured;
 pub mod models;
@@ -47,7 +49,7 @@ pub struct SkyConditions {
     pub sun_azimuth_deg: f64,
     /// Earth–Sun distance, AU (scales the extraterrestrial sun by 1/r²).
     pub earth_sun_distance_au: f64,
-    /// Linke-style turbidity as in Preetham and Hosek–Wilkie, 1–10.
+    /// Turbidity as in Preetham and Hosek–Wilkie, (τ_R + τ_A)/τ_R at 550 nm, 1–10.
     pub turbidity: f64,
     /// Aerosol optical depth at 550 nm; when set, the physical model uses it instead of turbidity.
     pub aod_550: Option<f64>,
@@ -59,6 +61,8 @@ pub struct SkyConditions {
     pub altitude_m: f64,
     /// Ozone column, Dobson units.
     pub ozone_du: f64,
+    /// Precipitable water, cm (water-vapour absorption of the physical model).
+    pub precipitable_water_cm: f64,
     /// CIE standard general sky type, 1–15 (model `cie` only).
     pub cie_type: u8,
     /// Measured or wanted global horizontal illuminance, lux: sets the absolute level of models
@@ -83,6 +87,7 @@ impl Default for SkyConditions {
             ground_albedo: 0.2,
             altitude_m: 0.0,
             ozone_du: 300.0,
+            precipitable_water_cm: atmosphere::TURBIDITY_WATER_VAPOUR_CM,
             cie_type: 12,
             horizontal_illuminance_lux: None,
             cloud_cover: 0.0,

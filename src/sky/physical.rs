@@ -18,7 +18,11 @@
 //!    spacing that crowds texels at the horizon): the single-scattering ray march (30 steps,
 //!    quadratic spacing) plus `Ψ·σₛ`, converted to RGB. Depends on the sun.
 //!
-//! Quality mode marches every pixel (40 steps) instead of reading table 3. Sky radiance is
+//! Quality mode marches every pixel (40 steps) instead of reading table 3: per panorama row the
+//! azimuths from the sun 0…π at the panorama's own spacing (the sky is symmetric about the
+//! sun's vertical), with everything that depends on the elevation alone (heights, extinction,
+//! transmittance from the observer) computed once per row ([`PhysicalSky::march_row`]; the
+//! sky-view table is built the same way). Sky radiance is
 //! spectral in 20 bands of 20 nm (380–780 nm) and converted through the CIE 1931 matching
 //! functions, so Y is in cd/m². The sun may stand down to −18° (and lower): twilight comes from
 //! points high in the atmosphere that still see it.
@@ -348,22 +352,30 @@ impl PhysicalSky {
         };
         sky.sun = sky.compute_sun();
         if quality == PhysicalQuality::Lut {
-            sky.sky_view = (0..SKY_VIEW_W * SKY_VIEW_H)
+            let cos_phi: Vec<f32> = (0..SKY_VIEW_W)
+                .map(|i| (std::f32::consts::PI * i as f32 / (SKY_VIEW_W - 1) as f32).cos())
+                .collect();
+            let rows: Vec<Vec<[f32; 3]>> = (0..SKY_VIEW_H)
                 .into_par_iter()
-                .map(|n| {
-                    let (i, j) = (n % SKY_VIEW_W, n / SKY_VIEW_W);
-                    let phi = std::f32::consts::PI * i as f32 / (SKY_VIEW_W - 1) as f32;
+                .map(|j| {
                     let v = j as f32 / (SKY_VIEW_H - 1) as f32;
                     let elevation = std::f32::consts::FRAC_PI_2 * v * v;
-                    let dir = Vec3A::new(
-                        elevation.cos() * phi.cos(),
+                    let mut bands = vec![[0.0f32; NL]; SKY_VIEW_W];
+                    sky.march_row(
                         elevation.sin(),
-                        elevation.cos() * phi.sin(),
+                        elevation.cos(),
+                        &cos_phi,
+                        SKY_VIEW_STEPS,
+                        true,
+                        &mut bands,
                     );
-                    let radiance = sky.march(dir, SKY_VIEW_STEPS);
-                    sky.tables.atmosphere.to_rec709(&radiance)
+                    bands
+                        .iter()
+                        .map(|b| sky.tables.atmosphere.to_rec709(b))
+                        .collect()
                 })
                 .collect();
+            sky.sky_view = rows.concat();
         }
         Ok(sky)
     }
@@ -398,44 +410,88 @@ impl PhysicalSky {
     }
 
     fn march_orders(&self, dir: Vec3A, steps: usize, multiple: bool) -> Bands {
+        let cos_h = (dir.x * dir.x + dir.z * dir.z).sqrt();
+        let cos_phi = if cos_h > 1e-6 { dir.x / cos_h } else { 1.0 };
+        let mut out = [[0.0f32; NL]];
+        self.march_row(dir.y, cos_h, &[cos_phi], steps, multiple, &mut out);
+        out[0]
+    }
+
+    /// Spectral radiance along the local directions of one elevation (sine `sin_h`, cosine
+    /// `cos_h`) at the azimuths from the sun whose cosines are `cos_phi`, into `out`. What
+    /// depends on the elevation only (the ray's heights, densities, extinction, transmittance
+    /// from the observer) is computed once for the row;
+    /// per direction remain the sun's angle at each step and two table lookups.
+    pub fn march_row(
+        &self,
+        sin_h: f32,
+        cos_h: f32,
+        cos_phi: &[f32],
+        steps: usize,
+        multiple: bool,
+        out: &mut [Bands],
+    ) {
+        struct Step {
+            t: f32,
+            y: f32,
+            rp: f32,
+            /// throughput · ∫ e^{−σt} dt · σ_s for Rayleigh and Mie.
+            wr: Bands,
+            wm: Bands,
+        }
         let atm = &self.tables.atmosphere;
         let r0 = self.observer_radius_m;
-        let origin = Vec3A::new(0.0, r0, 0.0);
-        let mu = dir.y;
-        let t_max = distance_to_ground(r0, mu).unwrap_or_else(|| distance_to_top(r0, mu));
-        let nu = dir.dot(self.sun_local);
-        let (pr, pm) = (rayleigh_phase(nu), mie_phase(nu));
-        let mut radiance = [0.0f32; NL];
+        let t_max = distance_to_ground(r0, sin_h).unwrap_or_else(|| distance_to_top(r0, sin_h));
         let mut throughput = [1.0f32; NL];
-        for (t, dt) in quadratic_steps(t_max, steps) {
-            let p = origin + dir * t;
-            let rp = p.length();
-            let h = rp - GROUND_RADIUS_M as f32;
-            let (dr, dm, _) = Atmosphere::densities(h);
-            let ext = atm.extinction(h);
-            let mu_sp = p.dot(self.sun_local) / rp;
-            let tsun = self.tables.sun_transmittance(rp, mu_sp);
-            let psi = if multiple {
-                self.tables.multiple_scattering_lookup(rp, mu_sp)
-            } else {
-                [0.0; NL]
-            };
-            for k in 0..NL {
-                let sr = atm.rayleigh_scattering[k] * dr;
-                let sm = atm.mie_scattering[k] * dm;
-                let source =
-                    atm.solar_irradiance[k] * tsun[k] * (sr * pr + sm * pm) + psi[k] * (sr + sm);
-                let step_t = exp(-ext[k] * dt);
-                let integral = if ext[k] > 0.0 {
-                    (1.0 - step_t) / ext[k]
+        let row: Vec<Step> = quadratic_steps(t_max, steps)
+            .map(|(t, dt)| {
+                let y = r0 + sin_h * t;
+                let ct = cos_h * t;
+                let rp = (ct * ct + y * y).sqrt();
+                let h = rp - GROUND_RADIUS_M as f32;
+                let (dr, dm, _) = Atmosphere::densities(h);
+                let ext = atm.extinction(h);
+                let mut wr = [0.0f32; NL];
+                let mut wm = [0.0f32; NL];
+                for k in 0..NL {
+                    let step_t = exp(-ext[k] * dt);
+                    let integral = if ext[k] > 0.0 {
+                        (1.0 - step_t) / ext[k]
+                    } else {
+                        dt
+                    };
+                    let w = throughput[k] * integral;
+                    wr[k] = w * atm.rayleigh_scattering[k] * dr;
+                    wm[k] = w * atm.mie_scattering[k] * dm;
+                    throughput[k] *= step_t;
+                }
+                Step { t, y, rp, wr, wm }
+            })
+            .collect();
+        let (cos_e, sin_e) = (self.sun_local.x, self.sun_local.y);
+        for (o, &cp) in out.iter_mut().zip(cos_phi) {
+            let nu = (cos_h * cp * cos_e + sin_h * sin_e).clamp(-1.0, 1.0);
+            let (pr, pm) = (rayleigh_phase(nu), mie_phase(nu));
+            let mut radiance = [0.0f32; NL];
+            for st in &row {
+                let mu_sp = (cos_h * cp * st.t * cos_e + st.y * sin_e) / st.rp;
+                let tsun = self.tables.sun_transmittance(st.rp, mu_sp);
+                if multiple {
+                    let psi = self.tables.multiple_scattering_lookup(st.rp, mu_sp);
+                    for k in 0..NL {
+                        let sun = atm.solar_irradiance[k] * tsun[k];
+                        radiance[k] +=
+                            st.wr[k] * (sun * pr + psi[k]) + st.wm[k] * (sun * pm + psi[k]);
+                    }
                 } else {
-                    dt
-                };
-                radiance[k] += throughput[k] * source * integral;
-                throughput[k] *= step_t;
+                    for k in 0..NL {
+                        let sun = atm.solar_irradiance[k] * tsun[k];
+                        radiance[k] += sun * (st.wr[k] * pr + st.wm[k] * pm);
+                    }
+                }
             }
+            *o = radiance;
         }
-        radiance
     }
 
     /// World direction → local frame (y up, sun along +x).
@@ -481,6 +537,13 @@ fn validate(c: &SkyConditions) -> Result<(), SkyError> {
     range("altitude_m", c.altitude_m, 0.0, 15_000.0, "0..=15000 m")?;
     range("ozone_du", c.ozone_du, 0.0, 1000.0, "0..=1000 DU")?;
     range(
+        "precipitable_water_cm",
+        c.precipitable_water_cm,
+        0.0,
+        10.0,
+        "0..=10 cm",
+    )?;
+    range(
         "sun_elevation_deg",
         c.sun_elevation_deg,
         -90.0,
@@ -513,7 +576,8 @@ impl SkyModel for PhysicalSky {
     }
 
     /// LUT mode: the sky-view table's two rows for this elevation are blended once, then each
-    /// pixel is a 1-D lookup by its azimuth from the sun (no trigonometry per pixel).
+    /// pixel is a 1-D lookup by its azimuth from the sun (no trigonometry per pixel). Quality
+    /// mode: the same lookup in a row marched at the panorama's azimuth spacing ([`Self::march_row`]).
     fn radiance_row(
         &self,
         sin_h: f32,
@@ -522,27 +586,44 @@ impl SkyModel for PhysicalSky {
         cos_az: &[f32],
         out: &mut [[f32; 3]],
     ) {
-        if self.quality == PhysicalQuality::Quality {
-            for ((o, s), c) in out.iter_mut().zip(sin_az).zip(cos_az) {
-                *o = self.radiance(Vec3::new(cos_h * s, sin_h, -cos_h * c));
-            }
-            return;
-        }
-        let elevation = sin_h.clamp(0.0, 1.0).asin();
-        let y = ((elevation / std::f32::consts::FRAC_PI_2).sqrt() * (SKY_VIEW_H - 1) as f32)
-            .clamp(0.0, (SKY_VIEW_H - 1) as f32);
-        let y0 = y.floor() as usize;
-        let y1 = (y0 + 1).min(SKY_VIEW_H - 1);
-        let fy = y - y0 as f32;
-        let row: Vec<[f32; 3]> = (0..SKY_VIEW_W)
-            .map(|i| {
-                let (a, b) = (
-                    self.sky_view[y0 * SKY_VIEW_W + i],
-                    self.sky_view[y1 * SKY_VIEW_W + i],
-                );
-                std::array::from_fn(|c| a[c] * (1.0 - fy) + b[c] * fy)
-            })
-            .collect();
+        let row: Vec<[f32; 3]> = if self.quality == PhysicalQuality::Quality {
+            // The sky is symmetric about the sun's vertical: march the row's azimuths from the
+            // sun 0…π at the panorama's own azimuth spacing, then interpolate each pixel.
+            let n = (out.len() / 2 + 1).max(2);
+            let cos_phi: Vec<f32> = (0..n)
+                .map(|i| (std::f32::consts::PI * i as f32 / (n - 1) as f32).cos())
+                .collect();
+            let mut bands = vec![[0.0f32; NL]; n];
+            self.march_row(
+                sin_h.max(0.0),
+                cos_h,
+                &cos_phi,
+                QUALITY_STEPS,
+                true,
+                &mut bands,
+            );
+            bands
+                .iter()
+                .map(|b| self.tables.atmosphere.to_rec709(b))
+                .collect()
+        } else {
+            let elevation = sin_h.clamp(0.0, 1.0).asin();
+            let y = ((elevation / std::f32::consts::FRAC_PI_2).sqrt() * (SKY_VIEW_H - 1) as f32)
+                .clamp(0.0, (SKY_VIEW_H - 1) as f32);
+            let y0 = y.floor() as usize;
+            let y1 = (y0 + 1).min(SKY_VIEW_H - 1);
+            let fy = y - y0 as f32;
+            (0..SKY_VIEW_W)
+                .map(|i| {
+                    let (a, b) = (
+                        self.sky_view[y0 * SKY_VIEW_W + i],
+                        self.sky_view[y1 * SKY_VIEW_W + i],
+                    );
+                    std::array::from_fn(|c| a[c] * (1.0 - fy) + b[c] * fy)
+                })
+                .collect()
+        };
+        let last = row.len() - 1;
         let s = self.conditions.sun_direction;
         let horizontal = (s.x * s.x + s.z * s.z).sqrt();
         // Sun azimuth's sine and cosine in the panorama's convention d = (cos h sin A, ·, −cos h cos A).
@@ -551,12 +632,12 @@ impl SkyModel for PhysicalSky {
         } else {
             (0.0, 1.0)
         };
-        let scale = (SKY_VIEW_W - 1) as f32 / std::f32::consts::PI;
+        let scale = last as f32 / std::f32::consts::PI;
         for ((o, sa), ca) in out.iter_mut().zip(sin_az).zip(cos_az) {
             let cos_phi = (ca * cos_sa + sa * sin_sa).clamp(-1.0, 1.0);
             let x = super::fastmath::acos(cos_phi) * scale;
-            let x0 = (x as usize).min(SKY_VIEW_W - 1);
-            let x1 = (x0 + 1).min(SKY_VIEW_W - 1);
+            let x0 = (x as usize).min(last);
+            let x1 = (x0 + 1).min(last);
             let fx = x - x0 as f32;
             let (a, b) = (row[x0], row[x1]);
             *o = std::array::from_fn(|c| a[c] * (1.0 - fx) + b[c] * fx);
@@ -580,6 +661,10 @@ impl SkyModel for PhysicalSky {
         m.number("aod_550", self.tables.atmosphere.aod_550);
         m.number("angstrom_alpha", self.conditions.angstrom_alpha);
         m.number("ozone_du", self.conditions.ozone_du);
+        m.number(
+            "precipitable_water_cm",
+            self.conditions.precipitable_water_cm,
+        );
         m.number("ground_albedo", self.conditions.ground_albedo);
         m.number("altitude_m", self.conditions.altitude_m);
     }

@@ -3,8 +3,8 @@
 //! (`velum tradeoff`, tests). Offline: minutes at low resolution.
 //!
 //! Method: per path one wavelength band chosen uniformly (estimates are per band and weighted by
-//! the band count); free flights by delta tracking against the band's majorant (the extinction of
-//! air and aerosol at sea level plus ozone at its peak — an upper bound everywhere); at a real
+//! the band count); free flights by delta tracking against the band's majorant (every absorber and
+//! scatterer at its peak density, an upper bound everywhere); at a real
 //! collision the throughput takes the single-scattering albedo, next-event estimation adds the
 //! sun (`E_λ · phase · T`, with `T` by a 96-step quadrature of the optical depth towards the sun,
 //! zero when the planet is in the way), and the new direction is sampled from the phase function
@@ -110,7 +110,7 @@ impl ReferenceSky {
         let mut depth = 0.0;
         for (t, dt) in super::physical::quadratic_steps(t_max, 96) {
             let h = (p + self.sun * t).length() - rg;
-            depth += self.atmosphere.extinction(h)[k] * dt;
+            depth += self.atmosphere.extinction_band(h, k) * dt;
         }
         (-depth).exp()
     }
@@ -124,8 +124,7 @@ impl ReferenceSky {
         let mut sum = [0.0f64; NL];
         for _ in 0..self.settings.paths {
             let k = ((rng.next() * NL as f32) as usize).min(NL - 1);
-            let majorant =
-                atm.rayleigh_scattering[k] + atm.mie_extinction[k] + atm.ozone_absorption[k];
+            let majorant = atm.majorant(k);
             let mut p = Vec3A::new(0.0, self.observer_radius_m, 0.0);
             let mut d = dir;
             let mut throughput = NL as f32;
@@ -151,10 +150,7 @@ impl ReferenceSky {
                         break false;
                     }
                     let h = (p + d * t).length() - rg;
-                    let (dr, dm, doz) = Atmosphere::densities(h);
-                    let sigma_t = atm.rayleigh_scattering[k] * dr
-                        + atm.mie_extinction[k] * dm
-                        + atm.ozone_absorption[k] * doz;
+                    let sigma_t = atm.extinction_band(h, k);
                     if rng.next() * majorant < sigma_t {
                         break true;
                     }
@@ -185,10 +181,10 @@ impl ReferenceSky {
                 } else {
                     p += d * t;
                     let h = p.length() - rg;
-                    let (dr, dm, doz) = Atmosphere::densities(h);
+                    let (dr, dm, _) = Atmosphere::densities(h);
                     let sr = atm.rayleigh_scattering[k] * dr;
                     let sm = atm.mie_scattering[k] * dm;
-                    let st = sr + atm.mie_extinction[k] * dm + atm.ozone_absorption[k] * doz;
+                    let st = atm.extinction_band(h, k);
                     throughput *= (sr + sm) / st;
                     let rayleigh = rng.next() * (sr + sm) < sr;
                     let nu = d.dot(self.sun);

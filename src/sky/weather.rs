@@ -38,7 +38,7 @@ pub struct Weather {
     pub description: String,
     /// Sky model name (`physical`, `hosek`, `hosek-spectral`, `preetham`, `cie`).
     pub model: Option<String>,
-    /// Linke turbidity, 1–10.
+    /// Turbidity as in Preetham/Hosek, 1–10.
     pub turbidity: Option<f64>,
     /// Aerosol optical depth at 550 nm.
     pub aod: Option<f64>,
