@@ -1,5 +1,6 @@
 //! The physical sky against physics: Beer–Lambert, the luminous solar constant, published
 //! daylight figures, twilight, symmetry, extremes.
+#![allow(clippy::needless_range_loop)]
 
 use glam::Vec3;
 use velum::sky::physical::{PhysicalQuality, PhysicalSky};
