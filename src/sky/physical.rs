@@ -144,6 +144,38 @@ impl AtmosphereTables {
         t.map(|v| v * visible)
     }
 
+    /// [`Self::sun_transmittance`] at a radius prepared by [`at_radius`] (the ray march calls it
+    /// for every direction of a row at the same radii).
+    fn sun_transmittance_at(&self, a: &AtRadius, mu_s: f32) -> Bands {
+        let half = 0.004_65f32;
+        let visible = ((mu_s - a.horizon + half) / (2.0 * half)).clamp(0.0, 1.0);
+        if visible <= 0.0 {
+            return [0.0; NL];
+        }
+        let visible = visible * visible * (3.0 - 2.0 * visible);
+        let mu = mu_s.max(a.horizon + 1e-4);
+        let d = distance_to_top(a.r, mu);
+        let x_mu = if a.d_max > a.d_min {
+            ((d - a.d_min) / (a.d_max - a.d_min)).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        let t = bilinear(
+            &self.transmittance,
+            TRANSMITTANCE_W,
+            TRANSMITTANCE_H,
+            x_mu * (TRANSMITTANCE_W - 1) as f32,
+            a.transmittance_y,
+        );
+        t.map(|v| v * visible)
+    }
+
+    /// [`Self::multiple_scattering_lookup`] at a prepared radius.
+    fn multiple_scattering_at_radius(&self, a: &AtRadius, mu_s: f32) -> Bands {
+        let x = (mu_s * 0.5 + 0.5) * MS_SIZE as f32 - 0.5;
+        bilinear(&self.multiple_scattering, MS_SIZE, MS_SIZE, x, a.ms_y)
+    }
+
     fn transmittance_lookup(&self, r: f32, mu: f32) -> Bands {
         let (x_mu, x_r) = transmittance_r_mu_to_uv(r, mu);
         bilinear(
@@ -155,6 +187,7 @@ impl AtmosphereTables {
         )
     }
 
+    #[cfg(test)]
     fn multiple_scattering_lookup(&self, r: f32, mu_s: f32) -> Bands {
         let x = (mu_s * 0.5 + 0.5) * MS_SIZE as f32 - 0.5;
         let y = (r - GROUND_RADIUS_M as f32) / (TOP_RADIUS_M - GROUND_RADIUS_M) as f32
@@ -232,6 +265,36 @@ impl AtmosphereTables {
             let f = (transfer[k] / count).min(0.99);
             l2 / (1.0 - f)
         })
+    }
+}
+
+/// What the table lookups need of one radius.
+#[derive(Debug, Clone, Copy)]
+struct AtRadius {
+    r: f32,
+    /// Cosine of the zenith angle of the geometric horizon.
+    horizon: f32,
+    d_min: f32,
+    d_max: f32,
+    /// Row coordinate in the transmittance table.
+    transmittance_y: f32,
+    /// Row coordinate in the multiple-scattering table.
+    ms_y: f32,
+}
+
+fn at_radius(r: f32) -> AtRadius {
+    let (rg, rt) = (GROUND_RADIUS_M as f32, TOP_RADIUS_M as f32);
+    let horizon = -safe_sqrt(1.0 - (rg / r).powi(2));
+    let rc = r.clamp(rg, rt);
+    let h = safe_sqrt(rt * rt - rg * rg);
+    let rho = safe_sqrt(rc * rc - rg * rg);
+    AtRadius {
+        r: rc,
+        horizon,
+        d_min: rt - rc,
+        d_max: rho + h,
+        transmittance_y: (rho / h).clamp(0.0, 1.0) * (TRANSMITTANCE_H - 1) as f32,
+        ms_y: (r - rg) / (rt - rg) * MS_SIZE as f32 - 0.5,
     }
 }
 
@@ -435,6 +498,7 @@ impl PhysicalSky {
             t: f32,
             y: f32,
             rp: f32,
+            at: AtRadius,
             /// throughput · ∫ e^{−σt} dt · σ_s for Rayleigh and Mie.
             wr: Bands,
             wm: Bands,
@@ -465,7 +529,14 @@ impl PhysicalSky {
                     wm[k] = w * atm.mie_scattering[k] * dm;
                     throughput[k] *= step_t;
                 }
-                Step { t, y, rp, wr, wm }
+                Step {
+                    t,
+                    y,
+                    rp,
+                    at: at_radius(rp),
+                    wr,
+                    wm,
+                }
             })
             .collect();
         let (cos_e, sin_e) = (self.sun_local.x, self.sun_local.y);
@@ -475,9 +546,9 @@ impl PhysicalSky {
             let mut radiance = [0.0f32; NL];
             for st in &row {
                 let mu_sp = (cos_h * cp * st.t * cos_e + st.y * sin_e) / st.rp;
-                let tsun = self.tables.sun_transmittance(st.rp, mu_sp);
+                let tsun = self.tables.sun_transmittance_at(&st.at, mu_sp);
                 if multiple {
-                    let psi = self.tables.multiple_scattering_lookup(st.rp, mu_sp);
+                    let psi = self.tables.multiple_scattering_at_radius(&st.at, mu_sp);
                     for k in 0..NL {
                         let sun = atm.solar_irradiance[k] * tsun[k];
                         radiance[k] +=
@@ -667,5 +738,41 @@ impl SkyModel for PhysicalSky {
         );
         m.number("ground_albedo", self.conditions.ground_albedo);
         m.number("altitude_m", self.conditions.altitude_m);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn prepared_radius_lookups_equal_the_direct_ones() {
+        let c = SkyConditions::default();
+        let tables = AtmosphereTables::new(Atmosphere::new(&c));
+        for r in [
+            GROUND_RADIUS_M as f32 + 1.0,
+            GROUND_RADIUS_M as f32 + 3_000.0,
+            GROUND_RADIUS_M as f32 + 40_000.0,
+            TOP_RADIUS_M as f32 - 10.0,
+        ] {
+            let a = at_radius(r);
+            for mu in [-0.3f32, -0.05, 0.0, 0.01, 0.2, 0.7, 1.0] {
+                let (t1, t2) = (
+                    tables.sun_transmittance(r, mu),
+                    tables.sun_transmittance_at(&a, mu),
+                );
+                let (m1, m2) = (
+                    tables.multiple_scattering_lookup(r, mu),
+                    tables.multiple_scattering_at_radius(&a, mu),
+                );
+                for k in 0..NL {
+                    assert!((t1[k] - t2[k]).abs() <= 1e-6 * t1[k].max(1e-3), "{r} {mu}");
+                    assert!(
+                        (m1[k] - m2[k]).abs() <= 1e-6 * m1[k].abs().max(1e-9),
+                        "{r} {mu}"
+                    );
+                }
+            }
+        }
     }
 }
