@@ -23,3 +23,4 @@ pub mod site;
 pub mod sky;
 pub mod sun;
 pub mod time;
+pub mod tradeoff;

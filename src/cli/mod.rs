@@ -13,6 +13,7 @@ pub mod shade;
 pub mod sites;
 pub mod sun;
 pub mod tonemap;
+pub mod tradeoff;
 
 use anyhow::{Result, bail};
 use chrono::{DateTime, NaiveDate, Utc};
@@ -59,6 +60,8 @@ pub enum Command {
     Illuminance(Box<bake::IlluminanceArgs>),
     /// Fraction of a region in direct sun and its mean illuminance over a day, per hypothesis.
     ShadeStudy(Box<shade::ShadeArgs>),
+    /// Speed/accuracy report of every stage: each knob swept, scored, timed (report.md, CSV, plots).
+    Tradeoff(Box<tradeoff::TradeoffArgs>),
 }
 
 /// Where: a preset site, optionally overridden, or a bare latitude/longitude.
@@ -187,5 +190,6 @@ pub fn run() -> Result<()> {
         Command::Bake(args) => bake::run_bake(&args),
         Command::Illuminance(args) => bake::run_illuminance(&args),
         Command::ShadeStudy(args) => shade::run(&args),
+        Command::Tradeoff(args) => tradeoff::run(&args),
     }
 }

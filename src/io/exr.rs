@@ -54,6 +54,26 @@ pub enum ExrPrecision {
     F16 { scale: f32 },
 }
 
+/// Largest finite half float.
+pub const F16_MAX: f32 = 65504.0;
+
+/// The scale for half-float output of `pixels`: the largest power of two that keeps the
+/// brightest finite sample at or below [`F16_MAX`], so a 1.6·10⁹ cd/m² sun is scaled down
+/// instead of clipped (and a dim image scaled up, away from the subnormals); a power of two
+/// makes the scaling itself exact. 1 for an all-black image.
+pub fn f16_scale_for(pixels: &[[f32; 3]]) -> f32 {
+    let max = pixels
+        .iter()
+        .flatten()
+        .filter(|v| v.is_finite())
+        .fold(0.0f32, |m, v| m.max(v.abs()));
+    if max <= 0.0 {
+        return 1.0;
+    }
+    let exponent = (f64::from(F16_MAX) / f64::from(max)).log2().floor();
+    2f64.powf(exponent.clamp(-126.0, 126.0)) as f32
+}
+
 /// An RGB image read from EXR, with its Velum metadata.
 #[derive(Debug, Clone)]
 pub struct ExrImage {

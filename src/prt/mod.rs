@@ -18,6 +18,7 @@ pub mod format;
 pub mod offset;
 pub mod relight;
 pub mod sampling;
+pub mod unshadowable;
 
 use std::time::Instant;
 
@@ -158,11 +159,15 @@ pub fn compute(mesh: &Mesh, options: &PrtOptions) -> Result<(Transfer, PrtReport
         _ => 0,
     };
     let nv = mesh.positions.len();
-    // Which vertices get rays.
+    // Which vertices get rays (auto: receivers that something can shadow).
+    let unshadowable = match options.transfer {
+        TransferKind::Auto => unshadowable::unshadowable_vertices(mesh),
+        _ => Vec::new(),
+    };
     let shadowed: Vec<bool> = (0..nv)
         .map(|v| match options.transfer {
             TransferKind::Duo => false,
-            TransferKind::Auto => mesh.role(v) == Role::Receiver,
+            TransferKind::Auto => mesh.role(v) == Role::Receiver && !unshadowable[v],
             TransferKind::Dsr | TransferKind::Dsi => true,
         })
         .collect();
