@@ -112,6 +112,8 @@ fn quick_report_is_complete_and_obeys_the_physics() {
     falls(&series(&rows, "bake", "sun samples"), 2.0, "bake sun samples");
     falls(&series(&rows, "bake", "sky samples"), 2.0, "bake sky samples");
     falls(&series(&rows, "bake", "bounces"), 1.5, "bake bounces");
+    // Finer texels resolve the shadow edges (8× the density: error down at least ×1.5).
+    falls(&series(&rows, "bake", "texel density (sun layer)"), 1.5, "bake texel density");
     // Merge: a span that reaches the sun (EV 30) beats one that stops at EV 12.
     falls(&series(&rows, "merge", "2-EV spacing from EV 10"), 1.5, "merge span");
 }

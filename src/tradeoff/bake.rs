@@ -1,9 +1,10 @@
 //! Bake stage: texel density, sun and sky samples and bounces against a high-sample reference
 //! at sensor points (receiver triangle centroids, face normals), with the bake's time.
 //!
-//! * `texel density`: the lightmap itself, read at each sensor's nearest texel of the same
-//!   orientation (what a viewer shows), total irradiance, against the reference computed at
-//!   the sensor point.
+//! * `texel density (sun layer)`: the lightmap itself, read at the texel nearest each sensor on
+//!   its own triangle (what a viewer shows), against the reference computed at the sensor
+//!   point; the direct-sun layer, whose shadow edges are what density resolves (the sky and
+//!   bounce layers vary slowly, and their sample noise would hide the trend).
 //! * `sun samples`, `sky samples`: that layer at the sensor points by the baker's own
 //!   functions ([`irradiance_at_points`]) against the reference's same layer (penumbra noise,
 //!   sky-visibility noise).
@@ -13,6 +14,8 @@
 //! Error: relative RMS of irradiance luminance (lux) over the sensors. Time: one whole bake
 //! (atlas, texels, BVH and every layer) at that setting. The sun is low in the north-north-west
 //! so the wall across the bowl's mouth throws a penumbra over the floor and the first tiers.
+
+use glam::Vec3;
 
 use super::score::relative_rms;
 use super::{Row, Stage, StageReport, TradeoffError, TradeoffOptions};
@@ -28,41 +31,66 @@ fn err(e: impl std::fmt::Display) -> TradeoffError {
     TradeoffError::stage(Stage::Bake, e)
 }
 
-/// Every `stride`-th receiver triangle's centroid and face normal.
-pub fn sensors(mesh: &Mesh, count: usize) -> Vec<Point> {
-    let receivers: Vec<&[u32; 3]> = mesh
-        .triangles
-        .iter()
-        .filter(|t| mesh.role(t[0] as usize) == Role::Receiver)
-        .collect();
-    let stride = (receivers.len() / count.max(1)).max(1);
-    receivers
-        .iter()
-        .step_by(stride)
-        .map(|t| {
-            let [a, b, c] = t.map(|i| mesh.positions[i as usize]);
-            Point {
-                position: (a + b + c) / 3.0,
-                normal: crate::bake::atlas::face_normal(&mesh.positions, &mesh.normals, **t),
-            }
-        })
-        .collect()
+/// Radical inverse of `k` in base `b` (Halton).
+fn radical_inverse(mut k: usize, b: usize) -> f32 {
+    let (mut f, mut r) = (1.0f64, 0.0f64);
+    while k > 0 {
+        f /= b as f64;
+        r += f * (k % b) as f64;
+        k /= b;
+    }
+    r as f32
 }
 
-/// Total irradiance luminance of the nearest texel facing like `p`.
-fn lightmap_at(scene: &BakeScene, maps: &Lightmaps, total: &[[f32; 3]], p: &Point) -> f64 {
-    let mut best = (f32::INFINITY, 0.0);
+/// `count` sensor points spread uniformly by area over the receivers (stratified over the
+/// cumulative area, Halton within each triangle), with face normals and triangle indices, so
+/// the RMS over them is an area average.
+pub fn sensors(mesh: &Mesh, count: usize) -> (Vec<Point>, Vec<u32>) {
+    let receivers: Vec<usize> = (0..mesh.triangles.len())
+        .filter(|&k| mesh.role(mesh.triangles[k][0] as usize) == Role::Receiver)
+        .collect();
+    let corners = |k: usize| mesh.triangles[k].map(|i| mesh.positions[i as usize]);
+    let mut cumulative = Vec::with_capacity(receivers.len());
+    let mut total = 0.0f64;
+    for &k in &receivers {
+        let [a, b, c] = corners(k);
+        total += f64::from((b - a).cross(c - a).length()) / 2.0;
+        cumulative.push(total);
+    }
+    (0..count)
+        .filter_map(|s| {
+            let u = (s as f64 + 0.5) / count as f64 * total;
+            let pick = cumulative.partition_point(|&c| c < u).min(receivers.len().checked_sub(1)?);
+            let k = receivers[pick];
+            let [a, b, c] = corners(k);
+            let (r1, r2) = (radical_inverse(s + 1, 2).sqrt(), radical_inverse(s + 1, 3));
+            let p = Point {
+                position: a * (1.0 - r1) + b * (r1 * (1.0 - r2)) + c * (r1 * r2),
+                normal: crate::bake::atlas::face_normal(&mesh.positions, &mesh.normals, mesh.triangles[k]),
+            };
+            Some((p, k as u32))
+        })
+        .unzip()
+}
+
+/// Luminance of `layer` at the texel nearest to sensor `p` on the sensor's own triangle (what
+/// a viewer samples there), or, where that triangle got no texel of its own, at the nearest
+/// texel facing the same way.
+fn lightmap_at(scene: &BakeScene, layer: &[[f32; 3]], p: &Point, triangle: u32) -> f64 {
+    let mut own = (f32::INFINITY, None);
+    let mut any = (f32::INFINITY, None);
     for t in &scene.texels.texels {
-        if t.normal.dot(p.normal) < 0.9 {
-            continue;
-        }
         let d = t.position.distance_squared(p.position);
-        if d < best.0 {
-            best = (d, f64::from(luminance(total[t.pixel as usize])));
+        if t.triangle == triangle && d < own.0 {
+            own = (d, Some(t.pixel));
+        }
+        if t.normal.dot(p.normal) >= 0.9 && d < any.0 {
+            any = (d, Some(t.pixel));
         }
     }
-    debug_assert_eq!(total.len(), maps.width * maps.height);
-    best.1
+    own.1
+        .or(any.1)
+        .map_or(0.0, |px| f64::from(luminance(layer[px as usize])))
 }
 
 /// Measures the bake stage.
@@ -88,7 +116,7 @@ pub fn measure(options: &TradeoffOptions) -> Result<StageReport, TradeoffError> 
         panorama: probe.panorama,
         sun: probe.sun,
     };
-    let points = sensors(&mesh, if q { 40 } else { 200 });
+    let (points, sensor_triangles) = sensors(&mesh, if q { 600 } else { 3000 });
     let density = |t: f32| AtlasOptions {
         texels_per_m: t,
         ..AtlasOptions::default()
@@ -120,6 +148,16 @@ pub fn measure(options: &TradeoffOptions) -> Result<StageReport, TradeoffError> 
         &points,
         Some(&ref_maps),
     );
+    // Sensors a viewer can see: those that receive at least 1 % of the open sky's horizontal
+    // irradiance. Points in the closed cavities under the seating (the floor and wall run on
+    // behind the tiers) are dark in every bake and would only measure light leaking.
+    let e_open = f64::from(luminance(light.panorama.irradiance_on(Vec3::Y).map(|c| c as f32)));
+    let seen: Vec<usize> = (0..points.len())
+        .filter(|&k| f64::from(luminance(reference[k][1])) > 0.01 * e_open)
+        .collect();
+    let points: Vec<Point> = seen.iter().map(|&k| points[k]).collect();
+    let sensor_triangles: Vec<u32> = seen.iter().map(|&k| sensor_triangles[k]).collect();
+    let reference: Vec<[[f32; 3]; 3]> = seen.iter().map(|&k| reference[k]).collect();
     let layer = |v: &[[[f32; 3]; 3]], k: Option<usize>| -> Vec<f64> {
         v.iter()
             .map(|l| {
@@ -157,16 +195,20 @@ pub fn measure(options: &TradeoffOptions) -> Result<StageReport, TradeoffError> 
         extra: vec![("texels", texels as f64)],
     };
     let densities: &[f32] = if q { &[0.25, 0.5, 1.0, 2.0] } else { &[0.25, 0.5, 1.0, 2.0, 4.0, 8.0] };
+    let ref_sun = layer(&reference, Some(0));
     for &t in densities {
         let (scene, maps, s) = timed_bake(t, &mid)?;
-        let total = maps.total();
-        let got: Vec<f64> = points.iter().map(|p| lightmap_at(&scene, &maps, &total, p)).collect();
+        let got: Vec<f64> = points
+            .iter()
+            .zip(&sensor_triangles)
+            .map(|(p, k)| lightmap_at(&scene, &maps.sun, p, *k))
+            .collect();
         rows.push(row(
-            "texel density",
+            "texel density (sun layer)",
             format!("texels_per_m={t}"),
             f64::from(t),
             s,
-            relative_rms(&got, &ref_total),
+            relative_rms(&got, &ref_sun),
             scene.texels.texels.len(),
         ));
     }
@@ -210,7 +252,7 @@ pub fn measure(options: &TradeoffOptions) -> Result<StageReport, TradeoffError> 
     Ok(StageReport {
         stage: Stage::Bake,
         reference: format!(
-            "{} sensor points ({sensors_lit} in direct sun) on the receivers of a {}-triangle \
+            "{} sensor points ({sensors_lit} in direct sun) on the visible receivers of a {}-triangle \
              scene, sun {el}° high at azimuth {az}°; reference: {} sun, {} sky, {} bounce \
              samples, 3 bounces, {ref_density} texels/m; others at 64/256/64, 1 bounce, 1 texel/m \
              unless swept; time is a whole bake",

@@ -82,7 +82,11 @@ fn draw<'a>(stage: &StageReport, buf: &'a mut [u8]) -> Result<(), Box<dyn std::e
     chart
         .configure_mesh()
         .x_desc("time per run (s)")
-        .y_desc(format!("error vs reference (fraction; 0 drawn at {lo:.0e})"))
+        .y_desc(if rows.iter().any(|r| r.error <= 0.0) {
+            format!("error vs reference (fraction; 0 drawn at {lo:.0e})")
+        } else {
+            "error vs reference (fraction)".to_string()
+        })
         .axis_desc_style(("sans-serif", 18))
         .label_style(("sans-serif", 15))
         .x_label_formatter(&|v| format!("{v:.0e}"))
@@ -91,12 +95,10 @@ fn draw<'a>(stage: &StageReport, buf: &'a mut [u8]) -> Result<(), Box<dyn std::e
     let series = super::report::series_of(stage);
     for (k, name) in series.iter().enumerate() {
         let color = Palette99::pick(k).to_rgba();
-        let mut pts: Vec<(f64, f64)> = rows
-            .iter()
-            .filter(|r| &r.series == name)
-            .map(point)
-            .collect();
-        pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+        // Joined in knob order, so a line reads as the sweep.
+        let mut in_series: Vec<&Row> = rows.iter().filter(|r| &r.series == name).collect();
+        in_series.sort_by(|a, b| a.knob_value.total_cmp(&b.knob_value));
+        let pts: Vec<(f64, f64)> = in_series.into_iter().map(point).collect();
         chart
             .draw_series(LineSeries::new(pts.clone(), color.stroke_width(2)))?
             .label(name.as_str())

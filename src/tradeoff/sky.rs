@@ -85,7 +85,7 @@ fn err(e: impl std::fmt::Display) -> TradeoffError {
 pub fn measure(options: &TradeoffOptions) -> Result<StageReport, TradeoffError> {
     let q = options.quick;
     let c = conditions();
-    let (ref_width, ref_paths) = if q { (16, 1024) } else { (64, 16_384) };
+    let (ref_width, ref_paths) = if q { (16, 4096) } else { (32, 65_536) };
     let timing_width = if q { 128 } else { 512 };
     let min_s = if q { 0.02 } else { 0.3 };
     let reference_sky = |paths: usize, seed: u64| {
@@ -102,6 +102,10 @@ pub fn measure(options: &TradeoffOptions) -> Result<StageReport, TradeoffError> 
     let reference_pano = render_sky(&reference_sky(ref_paths, 1), ref_width).map_err(err)?;
     let reference_s = t0.elapsed().as_secs_f64();
     let reference = upper(&reference_pano);
+    // The reference's own Monte Carlo noise: a second run with another seed.
+    let twin = upper(&render_sky(&reference_sky(ref_paths, 3), ref_width).map_err(err)?);
+    let noise =
+        relative_rmse_luminance(&twin.rgb, &reference.rgb, &reference.weight) / 2f64.sqrt();
     let e_ref = horizontal_illuminance(&reference.rgb, &reference.sin_h, &reference.weight);
     let mut rows = Vec::new();
     let mut notes = Vec::new();
@@ -204,6 +208,11 @@ pub fn measure(options: &TradeoffOptions) -> Result<StageReport, TradeoffError> 
             extra: vec![("fine_width", fine_width as f64)],
         });
     }
+    notes.push(format!(
+        "The reference's own noise (two seeds, RMSE/√2): {:.1} % — no model can be scored \
+         below it, so recommendations tighter than that are not meaningful here.",
+        noise * 100.0
+    ));
     notes.push(format!(
         "Reference: {ref_paths} paths per pixel at {ref_width}×{} took {reference_s:.1} s \
          ({:.2} ms per pixel).",
