@@ -142,7 +142,11 @@ fn soup(seed: u64, n: usize) -> Mesh {
     };
     let mut positions = Vec::new();
     for _ in 0..3 * n {
-        positions.push(Vec3::new(4.0 * next() - 2.0, 2.0 * next(), 4.0 * next() - 2.0));
+        positions.push(Vec3::new(
+            4.0 * next() - 2.0,
+            2.0 * next(),
+            4.0 * next() - 2.0,
+        ));
     }
     let mut m = Mesh::default();
     let floor = [
@@ -153,17 +157,27 @@ fn soup(seed: u64, n: usize) -> Mesh {
     ];
     m.push_part(
         "floor",
-        Part { name: "floor".into(), role: Role::Receiver, albedo: [0.5; 3] },
+        Part {
+            name: "floor".into(),
+            role: Role::Receiver,
+            albedo: [0.5; 3],
+        },
         floor.to_vec(),
         Some(vec![Vec3::Y; 4]),
         None,
         vec![[0, 1, 2], [0, 2, 3]],
     )
     .unwrap();
-    let tris = (0..n as u32).map(|k| [3 * k, 3 * k + 1, 3 * k + 2]).collect();
+    let tris = (0..n as u32)
+        .map(|k| [3 * k, 3 * k + 1, 3 * k + 2])
+        .collect();
     m.push_part(
         "soup",
-        Part { name: "soup".into(), role: Role::Receiver, albedo: [0.8, 0.6, 0.4] },
+        Part {
+            name: "soup".into(),
+            role: Role::Receiver,
+            albedo: [0.8, 0.6, 0.4],
+        },
         positions,
         None,
         None,
@@ -202,8 +216,8 @@ proptest! {
     }
 
     /// Baked irradiance at random points of a random soup under a random sun: finite,
-    /// non-negative, and never above the unoccluded light (sun: E_n·cos; sky: the panorama's own
-    /// irradiance, up to the stratified estimate's noise).
+    /// non-negative, and never above the unoccluded light (sun: E_n times the cosine at the disc's
+    /// nearest edge; sky: the panorama's own irradiance, up to the stratified estimate's noise).
     #[test]
     fn baked_irradiance_is_finite_non_negative_and_bounded(
         seed in 1u64..u64::MAX, n in 1usize..12, el in -5.0f64..90.0, az in 0.0f64..360.0,
@@ -220,7 +234,11 @@ proptest! {
             normal: Vec3::Y,
         }).collect();
         for (p, e) in points.iter().zip(irradiance_at_points(&scene, &light, &o, &points, None)) {
-            let sun_max = light.sun.irradiance_on(p.normal);
+            // The disc's nearest edge to the normal can be up to its radius closer than its centre.
+            let cos_max = (p.normal.dot(light.sun.direction).max(0.0) as f64
+                + light.sun.angular_radius_rad)
+                .min(1.0);
+            let sun_max = light.sun.normal_irradiance_rgb().map(|e| e * cos_max);
             let sky_max = light.panorama.irradiance_on(p.normal);
             for c in 0..3 {
                 prop_assert!(e[0][c].is_finite() && e[0][c] >= 0.0 && e[1][c].is_finite() && e[1][c] >= 0.0);

@@ -62,7 +62,12 @@ fn quick_report_is_complete_and_obeys_the_physics() {
     let md = std::fs::read_to_string(dir.path().join("report.md")).unwrap();
     let mut reader = csv::Reader::from_path(dir.path().join("report.csv")).unwrap();
     assert_eq!(
-        reader.headers().unwrap().iter().collect::<Vec<_>>().join(","),
+        reader
+            .headers()
+            .unwrap()
+            .iter()
+            .collect::<Vec<_>>()
+            .join(","),
         velum::tradeoff::report::CSV_HEADER
     );
     let mut rows: HashMap<String, Vec<Row>> = HashMap::new();
@@ -81,7 +86,10 @@ fn quick_report_is_complete_and_obeys_the_physics() {
     }
     for stage in ["sun", "sky", "merge", "sh", "prt", "bake"] {
         assert!(rows.contains_key(stage), "no rows for {stage}");
-        assert!(md.contains(&format!("## {stage}")), "report.md lacks {stage}");
+        assert!(
+            md.contains(&format!("## {stage}")),
+            "report.md lacks {stage}"
+        );
         let png = image::open(dir.path().join(format!("{stage}.png"))).unwrap();
         assert_eq!((png.width(), png.height()), velum::tradeoff::plot::SIZE);
     }
@@ -93,12 +101,20 @@ fn quick_report_is_complete_and_obeys_the_physics() {
     assert!(sun[0].time_s < sun[1].time_s);
     // Sky: the tracer's noise falls as 1/√paths (16 → 256: ×4 expected), resolution → SH.
     falls(&series(&rows, "sky", "reference paths"), 2.0, "sky paths");
-    falls(&series(&rows, "sky", "resolution -> SH"), 4.0, "sky resolution");
+    falls(
+        &series(&rows, "sky", "resolution -> SH"),
+        4.0,
+        "sky resolution",
+    );
     // SH: truncation error of a disc-less sky never grows with bands and falls ×5 by 8 bands.
     let sh = series(&rows, "sh", "sky");
     non_increasing(&sh, 0.02, "sh sky");
     falls(&sh, 5.0, "sh sky");
-    non_increasing(&series(&rows, "sh", "sun separate"), 0.02, "sh sun separate");
+    non_increasing(
+        &series(&rows, "sh", "sun separate"),
+        0.02,
+        "sh sun separate",
+    );
     // PRT: 16 → 256 rays, error ∝ 1/√rays (×4 expected); grid gives the same transfer.
     let bvh = series(&rows, "prt", "rays (bvh)");
     falls(&bvh, 2.5, "prt rays");
@@ -109,11 +125,27 @@ fn quick_report_is_complete_and_obeys_the_physics() {
     let kinds = series(&rows, "prt", "transfer kind");
     assert!(kinds[0].error > kinds[1].error, "duo vs dsr");
     // Bake: sample noise falls (×64 samples: ×8 expected), bounces add the missing light.
-    falls(&series(&rows, "bake", "sun samples"), 2.0, "bake sun samples");
-    falls(&series(&rows, "bake", "sky samples"), 2.0, "bake sky samples");
+    falls(
+        &series(&rows, "bake", "sun samples"),
+        2.0,
+        "bake sun samples",
+    );
+    falls(
+        &series(&rows, "bake", "sky samples"),
+        2.0,
+        "bake sky samples",
+    );
     falls(&series(&rows, "bake", "bounces"), 1.5, "bake bounces");
     // Finer texels resolve the shadow edges (8× the density: error down at least ×1.5).
-    falls(&series(&rows, "bake", "texel density (sun layer)"), 1.5, "bake texel density");
+    falls(
+        &series(&rows, "bake", "texel density (sun layer)"),
+        1.5,
+        "bake texel density",
+    );
     // Merge: a span that reaches the sun (EV 30) beats one that stops at EV 12.
-    falls(&series(&rows, "merge", "2-EV spacing from EV 10"), 1.5, "merge span");
+    falls(
+        &series(&rows, "merge", "2-EV spacing from EV 10"),
+        1.5,
+        "merge span",
+    );
 }

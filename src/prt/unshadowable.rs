@@ -34,9 +34,9 @@ pub fn unshadowable_vertices(mesh: &Mesh) -> Vec<bool> {
         .zip(&mesh.normals)
         .map(|(x, n)| {
             !lo.x.is_infinite()
-                && corners.iter().all(|c| {
-                    n.as_dvec3().dot(c.as_dvec3() - x.as_dvec3()) <= tolerance
-                })
+                && corners
+                    .iter()
+                    .all(|c| n.as_dvec3().dot(c.as_dvec3() - x.as_dvec3()) <= tolerance)
         })
         .collect()
 }

@@ -16,14 +16,18 @@
 //!   sky ([`crate::sky::models::build_model`] wraps a cloud layer only when `cloud_cover > 0`),
 //!   DUO (no rays) for occluders.
 
-pub use crate::prt::unshadowable::unshadowable_vertices;
 use crate::color::LUMINANCE_WEIGHTS;
+pub use crate::prt::unshadowable::unshadowable_vertices;
 use crate::sh::{ShCoefficients, band_of, cosine_lobe_a};
 
 /// Predicted relative RMS irradiance error of truncating `radiance` to `bands` bands, from its
 /// higher bands' energy (luminance).
 pub fn truncation_error(radiance: &ShCoefficients, bands: usize) -> f64 {
-    let y = |c: &[f64; 3]| (0..3).map(|k| f64::from(LUMINANCE_WEIGHTS[k]) * c[k]).sum::<f64>();
+    let y = |c: &[f64; 3]| {
+        (0..3)
+            .map(|k| f64::from(LUMINANCE_WEIGHTS[k]) * c[k])
+            .sum::<f64>()
+    };
     let mean = cosine_lobe_a(0) * y(&radiance.rgb[0]);
     let tail: f64 = radiance
         .rgb

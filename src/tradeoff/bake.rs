@@ -60,13 +60,19 @@ pub fn sensors(mesh: &Mesh, count: usize) -> (Vec<Point>, Vec<u32>) {
     (0..count)
         .filter_map(|s| {
             let u = (s as f64 + 0.5) / count as f64 * total;
-            let pick = cumulative.partition_point(|&c| c < u).min(receivers.len().checked_sub(1)?);
+            let pick = cumulative
+                .partition_point(|&c| c < u)
+                .min(receivers.len().checked_sub(1)?);
             let k = receivers[pick];
             let [a, b, c] = corners(k);
             let (r1, r2) = (radical_inverse(s + 1, 2).sqrt(), radical_inverse(s + 1, 3));
             let p = Point {
                 position: a * (1.0 - r1) + b * (r1 * (1.0 - r2)) + c * (r1 * r2),
-                normal: crate::bake::atlas::face_normal(&mesh.positions, &mesh.normals, mesh.triangles[k]),
+                normal: crate::bake::atlas::face_normal(
+                    &mesh.positions,
+                    &mesh.normals,
+                    mesh.triangles[k],
+                ),
             };
             Some((p, k as u32))
         })
@@ -151,7 +157,9 @@ pub fn measure(options: &TradeoffOptions) -> Result<StageReport, TradeoffError> 
     // Sensors a viewer can see: those that receive at least 1 % of the open sky's horizontal
     // irradiance. Points in the closed cavities under the seating (the floor and wall run on
     // behind the tiers) are dark in every bake and would only measure light leaking.
-    let e_open = f64::from(luminance(light.panorama.irradiance_on(Vec3::Y).map(|c| c as f32)));
+    let e_open = f64::from(luminance(
+        light.panorama.irradiance_on(Vec3::Y).map(|c| c as f32),
+    ));
     let seen: Vec<usize> = (0..points.len())
         .filter(|&k| f64::from(luminance(reference[k][1])) > 0.01 * e_open)
         .collect();
@@ -177,24 +185,30 @@ pub fn measure(options: &TradeoffOptions) -> Result<StageReport, TradeoffError> 
         bounces: 1,
         ..BakeOptions::default()
     };
-    let timed_bake = |t: f32, o: &BakeOptions| -> Result<(BakeScene, Lightmaps, f64), TradeoffError> {
-        let start = std::time::Instant::now();
-        let scene = BakeScene::new(&mesh, density(t)).map_err(err)?;
-        let maps = bake(&scene, &light, o).map_err(err)?;
-        Ok((scene, maps, start.elapsed().as_secs_f64()))
-    };
+    let timed_bake =
+        |t: f32, o: &BakeOptions| -> Result<(BakeScene, Lightmaps, f64), TradeoffError> {
+            let start = std::time::Instant::now();
+            let scene = BakeScene::new(&mesh, density(t)).map_err(err)?;
+            let maps = bake(&scene, &light, o).map_err(err)?;
+            Ok((scene, maps, start.elapsed().as_secs_f64()))
+        };
     let mut rows = Vec::new();
-    let row = |series: &str, setting: String, knob: f64, time_s: f64, error: f64, texels: usize| Row {
-        stage: "bake",
-        series: series.into(),
-        setting,
-        knob_value: knob,
-        time_s,
-        error,
-        metric: "relative RMS irradiance error at sensor points vs high-sample reference",
-        extra: vec![("texels", texels as f64)],
+    let row =
+        |series: &str, setting: String, knob: f64, time_s: f64, error: f64, texels: usize| Row {
+            stage: "bake",
+            series: series.into(),
+            setting,
+            knob_value: knob,
+            time_s,
+            error,
+            metric: "relative RMS irradiance error at sensor points vs high-sample reference",
+            extra: vec![("texels", texels as f64)],
+        };
+    let densities: &[f32] = if q {
+        &[0.25, 0.5, 1.0, 2.0]
+    } else {
+        &[0.25, 0.5, 1.0, 2.0, 4.0, 8.0]
     };
-    let densities: &[f32] = if q { &[0.25, 0.5, 1.0, 2.0] } else { &[0.25, 0.5, 1.0, 2.0, 4.0, 8.0] };
     let ref_sun = layer(&reference, Some(0));
     for &t in densities {
         let (scene, maps, s) = timed_bake(t, &mid)?;
@@ -213,18 +227,33 @@ pub fn measure(options: &TradeoffOptions) -> Result<StageReport, TradeoffError> 
         ));
     }
     let work_density = 1.0;
-    let counts: &[usize] = if q { &[1, 4, 16, 64] } else { &[1, 4, 16, 64, 256] };
+    let counts: &[usize] = if q {
+        &[1, 4, 16, 64]
+    } else {
+        &[1, 4, 16, 64, 256]
+    };
     for (series, k) in [("sun samples", 0usize), ("sky samples", 1)] {
         let ref_layer = layer(&reference, Some(k));
         for &n in counts {
             let n = if k == 1 { n * 4 } else { n };
             let o = if k == 0 {
-                BakeOptions { sun_samples: n, bounces: 0, ..mid }
+                BakeOptions {
+                    sun_samples: n,
+                    bounces: 0,
+                    ..mid
+                }
             } else {
-                BakeOptions { sky_samples: n, bounces: 0, ..mid }
+                BakeOptions {
+                    sky_samples: n,
+                    bounces: 0,
+                    ..mid
+                }
             };
             let (scene, _, s) = timed_bake(work_density, &o)?;
-            let got = layer(&irradiance_at_points(&scene, &light, &o, &points, None), Some(k));
+            let got = layer(
+                &irradiance_at_points(&scene, &light, &o, &points, None),
+                Some(k),
+            );
             rows.push(row(
                 series,
                 format!("{}={n}", series.replace(' ', "_")),
@@ -238,7 +267,10 @@ pub fn measure(options: &TradeoffOptions) -> Result<StageReport, TradeoffError> 
     for bounces in 0..=3usize {
         let o = BakeOptions { bounces, ..mid };
         let (scene, maps, s) = timed_bake(work_density, &o)?;
-        let got = layer(&irradiance_at_points(&scene, &light, &o, &points, Some(&maps)), None);
+        let got = layer(
+            &irradiance_at_points(&scene, &light, &o, &points, Some(&maps)),
+            None,
+        );
         rows.push(row(
             "bounces",
             format!("bounces={bounces}"),

@@ -46,7 +46,10 @@ fn run(
             )
         })
         .collect();
-    let times: Vec<f64> = evs.iter().map(|&ev| shutter_time_s(ev, 8.0, 100.0)).collect();
+    let times: Vec<f64> = evs
+        .iter()
+        .map(|&ev| shutter_time_s(ev, 8.0, 100.0))
+        .collect();
     let codes: Vec<&[u8]> = images
         .iter()
         .map(|i| match &i.codes {
@@ -90,7 +93,11 @@ fn run(
         e_m += wk * f64::from(luminance(*m)) * (-off).exp();
         e_t += wk * f64::from(luminance(*t));
     }
-    Ok(((se / sw.max(1e-300)).sqrt(), (e_m / e_t - 1.0).abs(), time_s))
+    Ok((
+        (se / sw.max(1e-300)).sqrt(),
+        (e_m / e_t - 1.0).abs(),
+        time_s,
+    ))
 }
 
 /// Measures the merge stage.
@@ -129,7 +136,11 @@ pub fn measure(options: &TradeoffOptions) -> Result<StageReport, TradeoffError> 
         Ok(())
     };
     let default = RecoverOptions::default();
-    let counts: &[usize] = if q { &[3, 5, 8, 11] } else { &[3, 4, 5, 6, 8, 11, 15, 22] };
+    let counts: &[usize] = if q {
+        &[3, 5, 8, 11]
+    } else {
+        &[3, 4, 5, 6, 8, 11, 15, 22]
+    };
     for &n in counts {
         let step = (hi - lo) / (n - 1) as f64;
         let evs: Vec<f64> = (0..n).map(|k| lo + step * k as f64).collect();
@@ -141,7 +152,11 @@ pub fn measure(options: &TradeoffOptions) -> Result<StageReport, TradeoffError> 
             default,
         )?;
     }
-    let spans: &[usize] = if q { &[2, 5, 8, 11] } else { &[2, 4, 6, 8, 10, 11] };
+    let spans: &[usize] = if q {
+        &[2, 5, 8, 11]
+    } else {
+        &[2, 4, 6, 8, 10, 11]
+    };
     for &n in spans {
         let evs: Vec<f64> = (0..n).map(|k| lo + 2.0 * k as f64).collect();
         push(
@@ -153,7 +168,11 @@ pub fn measure(options: &TradeoffOptions) -> Result<StageReport, TradeoffError> 
         )?;
     }
     let evs: Vec<f64> = (0..8).map(|k| lo + 3.0 * k as f64).collect();
-    let lambdas: &[f64] = if q { &[1.0, 30.0, 300.0] } else { &[0.3, 1.0, 3.0, 10.0, 30.0, 100.0, 300.0] };
+    let lambdas: &[f64] = if q {
+        &[1.0, 30.0, 300.0]
+    } else {
+        &[0.3, 1.0, 3.0, 10.0, 30.0, 100.0, 300.0]
+    };
     for &lambda in lambdas {
         push(
             "lambda (8 brackets, 3 EV)",
@@ -163,14 +182,21 @@ pub fn measure(options: &TradeoffOptions) -> Result<StageReport, TradeoffError> 
             RecoverOptions { lambda, ..default },
         )?;
     }
-    let samples: &[usize] = if q { &[50, 500, 2000] } else { &[25, 50, 100, 250, 500, 1000, 2000, 8000] };
+    let samples: &[usize] = if q {
+        &[50, 500, 2000]
+    } else {
+        &[25, 50, 100, 250, 500, 1000, 2000, 8000]
+    };
     for &n in samples {
         push(
             "samples (8 brackets, 3 EV)",
             format!("samples={n}"),
             n as f64,
             &evs,
-            RecoverOptions { samples: n, ..default },
+            RecoverOptions {
+                samples: n,
+                ..default
+            },
         )?;
     }
     Ok(StageReport {

@@ -55,7 +55,12 @@ mod tests {
 
     #[test]
     fn front_and_cheapest() {
-        let rows = [row(1.0, 0.5), row(2.0, 0.6), row(3.0, 0.04), row(4.0, 0.005)];
+        let rows = [
+            row(1.0, 0.5),
+            row(2.0, 0.6),
+            row(3.0, 0.04),
+            row(4.0, 0.005),
+        ];
         let refs: Vec<&Row> = rows.iter().collect();
         // (2, 0.6) is beaten by (1, 0.5) on both.
         assert_eq!(front(&refs), vec![0, 2, 3]);

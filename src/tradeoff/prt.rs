@@ -156,7 +156,11 @@ pub fn measure(options: &TradeoffOptions) -> Result<StageReport, TradeoffError> 
             format!(
                 "{} of {receivers} receiver vertices can be shadowed by nothing (the whole \
                  scene's bounds lie below their tangent plane): auto gives them DUO, no rays.",
-                skippable.iter().zip(0..).filter(|(s, v)| **s && mesh.role(*v) == Role::Receiver).count()
+                skippable
+                    .iter()
+                    .zip(0..)
+                    .filter(|(s, v)| **s && mesh.role(*v) == Role::Receiver)
+                    .count()
             ),
         ],
     })

@@ -25,7 +25,11 @@ pub fn csv(stages: &[StageReport]) -> String {
     let mut out = String::from(CSV_HEADER);
     out.push('\n');
     for r in stages.iter().flat_map(|s| &s.rows) {
-        let extra: Vec<String> = r.extra.iter().map(|(k, v)| format!("{k}={v:.6e}")).collect();
+        let extra: Vec<String> = r
+            .extra
+            .iter()
+            .map(|(k, v)| format!("{k}={v:.6e}"))
+            .collect();
         let _ = writeln!(
             out,
             "{},{},{},{},{:.6e},{:.6e},{},{}",

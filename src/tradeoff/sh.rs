@@ -75,9 +75,8 @@ pub fn measure(options: &TradeoffOptions) -> Result<StageReport, TradeoffError> 
     };
     let sky = make_probe(&request(DiscMode::Omit)).map_err(err)?;
     let burnt = make_probe(&request(DiscMode::Burn)).map_err(err)?;
-    let direct = |p: &Panorama| -> Vec<f64> {
-        normals.iter().map(|n| lum(p.irradiance_on(*n))).collect()
-    };
+    let direct =
+        |p: &Panorama| -> Vec<f64> { normals.iter().map(|n| lum(p.irradiance_on(*n))).collect() };
     let sky_ref = direct(&sky.panorama);
     let all_ref = direct(&burnt.panorama);
     let max_bands = 8;
@@ -88,7 +87,13 @@ pub fn measure(options: &TradeoffOptions) -> Result<StageReport, TradeoffError> 
         ("sky, Hann", &sky.panorama, true, None, &sky_ref),
         ("sun in SH", &burnt.panorama, false, None, &all_ref),
         ("sun in SH, Hann", &burnt.panorama, true, None, &all_ref),
-        ("sun separate", &sky.panorama, false, Some(&sky.sun), &all_ref),
+        (
+            "sun separate",
+            &sky.panorama,
+            false,
+            Some(&sky.sun),
+            &all_ref,
+        ),
     ];
     for (series, pano, hann, sun, reference) in cases {
         for bands in 1..=max_bands {

@@ -12,7 +12,9 @@
 //! * `resolution → SH` series: the physical (standard) probe at widths 8… projected to 3 bands,
 //!   relative L2 error of the coefficients' luminance against a fine panorama.
 
-use super::score::{horizontal_illuminance, mean_delta_uv, relative_error, relative_rmse_luminance};
+use super::score::{
+    horizontal_illuminance, mean_delta_uv, relative_error, relative_rmse_luminance,
+};
 use super::{Row, Stage, StageReport, TradeoffError, TradeoffOptions, timed};
 use crate::color::luminance;
 use crate::panorama::{Panorama, direction_of, row_solid_angle};
@@ -104,8 +106,7 @@ pub fn measure(options: &TradeoffOptions) -> Result<StageReport, TradeoffError> 
     let reference = upper(&reference_pano);
     // The reference's own Monte Carlo noise: a second run with another seed.
     let twin = upper(&render_sky(&reference_sky(ref_paths, 3), ref_width).map_err(err)?);
-    let noise =
-        relative_rmse_luminance(&twin.rgb, &reference.rgb, &reference.weight) / 2f64.sqrt();
+    let noise = relative_rmse_luminance(&twin.rgb, &reference.rgb, &reference.weight) / 2f64.sqrt();
     let e_ref = horizontal_illuminance(&reference.rgb, &reference.sin_h, &reference.weight);
     let mut rows = Vec::new();
     let mut notes = Vec::new();
@@ -135,7 +136,9 @@ pub fn measure(options: &TradeoffOptions) -> Result<StageReport, TradeoffError> 
             }
         };
         let (score, extra) = scored(&upper(&probe.panorama), &reference, e_ref);
-        let (_, time_s) = timed(min_s, || make_probe(&request(model, *quality, timing_width)));
+        let (_, time_s) = timed(min_s, || {
+            make_probe(&request(model, *quality, timing_width))
+        });
         rows.push(Row {
             stage: "sky",
             series: "model".into(),

@@ -70,7 +70,11 @@ pub fn measure(options: &TradeoffOptions) -> Result<StageReport, TradeoffError> 
     let spa = spa?;
     let (grena, grena_s) = timed(min_s, || directions(&cases, Algorithm::Grena3));
     let grena = grena?;
-    let errors: Vec<f64> = spa.iter().zip(&grena).map(|(a, b)| angle_deg(*a, *b)).collect();
+    let errors: Vec<f64> = spa
+        .iter()
+        .zip(&grena)
+        .map(|(a, b)| angle_deg(*a, *b))
+        .collect();
     let max_deg = errors.iter().cloned().fold(0.0, f64::max);
     let mean_deg = errors.iter().sum::<f64>() / n as f64;
     let row = |setting: &str, knob: f64, s: f64, max: f64, mean: f64| Row {
