@@ -64,7 +64,7 @@ fn directions(
 /// Measures the sun stage.
 pub fn measure(options: &TradeoffOptions) -> Result<StageReport, TradeoffError> {
     let n = if options.quick { 2_000 } else { 100_000 };
-    let cases = random_cases(n, 0x5EED_5A);
+    let cases = random_cases(n, 0x005E_ED5A);
     let min_s = if options.quick { 0.05 } else { 0.5 };
     let (spa, spa_s) = timed(min_s, || directions(&cases, Algorithm::Spa));
     let spa = spa?;
