@@ -24,3 +24,4 @@ pub mod sky;
 pub mod studio;
 pub mod sun;
 pub mod time;
+pub mod tradeoff;

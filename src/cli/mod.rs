@@ -14,6 +14,7 @@ pub mod shade;
 pub mod sites;
 pub mod sun;
 pub mod tonemap;
+pub mod tradeoff;
 
 use anyhow::{Result, bail};
 use chrono::{DateTime, NaiveDate, Utc};
@@ -64,6 +65,9 @@ pub enum Command {
     Render(Box<render::RenderArgs>),
     /// The lighting studio: a window with the scene, the sky, the time slider and hypotheses.
     Studio(Box<render::StudioArgs>),
+
+    /// Speed/accuracy report of every stage: each knob swept, scored, timed (report.md, CSV, plots).
+    Tradeoff(Box<tradeoff::TradeoffArgs>),
 }
 
 /// Where: a preset site, optionally overridden, or a bare latitude/longitude.
@@ -194,5 +198,7 @@ pub fn run() -> Result<()> {
         Command::ShadeStudy(args) => shade::run(&args),
         Command::Render(args) => render::run_render(&args),
         Command::Studio(args) => render::run_studio(&args),
+
+        Command::Tradeoff(args) => tradeoff::run(&args),
     }
 }

@@ -121,6 +121,7 @@ impl StudioSettings {
             cie_type: None,
             turbidity: self.turbidity,
             aod: None,
+            precipitable_water_cm: None,
             albedo: self.albedo,
             cloud_cover: self.cloud_cover,
             horizontal_illuminance_lux: None,
