@@ -77,6 +77,7 @@ pub struct StudioApp {
     texels_choice: f32,
     screenshot_to: Option<std::path::PathBuf>,
     screenshot_requested: bool,
+    date_text: String,
     screenshots: std::sync::Arc<std::sync::Mutex<Vec<std::sync::Arc<egui::ColorImage>>>>,
     started: Instant,
 }
@@ -115,6 +116,7 @@ impl StudioApp {
             texels_choice,
             screenshot_to: None,
             screenshot_requested: false,
+            date_text: String::new(),
             screenshots: Default::default(),
             started: Instant::now(),
         };
@@ -473,7 +475,7 @@ impl StudioApp {
                 }
             });
         ui.horizontal(|ui| {
-            ui.label("date");
+            let date_label = ui.label("date");
             let parsed = crate::time::parse_date(&self.settings.date)
                 .ok()
                 .and_then(|d| {
@@ -482,7 +484,11 @@ impl StudioApp {
                 });
             if let Some(mut date) = parsed
                 && ui
-                    .add(egui_extras::DatePickerButton::new(&mut date).id_salt("studio-date"))
+                    .add(
+                        egui_extras::DatePickerButton::new(&mut date)
+                            .id_salt("studio-date")
+                            .show_icon(false),
+                    )
                     .changed()
             {
                 self.settings.date =
@@ -490,15 +496,20 @@ impl StudioApp {
                 sky_changed = true;
             }
             // Typed dates cover what the calendar cannot (e.g. astronomical years).
-            let mut text = self.settings.date.clone();
-            if ui
-                .add(egui::TextEdit::singleline(&mut text).desired_width(96.0))
-                .lost_focus()
-                && text != self.settings.date
-                && crate::time::parse_date(&text).is_ok()
-            {
-                self.settings.date = text;
-                sky_changed = true;
+            let response = ui
+                .add(egui::TextEdit::singleline(&mut self.date_text).desired_width(96.0))
+                .labelled_by(date_label.id);
+            if response.lost_focus() {
+                if self.date_text != self.settings.date
+                    && crate::time::parse_date(&self.date_text).is_ok()
+                {
+                    self.settings.date = self.date_text.clone();
+                    sky_changed = true;
+                } else {
+                    self.date_text = self.settings.date.clone();
+                }
+            } else if !response.has_focus() {
+                self.date_text = self.settings.date.clone();
             }
         });
         let mut minutes = self.settings.minutes;
@@ -696,7 +707,7 @@ impl StudioApp {
                 scene_changed = true;
             }
             if let Some(other) = self.settings.split_hypothesis.clone() {
-                egui::ComboBox::from_id_salt("split-hypothesis")
+                egui::ComboBox::from_label("second hypothesis")
                     .selected_text(other.clone())
                     .show_ui(ui, |ui| {
                         for h in &hypotheses {
@@ -1197,14 +1208,14 @@ fn optional_slider(
     let mut changed = false;
     ui.horizontal(|ui| {
         let mut on = value.is_some();
-        if ui.checkbox(&mut on, "").changed() {
+        if ui.checkbox(&mut on, label).changed() {
             *value = on.then_some(default);
             changed = true;
         }
         match value {
-            Some(v) => changed |= ui.add(egui::Slider::new(v, range).text(label)).changed(),
+            Some(v) => changed |= ui.add(egui::Slider::new(v, range)).changed(),
             None => {
-                ui.weak(format!("{label}: weather's"));
+                ui.weak("(weather's)");
             }
         }
     });

@@ -91,9 +91,10 @@ mod tests {
         let r = [[1.0f32, 1.0, 1.0], [2.0, 2.0, 2.0]];
         let w = [1.0, 1.0];
         assert_eq!(relative_rmse_luminance(&r, &r, &w), 0.0);
-        // Doubling every value: RMSE = mean → 1.
+        // Doubling every value: errors 1 and 2, RMSE √2.5 over a mean reference of 1.5.
         let m = [[2.0f32, 2.0, 2.0], [4.0, 4.0, 4.0]];
-        assert!((relative_rmse_luminance(&m, &r, &w) - 1.0).abs() < 1e-6);
+        let expected = 2.5f64.sqrt() / 1.5;
+        assert!((relative_rmse_luminance(&m, &r, &w) - expected).abs() < 1e-6);
         // A grey of any level has the same chromaticity.
         assert!(mean_delta_uv(&m, &r, &w) < 1e-9);
         // D65 white vs pure Rec.709 green: far apart in u′v′.
