@@ -198,7 +198,12 @@ pub struct Renderer {
     sky_size: (u32, u32),
     sky_view: wgpu::TextureView,
     black_view: wgpu::TextureView,
+    /// What the shadow map holds now (scene id, sun direction and bounds bits): a frame whose
+    /// camera alone moved skips the shadow pass (4096² depth on lavapipe is most of a frame).
+    shadow_key: std::cell::Cell<Option<(u64, [u32; 9])>>,
 }
+
+static NEXT_SCENE_ID: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
 
 fn uniform_entry(binding: u32, visibility: wgpu::ShaderStages) -> wgpu::BindGroupLayoutEntry {
     wgpu::BindGroupLayoutEntry {
@@ -619,6 +624,7 @@ impl Renderer {
             sky_size: (1, 1),
             sky_view,
             black_view,
+            shadow_key: std::cell::Cell::new(None),
         }
     }
 
@@ -736,6 +742,7 @@ impl Renderer {
             },
             lightmap_views: None,
             bounds: mesh.bounds,
+            id: NEXT_SCENE_ID.fetch_add(1, std::sync::atomic::Ordering::Relaxed),
         };
         self.bind_scene(device, &mut scene);
         scene
@@ -934,7 +941,14 @@ impl Renderer {
         targets: &Targets,
         inputs: &FrameInputs,
     ) {
-        {
+        let d = inputs.sun_direction;
+        let (lo, hi) = inputs.shadow_bounds;
+        let key = (
+            scene.id,
+            [d.x, d.y, d.z, lo.x, lo.y, lo.z, hi.x, hi.y, hi.z].map(f32::to_bits),
+        );
+        if self.shadow_key.get() != Some(key) {
+            self.shadow_key.set(Some(key));
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("Renderer::shadow_pass"),
                 color_attachments: &[],
@@ -1055,6 +1069,7 @@ pub struct GpuScene {
     lightmap_views: Option<(Option<wgpu::TextureView>, Option<wgpu::TextureView>)>,
     /// Bounds, metres.
     pub bounds: (Vec3, Vec3),
+    id: u64,
 }
 
 impl GpuScene {
