@@ -71,6 +71,7 @@ fn time_slider_moves_the_sun_and_relights_the_theatre() {
         app.settings.minutes
     );
     let sky = app.sky.as_ref().expect("sky");
+    eprintln!("sky change (preview probe + SH): {:.0} ms", sky.elapsed_ms);
     assert!(
         sky.sun_azimuth_deg > 240.0 && sky.sun_azimuth_deg < 280.0,
         "15:00 azimuth {}",
