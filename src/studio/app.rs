@@ -433,11 +433,6 @@ impl StudioApp {
         self.frame_dirty = false;
     }
 
-    /// Marks the frame for re-rendering (settings changed from outside, e.g. tests).
-    pub fn invalidate(&mut self) {
-        self.frame_dirty = true;
-    }
-
     /// Sets the local time and recomputes the sky.
     pub fn set_minutes(&mut self, minutes: f64) {
         self.settings.minutes = minutes.rem_euclid(24.0 * 60.0);

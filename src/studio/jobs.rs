@@ -105,11 +105,6 @@ impl<T: Send + 'static> Job<T> {
         self.progress.cancel.store(true, Ordering::Relaxed);
     }
 
-    /// Whether it was cancelled.
-    pub fn is_cancelled(&self) -> bool {
-        self.progress.cancelled()
-    }
-
     /// The result once finished (taken once), `None` while running.
     pub fn take(&mut self) -> Option<Result<T, String>> {
         let out = self.result.lock().ok()?.take()?;

@@ -178,8 +178,6 @@ fn operator_mode(op: Operator) -> (u32, f32) {
 
 /// Persistent GPU objects: pipelines, layouts, samplers, the shadow map and the sky texture.
 pub struct Renderer {
-    frame_layout: wgpu::BindGroupLayout,
-    shadow_frame_layout: wgpu::BindGroupLayout,
     sky_layout: wgpu::BindGroupLayout,
     mesh_layout: wgpu::BindGroupLayout,
     post_layout: wgpu::BindGroupLayout,
@@ -604,8 +602,6 @@ impl Renderer {
             &linear_sampler,
         );
         Renderer {
-            frame_layout,
-            shadow_frame_layout,
             sky_layout,
             mesh_layout,
             post_layout,
@@ -1031,16 +1027,6 @@ impl Renderer {
             pass.set_bind_group(0, &targets.post_bind_group, &[]);
             pass.draw(0..3, 0..1);
         }
-    }
-
-    /// The frame bind-group layout (for callers that build their own passes).
-    pub fn frame_layout(&self) -> &wgpu::BindGroupLayout {
-        &self.frame_layout
-    }
-
-    /// The shadow pass's bind-group layout.
-    pub fn shadow_frame_layout(&self) -> &wgpu::BindGroupLayout {
-        &self.shadow_frame_layout
     }
 }
 

@@ -10,7 +10,7 @@ use glam::Vec3;
 use super::camera::{Camera, CameraPreset, generic_cameras, theatre_cameras};
 use super::jobs::{Baked, progressive_dsr};
 use super::render_mesh::{RenderMesh, union_bounds};
-use super::renderer::{FrameInputs, Layer};
+use super::renderer::FrameInputs;
 use super::settings::{StudioSettings, ev100_for};
 use super::sky_light::LiveSky;
 use crate::hdr::exposure::exposure_scale;
@@ -78,11 +78,11 @@ impl SceneVariant {
             return Ok(());
         }
         let options = dsr_options(rays, bands);
-        let never = super::jobs::Job::spawn("dsr", {
+        let job = super::jobs::Job::spawn("dsr", {
             let mesh = self.mesh.clone();
             move |p| progressive_dsr(&mesh, &options, p)
         });
-        let transfer = never.wait().map_err(anyhow::Error::msg)?;
+        let transfer = job.wait().map_err(anyhow::Error::msg)?;
         self.set_transfer(
             transfer,
             format!("DSR {rays} rays (receivers), DUO (occluders)"),
@@ -166,9 +166,4 @@ pub fn joint_bounds(variants: &[&SceneVariant]) -> (Vec3, Vec3) {
         .map(|v| v.render.bounds)
         .reduce(union_bounds)
         .unwrap_or((Vec3::ZERO, Vec3::ONE))
-}
-
-/// Whether a layer needs the lightmaps at all.
-pub fn layer_uses_bounce(layer: Layer) -> bool {
-    matches!(layer, Layer::Bounce | Layer::Combined | Layer::FalseColour)
 }
