@@ -141,7 +141,30 @@ fn probe_brackets_merge_round_trip() {
         fit.median_stop, fit.p99_stop, abs.median_stop, abs.p99_stop
     );
     assert!(fit.median_stop < 0.03 && fit.p99_stop < 0.16, "{fit:?}");
-    assert!(abs.median_stop < 0.35, "{abs:?}");
+    // Absolute without any fit: the EV100 calibration on the measured top knot.
+    assert!(abs.median_stop < 0.03 && abs.p99_stop < 0.1, "{abs:?}");
+    // The second recovery method on the same brackets.
+    let rob = dir.path().join("robertson.exr");
+    let out = ok(&velum(&[
+        "merge",
+        "--sidecar",
+        s(&sidecar),
+        "--method",
+        "robertson",
+        "-o",
+        s(&rob),
+    ]));
+    assert!(out.contains("Robertson"), "{out}");
+    let fit_rob = log_error(&read_rgb(&rob).unwrap().pixels, &probe, &brackets, true);
+    eprintln!(
+        "round trip, Robertson: fitted median {:.4} p99 {:.4} stop",
+        fit_rob.median_stop, fit_rob.p99_stop
+    );
+    // Measured 0.057 / 0.26 stop (Debevec–Malik above: 0.005 / 0.015): no smoothness term.
+    assert!(
+        fit_rob.median_stop < 0.08 && fit_rob.p99_stop < 0.35,
+        "{fit_rob:?}"
+    );
     // A known reference luminance sets the scale instead: the region's mean lands on it.
     let reff = dir.path().join("ref.exr");
     ok(&velum(&[
@@ -184,38 +207,68 @@ fn probe_brackets_merge_round_trip() {
 fn jpegs_with_exif_merge_without_flags() {
     let dir = tempfile::tempdir().unwrap();
     let (probe_path, probe) = write_probe(dir.path());
-    let bdir = dir.path().join("jpg");
-    ok(&velum(&[
-        "brackets",
-        s(&probe_path),
-        "--ev=-18:+4:2",
-        "--response",
-        "filmic",
-        "--format",
-        "jpeg",
-        "-o",
-        s(&bdir),
-    ]));
-    let mut jpgs: Vec<PathBuf> = std::fs::read_dir(&bdir)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|e| e == "jpg"))
-        .collect();
-    jpgs.sort();
-    let out_path = dir.path().join("m.exr");
-    let mut args = vec!["merge"];
-    args.extend(jpgs.iter().map(|p| s(p)));
-    args.extend(["-o", s(&out_path)]);
-    let out = ok(&velum(&args));
-    assert!(out.contains("EXIF") && out.contains("cd/m2"), "{out}");
-    let merged = read_rgb(&out_path).unwrap();
-    let brackets: Vec<LdrImage> = jpgs.iter().map(|p| LdrImage::read(p).unwrap()).collect();
-    let fit = log_error(&merged.pixels, &probe, &brackets, true);
-    eprintln!(
-        "JPEG + EXIF, recovered filmic: median {:.4} p99 {:.4} stop",
-        fit.median_stop, fit.p99_stop
-    );
-    assert!(fit.median_stop < 0.06 && fit.p99_stop < 0.3, "{fit:?}");
+    // The same filmic camera writing PNGs (exposures from the side-car) separates what JPEG
+    // compression costs the calibration from what the recovery costs.
+    for format in ["png", "jpeg"] {
+        let bdir = dir.path().join(format);
+        ok(&velum(&[
+            "brackets",
+            s(&probe_path),
+            "--ev=-18:+4:2",
+            "--response",
+            "filmic",
+            "--format",
+            format,
+            "-o",
+            s(&bdir),
+        ]));
+        let ext = if format == "jpeg" { "jpg" } else { "png" };
+        let mut files: Vec<PathBuf> = std::fs::read_dir(&bdir)
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .filter(|p| p.extension().is_some_and(|e| e == ext))
+            .collect();
+        files.sort();
+        let out_path = dir.path().join(format!("m-{format}.exr"));
+        let sidecar = bdir.join("brackets.json");
+        let mut args = vec!["merge"];
+        if format == "jpeg" {
+            args.extend(files.iter().map(|p| s(p)));
+        } else {
+            args.extend(["--sidecar", s(&sidecar)]);
+        }
+        args.extend(["-o", s(&out_path)]);
+        let out = ok(&velum(&args));
+        assert!(out.contains("cd/m2"), "{out}");
+        if format == "jpeg" {
+            assert!(out.contains("EXIF"), "{out}");
+        }
+        let merged = read_rgb(&out_path).unwrap();
+        let brackets: Vec<LdrImage> = files.iter().map(|p| LdrImage::read(p).unwrap()).collect();
+        let fit = log_error(&merged.pixels, &probe, &brackets, true);
+        let abs = log_error(&merged.pixels, &probe, &brackets, false);
+        let cast_stop = fit.scale.map(|s| -s.log2());
+        eprintln!(
+            "{format}, recovered filmic: fitted median {:.4} p99 {:.4} stop; absolute median {:.4} stop, \
+             per-channel calibration error R/G/B {:+.3} {:+.3} {:+.3} stop",
+            fit.median_stop,
+            fit.p99_stop,
+            abs.median_stop,
+            cast_stop[0],
+            cast_stop[1],
+            cast_stop[2]
+        );
+        assert!(fit.median_stop < 0.06 && fit.p99_stop < 0.3, "{fit:?}");
+        // The EV100 calibration of a recovered curve rests on where clipping starts (measured
+        // from the brackets).
+        let tol = if format == "jpeg" { 0.2 } else { 0.08 };
+        for (c, e) in cast_stop.iter().enumerate() {
+            assert!(
+                e.abs() < tol,
+                "{format}, channel {c}: calibration off by {e:+.3} stop"
+            );
+        }
+    }
 }
 
 /// 16-bit brackets (PNG and TIFF) merge through the interpolated curve, more accurately than

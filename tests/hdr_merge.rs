@@ -6,9 +6,11 @@
 mod hdr_common;
 
 use hdr_common::*;
+use velum::hdr::absolute::scale_from_ev100;
 use velum::hdr::ldr::LdrImage;
 use velum::hdr::merge::{Weighting, merge};
 use velum::hdr::response::{LEVELS, RecoverOptions, ResponseCurve, recover_debevec};
+use velum::hdr::robertson::{RobertsonOptions, recover_robertson};
 
 const W: usize = 256;
 
@@ -29,10 +31,30 @@ fn true_table() -> ResponseCurve {
     ResponseCurve { g }
 }
 
-fn recover(brackets: &[LdrImage], times: &[f64]) -> ResponseCurve {
+fn recover_with(brackets: &[LdrImage], times: &[f64], options: &RecoverOptions) -> ResponseCurve {
     let codes: Vec<std::borrow::Cow<[u8]>> = brackets.iter().map(|b| b.codes_u8()).collect();
     let refs: Vec<&[u8]> = codes.iter().map(|c| c.as_ref()).collect();
-    recover_debevec(&refs, times, &RecoverOptions::default()).unwrap()
+    recover_debevec(&refs, times, options).unwrap()
+}
+
+fn recover(brackets: &[LdrImage], times: &[f64]) -> ResponseCurve {
+    recover_with(brackets, times, &RecoverOptions::default())
+}
+
+/// Per-channel error (stops, signed) of the absolute EV100 calibration of a merge made with
+/// `curve`: the median log2 ratio to the truth with no fit.
+fn calibration_error_stop(
+    refs: &[&LdrImage],
+    t: &[f64],
+    evs: &[f64],
+    curve: &ResponseCurve,
+    probe: &[[f32; 3]],
+    brackets: &[LdrImage],
+) -> [f64; 3] {
+    let mut merged = merge(refs, t, curve, Weighting::Hat).unwrap();
+    merged.scale(scale_from_ev100(curve, evs[0], t[0]));
+    let fit = log_error(&merged.pixels, probe, brackets, true);
+    fit.scale.map(|s| -s.log2())
 }
 
 /// Max |g_rec − g_true| in stops over codes 10..=245, after removing the best offset.
@@ -79,6 +101,62 @@ fn recovered_response_meets_the_goals_at_1_2_3_ev() {
         let refs: Vec<&LdrImage> = brackets.iter().collect();
         let curve = recover(&brackets, &t);
         let g_err = curve_error_stop(&curve);
+        // The absolute calibration: the top knot measured from clipping vs the solve's
+        // extrapolation (the paper's curve), same brackets.
+        let extrapolated = RecoverOptions {
+            measure_top: false,
+            ..RecoverOptions::default()
+        };
+        let cal = calibration_error_stop(&refs, &t, &evs, &curve, &probe, &brackets);
+        let cal_paper = calibration_error_stop(
+            &refs,
+            &t,
+            &evs,
+            &recover_with(&brackets, &t, &extrapolated),
+            &probe,
+            &brackets,
+        );
+        eprintln!(
+            "{spacing} EV: EV100 calibration error R/G/B {:+.3} {:+.3} {:+.3} stop with the measured top knot, \
+             {:+.3} {:+.3} {:+.3} with the extrapolated one",
+            cal[0], cal[1], cal[2], cal_paper[0], cal_paper[1], cal_paper[2]
+        );
+        // Robertson et al. 1999 on the same brackets.
+        {
+            let codes: Vec<std::borrow::Cow<[u8]>> =
+                brackets.iter().map(|b| b.codes_u8()).collect();
+            let crefs: Vec<&[u8]> = codes.iter().map(|c| c.as_ref()).collect();
+            let (rob, report) =
+                recover_robertson(&crefs, &t, &RobertsonOptions::default()).unwrap();
+            let merged = merge(&refs, &t, &rob, Weighting::Hat).unwrap();
+            let e = log_error(&merged.pixels, &probe, &brackets, true);
+            let cal_rob = calibration_error_stop(&refs, &t, &evs, &rob, &probe, &brackets);
+            eprintln!(
+                "{spacing} EV, Robertson: median {:.4} p99 {:.4} stop; g max error {:.4} stop; iterations {:?} converged {:?}; calibration {:+.3} {:+.3} {:+.3}",
+                e.median_stop,
+                e.p99_stop,
+                curve_error_stop(&rob),
+                report.iterations,
+                report.converged,
+                cal_rob[0],
+                cal_rob[1],
+                cal_rob[2]
+            );
+            // The paper's method without smoothness: the goals hold at 1 and 2 EV (see
+            // `hdr::robertson` for 3 EV, where it drifts and Debevec–Malik is the answer).
+            if spacing <= 2.0 {
+                assert!(
+                    e.median_stop <= 0.035 && e.p99_stop <= 0.16,
+                    "Robertson {spacing} EV: {e:?}"
+                );
+            }
+        }
+        for (c, e) in cal.iter().enumerate() {
+            assert!(
+                e.abs() <= 0.08,
+                "{spacing} EV, channel {c}: calibration {e:+.3} stop"
+            );
+        }
         for weighting in [Weighting::Hat, Weighting::Noise] {
             let merged = merge(&refs, &t, &curve, weighting).unwrap();
             assert!(

@@ -12,6 +12,7 @@ use crate::hdr::exposure::{auto_ev100, exposure_scale};
 use crate::hdr::ldr::LdrImage;
 use crate::hdr::merge::{MASK_BLACK, MASK_SATURATED, Weighting, merge};
 use crate::hdr::response::{RecoverOptions, Response, ResponseCurve, recover_debevec};
+use crate::hdr::robertson::{RobertsonOptions, recover_robertson};
 use crate::hdr::sidecar::Sidecar;
 use crate::hdr::tonemap::{Operator, tonemap_to_srgb8};
 use crate::io::exr::{ExrPrecision, write_rgb};
@@ -35,6 +36,9 @@ pub struct MergeArgs {
     /// Write the response curve used (recovered or given) as CSV (256 rows: code,g_r,g_g,g_b).
     #[arg(long = "response-out")]
     pub response_out: Option<PathBuf>,
+    /// Response recovery method (when no --response-in is given).
+    #[arg(long, value_enum, default_value_t = Method::Debevec)]
+    pub method: Method,
     /// Smoothness λ of the Debevec–Malik recovery.
     #[arg(long, default_value_t = RecoverOptions::default().lambda)]
     pub lambda: f64,
@@ -73,6 +77,16 @@ pub struct MergeArgs {
     /// Mask PNG: red where a channel is saturated in every bracket, blue where black in every one.
     #[arg(long)]
     pub mask: Option<PathBuf>,
+}
+
+/// How `velum merge` recovers the response.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Method {
+    /// Debevec & Malik 1997: least squares with a smoothness term (the default).
+    Debevec,
+    /// Robertson, Borman & Stevenson 1999: alternating estimates, no smoothness; as good at
+    /// 1–2 EV spacing, worse beyond (`hdr::robertson`).
+    Robertson,
 }
 
 /// Parses `1/4000`, `0.25`, `2` as seconds.
@@ -248,15 +262,34 @@ pub fn run(args: &MergeArgs) -> Result<()> {
             let options = RecoverOptions {
                 lambda: args.lambda,
                 samples: args.samples,
+                ..RecoverOptions::default()
             };
-            let curve = recover_debevec(&crefs, times, &options)?;
-            (
-                curve,
-                format!(
-                    "recovered (Debevec-Malik, lambda {}, {} samples)",
-                    args.lambda, args.samples
+            match args.method {
+                Method::Debevec => (
+                    recover_debevec(&crefs, times, &options)?,
+                    format!(
+                        "recovered (Debevec-Malik, lambda {}, {} samples)",
+                        args.lambda, args.samples
+                    ),
                 ),
-            )
+                Method::Robertson => {
+                    let options = RobertsonOptions::from(&options);
+                    let (curve, report) = recover_robertson(&crefs, times, &options)?;
+                    if report.converged.iter().any(|c| !c) {
+                        eprintln!(
+                            "warning: Robertson recovery stopped at {} iterations before converging (R/G/B {:?}); with brackets more than 2 EV apart prefer --method debevec",
+                            options.max_iterations, report.converged
+                        );
+                    }
+                    (
+                        curve,
+                        format!(
+                            "recovered (Robertson, {:?} iterations, {} samples)",
+                            report.iterations, options.samples
+                        ),
+                    )
+                }
+            }
         }
     };
     if let Some(out) = &args.response_out {

@@ -5,9 +5,10 @@
 //! From the camera: a bracket of shutter `t` at `EV100` saturates (top code, curve signal
 //! `exp(g(255))`) at `L_sat = 1.2 · 2^EV100` cd/m² (the saturation-based model of
 //! `exposure`), so `L = E · t · L_sat · exp(−g_c(255))`, per channel `c`. With fixed aperture and
-//! ISO, `t · L_sat = 1.2 · 100 · N² / S` is the same for every bracket. The top of a recovered
-//! curve is where data are thinnest, so this calibration carries that curve's uncertainty there
-//! (measured in `tests/hdr_merge.rs`); an analytic or measured curve makes it exact.
+//! ISO, `t · L_sat = 1.2 · 100 · N² / S` is the same for every bracket. The top knot of a
+//! recovered curve is measured from where the brackets clip (`saturation`), so this
+//! calibration is good to a few hundredths of a stop on lossless brackets (measured in
+//! `tests/hdr_merge.rs`); an analytic or measured curve makes it exact.
 
 use super::exposure::saturation_luminance;
 use super::response::ResponseCurve;

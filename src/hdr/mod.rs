@@ -4,6 +4,8 @@
 //! - [`exposure`]: EV100 ↔ luminance, the physical camera, log-average metering.
 //! - [`tonemap`]: operators (linear, Reinhard, ACES, AgX) and 8-bit sRGB output.
 //! - [`response`]: camera response curves `g(z) = ln X`, Debevec–Malik recovery, CSV.
+//! - [`robertson`]: the second recovery method, Robertson et al. 1999.
+//! - [`saturation`]: where a recovered curve's top code starts, measured from the brackets.
 //! - [`ldr`]: bracket images as 8/16-bit integer codes; [`exif`]: their camera settings.
 //! - [`sidecar`]: the JSON list of brackets and exposures.
 //! - [`align`]: median-threshold-bitmap alignment of hand-held brackets (Ward 2003).
@@ -22,5 +24,7 @@ pub mod exposure;
 pub mod ldr;
 pub mod merge;
 pub mod response;
+pub mod robertson;
+pub mod saturation;
 pub mod sidecar;
 pub mod tonemap;

@@ -331,6 +331,10 @@ pub struct RecoverOptions {
     pub lambda: f64,
     /// Number of sample pixels per channel.
     pub samples: usize,
+    /// Measure the top knot `g(255)` from where the brackets start to clip
+    /// (`hdr::saturation`) instead of keeping the solve's extrapolation (the paper's curve).
+    /// The absolute (EV100) calibration rests on that knot.
+    pub measure_top: bool,
 }
 
 impl Default for RecoverOptions {
@@ -338,6 +342,7 @@ impl Default for RecoverOptions {
         RecoverOptions {
             lambda: 30.0,
             samples: 2000,
+            measure_top: true,
         }
     }
 }
@@ -415,7 +420,8 @@ pub fn select_samples(codes: &[&[u8]], times_order: &[usize], c: usize, n: usize
 /// its codes. The resulting symmetric positive definite system is solved by Cholesky, so the
 /// cost is that of the 256 × 256 system whatever the number of samples. A curve that comes out
 /// non-monotonic (noise where data are thin) is made non-decreasing by pooling adjacent
-/// violators.
+/// violators. With `options.measure_top` the top knot, which the solve only extrapolates, is
+/// then measured from where the brackets clip ([`super::saturation`]).
 pub fn recover_debevec(
     codes: &[&[u8]],
     times_s: &[f64],
@@ -442,7 +448,13 @@ pub fn recover_debevec(
         }
         g[c] = solve_channel(codes, &ln_t, &samples, c, options.lambda)?;
     }
-    Ok(ResponseCurve { g })
+    let mut curve = ResponseCurve { g };
+    // The solve cannot see the top knot (zero weight): measure where clipping starts instead,
+    // which the absolute (saturation-based) calibration rests on.
+    if options.measure_top {
+        super::saturation::anchor_top(&mut curve, codes, times_s);
+    }
+    Ok(curve)
 }
 
 fn solve_channel(
