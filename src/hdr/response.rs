@@ -409,6 +409,22 @@ pub fn select_samples(codes: &[&[u8]], times_order: &[usize], c: usize, n: usize
     out
 }
 
+/// The brackets' indices from the shortest exposure to the longest; an error below two
+/// brackets (nothing to recover a curve from).
+pub(crate) fn exposure_order(
+    brackets: usize,
+    times_s: &[f64],
+) -> Result<Vec<usize>, ResponseError> {
+    if brackets < 2 {
+        return Err(ResponseError::Underdetermined(format!(
+            "{brackets} bracket(s): recovering a response needs at least 2 exposures (or give a response curve)"
+        )));
+    }
+    let mut order: Vec<usize> = (0..brackets).collect();
+    order.sort_by(|a, b| times_s[*a].total_cmp(&times_s[*b]));
+    Ok(order)
+}
+
 /// Recovers the inverse response `g` per channel from 8-bit brackets (interleaved RGB codes,
 /// same size) with exposure times `times_s`, after Debevec & Malik 1997.
 ///
@@ -427,14 +443,7 @@ pub fn recover_debevec(
     times_s: &[f64],
     options: &RecoverOptions,
 ) -> Result<ResponseCurve, ResponseError> {
-    let p = codes.len();
-    if p < 2 {
-        return Err(ResponseError::Underdetermined(format!(
-            "{p} bracket(s): recovering a response needs at least 2 exposures (or give a response curve)"
-        )));
-    }
-    let mut order: Vec<usize> = (0..p).collect();
-    order.sort_by(|a, b| times_s[*a].total_cmp(&times_s[*b]));
+    let order = exposure_order(codes.len(), times_s)?;
     let ln_t: Vec<f64> = times_s.iter().map(|t| t.ln()).collect();
     let mut g: [Vec<f64>; 3] = Default::default();
     for c in 0..3 {

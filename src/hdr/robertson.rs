@@ -30,8 +30,8 @@
 //! neighbours (and linear extrapolation at the ends); the result is made non-decreasing.
 
 use super::response::{
-    LEVELS, MID_CODE, RecoverOptions, ResponseCurve, ResponseError, make_non_decreasing,
-    select_samples,
+    LEVELS, MID_CODE, RecoverOptions, ResponseCurve, ResponseError, exposure_order,
+    make_non_decreasing, select_samples,
 };
 
 /// Settings of the Robertson recovery.
@@ -95,13 +95,7 @@ pub fn recover_robertson(
     options: &RobertsonOptions,
 ) -> Result<(ResponseCurve, RobertsonReport), ResponseError> {
     let p = codes.len();
-    if p < 2 {
-        return Err(ResponseError::Underdetermined(format!(
-            "{p} bracket(s): recovering a response needs at least 2 exposures (or give a response curve)"
-        )));
-    }
-    let mut order: Vec<usize> = (0..p).collect();
-    order.sort_by(|a, b| times_s[*a].total_cmp(&times_s[*b]));
+    let order = exposure_order(p, times_s)?;
     let weight: Vec<f64> = (0..LEVELS).map(robertson_weight).collect();
     let mut g: [Vec<f64>; 3] = Default::default();
     let mut report = RobertsonReport {

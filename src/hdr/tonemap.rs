@@ -47,6 +47,25 @@ fn mat3(m: &[[f32; 3]; 3], v: [f32; 3]) -> [f32; 3] {
     std::array::from_fn(|r| m[r][0] * v[0] + m[r][1] * v[1] + m[r][2] * v[2])
 }
 
+/// `log2` of a positive normal float to ≈ 1e-7 absolute: exponent from the bits, and the
+/// mantissa `m` (taken into [√½, √2)) through the odd series of `ln((1 + t)/(1 − t))`,
+/// `t = (m − 1)/(m + 1)`, to `t⁷`. AgX only needs its result to a small fraction of an 8-bit
+/// step (its log range is 16.5 stops wide), and `f32::log2` is most of AgX's time.
+#[inline]
+fn fast_log2(x: f32) -> f32 {
+    let bits = x.to_bits();
+    let mut exponent = ((bits >> 23) & 0xFF) as i32 - 127;
+    let mut m = f32::from_bits((bits & 0x007F_FFFF) | 0x3F80_0000);
+    // A select, not a branch, so that loops over it vectorise.
+    let high = m > std::f32::consts::SQRT_2;
+    m = if high { m * 0.5 } else { m };
+    exponent += i32::from(high);
+    let t = (m - 1.0) / (m + 1.0);
+    let t2 = t * t;
+    let series = t * (2.0 + t2 * (2.0 / 3.0 + t2 * (2.0 / 5.0 + t2 * (2.0 / 7.0))));
+    exponent as f32 + series * std::f32::consts::LOG2_E
+}
+
 /// AgX of an exposed RGB triple → display-linear [0, 1].
 fn agx(rgb: [f32; 3]) -> [f32; 3] {
     agx_display_encoded(rgb).map(|x| x.powf(2.2))
@@ -59,14 +78,19 @@ fn agx_display_encoded(rgb: [f32; 3]) -> [f32; 3] {
         rgb.map(|x| if x.is_finite() { x.max(0.0) } else { f32::MAX }),
     );
     let v = v.map(|x| {
-        let e = x.max(1e-30).log2().clamp(AGX_MIN_EV, AGX_MAX_EV);
-        let t = (e - AGX_MIN_EV) / (AGX_MAX_EV - AGX_MIN_EV);
-        let t2 = t * t;
-        let t4 = t2 * t2;
-        15.5 * t4 * t2 - 40.14 * t4 * t + 31.96 * t4 - 6.868 * t2 * t + 0.4298 * t2 + 0.1191 * t
-            - 0.002_32
+        let e = fast_log2(x.max(1e-30)).clamp(AGX_MIN_EV, AGX_MAX_EV);
+        agx_contrast((e - AGX_MIN_EV) / (AGX_MAX_EV - AGX_MIN_EV))
     });
     mat3(&AGX_OUTSET, v).map(|x| x.clamp(0.0, 1.0))
+}
+
+/// AgX's base-contrast sigmoid (Wrensch's 6th-order fit) of the normalised log value `t`.
+#[inline]
+fn agx_contrast(t: f32) -> f32 {
+    let t2 = t * t;
+    let t4 = t2 * t2;
+    15.5 * t4 * t2 - 40.14 * t4 * t + 31.96 * t4 - 6.868 * t2 * t + 0.4298 * t2 + 0.1191 * t
+        - 0.002_32
 }
 
 impl Operator {
@@ -140,38 +164,60 @@ fn srgb8_thresholds(pre_eotf: bool) -> &'static [f32; 255] {
 }
 
 /// Exact quantiser of a monotonic map to 8-bit codes: the 255 input thresholds where the code
-/// steps up, and a 2¹⁵-entry table indexed by the top bits of the f32 (64 buckets per octave)
-/// giving the code at each bucket's start; a lookup is then one table read and a step or two
-/// against the thresholds, instead of a `powf` and an operator per channel.
+/// steps up, and a 2¹⁶-entry table indexed by the top 16 bits of the f32 (128 buckets per
+/// octave) giving the code at each bucket's start. A bucket spans 0.54 % in value, less than the
+/// closest two sRGB steps (0.94 % at the top, in display-linear terms; an operator with a
+/// log-slope up to 1.7 keeps it under two steps), so a lookup is one table read and two
+/// branch-free threshold compares instead of a `powf` and an operator per channel. Maps whose
+/// thresholds crowd closer than that take a loop instead (still exact).
 struct Quantiser {
-    thresholds: [f32; 255],
+    /// The 255 thresholds, then `+∞` so that two unconditional steps never read past the end.
+    thresholds: [f32; 257],
     buckets: Vec<u8>,
+    /// The largest number of thresholds inside one bucket.
+    crowding: u8,
 }
 
 impl Quantiser {
-    fn new(thresholds: [f32; 255]) -> Quantiser {
-        let buckets = (0u32..1 << 15)
-            .map(|b| {
-                let start = f32::from_bits(b << 17);
-                if start.is_nan() {
-                    255
-                } else {
-                    thresholds.partition_point(|t| *t <= start) as u8
-                }
-            })
-            .collect();
+    fn new(steps: [f32; 255]) -> Quantiser {
+        let mut thresholds = [f32::INFINITY; 257];
+        thresholds[..255].copy_from_slice(&steps);
+        let start_code = |b: u32| -> u8 {
+            let start = f32::from_bits(b << 16);
+            // Negative values, −0 and NaNs (either sign) are black, as `Operator::apply`
+            // makes them; +∞ is white.
+            if start.is_nan() || start.is_sign_negative() || start == 0.0 {
+                0
+            } else {
+                steps.partition_point(|t| *t <= start) as u8
+            }
+        };
+        // Bucket 0x7F80 holds +∞ and some NaNs: `code` sorts those out itself.
+        let buckets: Vec<u8> = (0u32..1 << 16).map(start_code).collect();
+        let crowding = (0u32..(1 << 15) - 1)
+            .map(|b| buckets[b as usize + 1].saturating_sub(buckets[b as usize]))
+            .max()
+            .unwrap_or(0);
         Quantiser {
             thresholds,
             buckets,
+            crowding,
         }
     }
 
     #[inline]
     fn code(&self, v: f32) -> u8 {
+        let bits = v.to_bits();
+        let mut k = self.buckets[(bits >> 16) as usize];
+        if self.crowding <= 2 && bits >> 31 == 0 && bits >> 16 != 0x7F80 {
+            // A NaN compares false and keeps its bucket's code, 0.
+            k += u8::from(v >= self.thresholds[usize::from(k)]);
+            k += u8::from(v >= self.thresholds[usize::from(k)]);
+            return k;
+        }
         if v.is_nan() || v <= 0.0 {
             return 0;
         }
-        let mut k = self.buckets[(v.to_bits() >> 17) as usize];
         while k < 255 && v >= self.thresholds[usize::from(k)] {
             k += 1;
         }
@@ -216,21 +262,46 @@ pub fn tonemap_to_srgb8(pixels: &[[f32; 3]], exposure_scale: f32, operator: Oper
     };
     out.par_chunks_mut(3 * BLOCK)
         .zip(pixels.par_chunks(BLOCK))
-        .for_each(|(o, px)| {
-            for (o, p) in o.chunks_exact_mut(3).zip(px) {
+        .for_each_init(
+            || vec![0.0f32; 3 * BLOCK],
+            |scratch, (o, px)| {
                 if agx_path {
-                    let d = agx_display_encoded(p.map(|v| v * exposure_scale));
-                    for c in 0..3 {
-                        o[c] = quantiser.code(d[c]);
+                    agx_block(px, exposure_scale, &mut scratch[..3 * px.len()]);
+                    for (o, d) in o.iter_mut().zip(scratch.iter()) {
+                        *o = quantiser.code(*d);
                     }
                 } else {
-                    for c in 0..3 {
-                        o[c] = quantiser.code(p[c]);
+                    for (o, v) in o.iter_mut().zip(px.as_flattened()) {
+                        *o = quantiser.code(*v);
                     }
                 }
-            }
-        });
+            },
+        );
     out
+}
+
+/// AgX's display-encoded values for a block of pixels into `out` (interleaved RGB), as
+/// [`agx_display_encoded`] computes them, but a stage at a time over the block so that each
+/// stage is a straight loop the compiler vectorises.
+fn agx_block(pixels: &[[f32; 3]], exposure_scale: f32, out: &mut [f32]) {
+    let sanitise = |x: f32| {
+        let x = x * exposure_scale;
+        if x.is_finite() { x.max(0.0) } else { f32::MAX }
+    };
+    for (o, p) in out.chunks_exact_mut(3).zip(pixels) {
+        let v = mat3(&AGX_INSET, p.map(sanitise));
+        o.copy_from_slice(&v);
+    }
+    for x in out.iter_mut() {
+        let e = fast_log2(x.max(1e-30)).clamp(AGX_MIN_EV, AGX_MAX_EV);
+        *x = agx_contrast((e - AGX_MIN_EV) / (AGX_MAX_EV - AGX_MIN_EV));
+    }
+    for o in out.chunks_exact_mut(3) {
+        let v = mat3(&AGX_OUTSET, [o[0], o[1], o[2]]);
+        for c in 0..3 {
+            o[c] = v[c].clamp(0.0, 1.0);
+        }
+    }
 }
 
 #[cfg(test)]
@@ -305,6 +376,49 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn fast_log2_matches_the_library() {
+        // Within a few f32 ulps of the library's result over 200 octaves.
+        let mut x = 1e-30f32;
+        while x < 1e30 {
+            let (got, want) = (fast_log2(x), x.log2());
+            assert!(
+                (got - want).abs() <= 2e-6 + 2e-7 * want.abs(),
+                "{x}: {got} vs {want}"
+            );
+            x *= 1.000_37;
+        }
+    }
+
+    #[test]
+    fn quantiser_two_step_path_is_exact_and_guards_crowded_maps() {
+        // Linear sRGB and ACES stay within two thresholds per bucket (the fast path)...
+        for op in [Operator::Linear, Operator::Aces, Operator::Reinhard] {
+            let q = Quantiser::for_operator(|x| op.apply(x), srgb8_thresholds(false));
+            assert!(q.crowding <= 2, "{op:?}: {}", q.crowding);
+        }
+        // ... and a steep map (many steps per bucket) takes the loop and stays exact.
+        let steep = Quantiser::for_operator(
+            |x| ((x - 1.0) * 400.0).clamp(0.0, 1.0),
+            srgb8_thresholds(false),
+        );
+        assert!(steep.crowding > 2);
+        for k in 0..5000 {
+            let x = 1.0 + k as f32 * 1e-6;
+            let want = (crate::color::srgb_encode(((x - 1.0) * 400.0).clamp(0.0, 1.0)) * 255.0
+                + 0.5) as u8;
+            assert!(steep.code(x).abs_diff(want) <= 1, "{x}");
+        }
+        let q = Quantiser::new(*srgb8_thresholds(false));
+        assert_eq!(q.code(f32::INFINITY), 255);
+        assert_eq!(q.code(f32::NAN), 0);
+        assert_eq!(q.code(f32::from_bits(0x7F80_0001)), 0);
+        assert_eq!(q.code(-f32::NAN), 0);
+        assert_eq!(q.code(-1.0), 0);
+        assert_eq!(q.code(-0.0), 0);
+        assert_eq!(q.code(f32::MIN_POSITIVE / 4.0), 0);
     }
 
     #[test]
