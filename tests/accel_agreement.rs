@@ -171,3 +171,83 @@ fn filtered_queries_agree_with_brute_force() {
     // The filter must matter on this scene, or the test proves nothing.
     assert!(changed > n / 50, "{changed}/{n}");
 }
+
+#[test]
+fn packet_closest_hits_agree_with_single_rays_on_the_theatre() {
+    // The bounce gather's kernel: 8-ray closest-hit packets (AVX2 and portable) against the
+    // scalar closest hit, on the Aspendos theatre with the velum, rays from points just off the
+    // surfaces (as texels cast them) and from random points in the bounds.
+    let mesh = velum::scene::preset::load_scene("aspendos", Some("velum-izenour")).unwrap();
+    let tris = triangles_of(&mesh.positions, &mesh.triangles).unwrap();
+    let kernels = [
+        ("avx2", Bvh::build(tris.clone()).unwrap()),
+        (
+            "portable",
+            Bvh::build(tris.clone()).unwrap().with_simd(false),
+        ),
+    ];
+    let single = Bvh::build(tris.clone()).unwrap().with_packets(false);
+    let (lo, hi) = mesh.positions.iter().fold(
+        (Vec3::splat(f32::MAX), Vec3::splat(f32::MIN)),
+        |(a, b), p| (a.min(*p), b.max(*p)),
+    );
+    let (mut hits, mut rays, mut tie_swaps) = (0usize, 0usize, 0usize);
+    for i in 0..600u32 {
+        let o = if i % 2 == 0 {
+            let v = (hash(7 * i) * mesh.positions.len() as f32) as usize % mesh.positions.len();
+            mesh.positions[v] + mesh.normals[v] * 0.01
+        } else {
+            lo + (hi - lo) * Vec3::new(hash(7 * i + 1), hash(7 * i + 2), hash(7 * i + 3))
+        };
+        // 21 rays: two full packets and a partial one.
+        let dirs: Vec<Vec3> = (0..21)
+            .map(|k| {
+                let s = 1000 + i * 21 + k;
+                Vec3::new(
+                    hash(3 * s) * 2.0 - 1.0,
+                    hash(3 * s + 1) * 2.0 - 1.0,
+                    hash(3 * s + 2) * 2.0 - 1.0,
+                )
+                .normalize_or(Vec3::Y)
+            })
+            .collect();
+        for (name, bvh) in &kernels {
+            let mut got = vec![None; dirs.len()];
+            bvh.closest_hit_from(o, &dirs, f32::INFINITY, &mut got);
+            for (k, &d) in dirs.iter().enumerate() {
+                let want = single.closest_hit(o, d, f32::INFINITY);
+                match (got[k], want) {
+                    (None, None) => {}
+                    (Some(g), Some(w)) => {
+                        assert!(
+                            (g.t - w.t).abs() <= 1e-6 * w.t,
+                            "{name} i={i} k={k}: t {} vs {}",
+                            g.t,
+                            w.t
+                        );
+                        if g.triangle != w.triangle {
+                            // Only a tie may differ: the other triangle is hit at that distance.
+                            let other = tris[g.triangle as usize]
+                                .intersect(o, d, f32::INFINITY)
+                                .expect("packet's triangle is hit");
+                            assert!((other.0 - w.t).abs() <= 1e-6 * w.t, "{name} i={i} k={k}");
+                            tie_swaps += 1;
+                        } else {
+                            assert_eq!((g.u, g.v), (w.u, w.v), "{name} i={i} k={k}");
+                        }
+                        if *name == "avx2" {
+                            hits += 1;
+                        }
+                    }
+                    _ => panic!("{name} i={i} k={k}: {:?} vs {want:?}", got[k]),
+                }
+                if *name == "avx2" {
+                    rays += 1;
+                }
+            }
+        }
+    }
+    // Both outcomes must occur often, or the comparison proves little.
+    assert!(hits > rays / 5 && hits < rays * 19 / 20, "{hits}/{rays}");
+    assert!(tie_swaps < rays / 100, "{tie_swaps} tie swaps");
+}

@@ -3,13 +3,14 @@
 //! Nodes keep their children's boxes as structure-of-arrays so the four slab tests run as one
 //! loop the compiler vectorises. Occlusion stops at the first hit; the rays of one vertex go
 //! through together as 8-ray packets that share the origin ([`super::packet`]), each ray
-//! leaving the packet once occluded.
+//! leaving the packet once occluded; closest hits likewise ([`super::packet_hit`]).
 //! Boxes are tested conservatively (far distance scaled by 1 + 2γ₃, Ize 2013), so the BVH tests
 //! every triangle whose box the ray crosses, as the grid does.
 
 use glam::Vec3;
 
 use super::packet::{WIDTH, occluded_packet};
+use super::packet_hit::closest_packet;
 use super::{AccelError, Hit, RayCaster, RayFilter, Triangle};
 
 pub(super) const EMPTY: u32 = u32::MAX;
@@ -301,6 +302,13 @@ impl Bvh {
         self
     }
 
+    /// Uses the AVX2 packet kernels where the CPU has them (`true`, the default) or the portable
+    /// ones (`false`), for testing both.
+    pub fn with_simd(mut self, simd: bool) -> Bvh {
+        self.avx2 = simd && has_avx2();
+        self
+    }
+
     /// Number of 4-wide nodes.
     pub fn node_count(&self) -> usize {
         self.nodes.len()
@@ -432,6 +440,24 @@ impl RayCaster for Bvh {
             }
         }
         best
+    }
+
+    fn closest_hit_from(
+        &self,
+        origin: Vec3,
+        directions: &[Vec3],
+        t_max: f32,
+        out: &mut [Option<Hit>],
+    ) {
+        if !self.packets {
+            for (o, d) in out.iter_mut().zip(directions) {
+                *o = self.closest_hit(origin, *d, t_max);
+            }
+            return;
+        }
+        for (dirs, o) in directions.chunks(WIDTH).zip(out.chunks_mut(WIDTH)) {
+            closest_packet(self, origin, dirs, t_max, o);
+        }
     }
 
     fn occluded_from(&self, origin: Vec3, directions: &[Vec3], t_max: f32, out: &mut [bool]) {

@@ -1,6 +1,6 @@
 //! Ray casting over a triangle soup: one trait ([`RayCaster`]), two structures — a wide BVH
 //! (binned SAH, 4-wide nodes with slab tests over the 4 children at once, occlusion with early
-//! exit, 8-ray packets for the rays of one vertex; the default) and the paper's uniform grid
+//! exit, 8-ray packets for the rays of one vertex, for occlusion and for closest hits; the default) and the paper's uniform grid
 //! (Amanatides–Woo traversal; kept for comparison). Both run the same Möller–Trumbore test
 //! ([`triangle`]) on the same precomputed triangles, so they agree on visibility ray for ray.
 //! Knows triangles and rays only: no meshes' roles, no SH, no sampling.
@@ -8,6 +8,7 @@
 pub mod bvh;
 pub mod grid;
 pub mod packet;
+pub mod packet_hit;
 pub mod triangle;
 
 pub use bvh::Bvh;
@@ -57,6 +58,19 @@ pub trait RayCaster: Send + Sync {
     fn occluded_from(&self, origin: Vec3, directions: &[Vec3], t_max: f32, out: &mut [bool]) {
         for (o, d) in out.iter_mut().zip(directions) {
             *o = self.occluded(origin, *d, t_max);
+        }
+    }
+    /// Closest hits of many rays sharing one origin (a texel's gather rays); `out[k]` for
+    /// `directions[k]`, each the same as [`RayCaster::closest_hit`]'s.
+    fn closest_hit_from(
+        &self,
+        origin: Vec3,
+        directions: &[Vec3],
+        t_max: f32,
+        out: &mut [Option<Hit>],
+    ) {
+        for (o, d) in out.iter_mut().zip(directions) {
+            *o = self.closest_hit(origin, *d, t_max);
         }
     }
     /// [`RayCaster::occluded_from`] ignoring the hits `filter` rejects. The default walks the

@@ -17,16 +17,41 @@ use super::{RayFilter, Triangle};
 /// Rays per packet.
 pub const WIDTH: usize = 8;
 
-type Row = [f32; WIDTH];
+pub(super) type Row = [f32; WIDTH];
 
 /// The rays of one packet as structure of arrays.
-struct Packet {
-    dx: Row,
-    dy: Row,
-    dz: Row,
-    ix: Row,
-    iy: Row,
-    iz: Row,
+pub(super) struct Packet {
+    pub(super) dx: Row,
+    pub(super) dy: Row,
+    pub(super) dz: Row,
+    pub(super) ix: Row,
+    pub(super) iy: Row,
+    pub(super) iz: Row,
+}
+
+impl Packet {
+    /// Up to [`WIDTH`] directions; unused lanes repeat ray 0 (finite arithmetic, never active).
+    pub(super) fn new(dirs: &[Vec3]) -> Packet {
+        let n = dirs.len().min(WIDTH);
+        let mut p = Packet {
+            dx: [0.0; WIDTH],
+            dy: [0.0; WIDTH],
+            dz: [0.0; WIDTH],
+            ix: [0.0; WIDTH],
+            iy: [0.0; WIDTH],
+            iz: [0.0; WIDTH],
+        };
+        for r in 0..WIDTH {
+            let d = dirs[if r < n { r } else { 0 }];
+            p.dx[r] = d.x;
+            p.dy[r] = d.y;
+            p.dz[r] = d.z;
+            p.ix[r] = finite_recip(d.x);
+            p.iy[r] = finite_recip(d.y);
+            p.iz[r] = finite_recip(d.z);
+        }
+        p
+    }
 }
 
 /// Occlusion of up to [`WIDTH`] rays from `o`; sets `out[k]` for each occluded ray (others are
@@ -76,24 +101,7 @@ fn occluded_packet_body<L: Lanes>(
     if n == 0 {
         return;
     }
-    let mut p = Packet {
-        dx: [0.0; WIDTH],
-        dy: [0.0; WIDTH],
-        dz: [0.0; WIDTH],
-        ix: [0.0; WIDTH],
-        iy: [0.0; WIDTH],
-        iz: [0.0; WIDTH],
-    };
-    for r in 0..WIDTH {
-        // Unused lanes repeat ray 0 (finite arithmetic) and are never active.
-        let d = dirs[if r < n { r } else { 0 }];
-        p.dx[r] = d.x;
-        p.dy[r] = d.y;
-        p.dz[r] = d.z;
-        p.ix[r] = finite_recip(d.x);
-        p.iy[r] = finite_recip(d.y);
-        p.iz[r] = finite_recip(d.z);
-    }
+    let p = Packet::new(dirs);
     // SAFETY: `occluded_packet` instantiates `Avx2` only on CPUs with AVX2.
     let lanes = unsafe { L::load(&p) };
     let mut active: u32 = (1u32 << n) - 1;
@@ -171,7 +179,7 @@ fn occluded_packet_body<L: Lanes>(
 
 /// Insertion sort of up to 4 children by distance, farthest first.
 #[inline(always)]
-fn sort_desc(kids: &mut [(f32, u32, u32)]) {
+pub(super) fn sort_desc(kids: &mut [(f32, u32, u32)]) {
     for i in 1..kids.len() {
         let mut j = i;
         while j > 0 && kids[j - 1].0 < kids[j].0 {

@@ -1,5 +1,5 @@
 //! Diffuse bounces by gathering, radiosity-style: each iteration shoots cosine-weighted rays
-//! from every texel (or point), and a ray that hits a receiver's front face picks up that
+//! from every texel (or point) as 8-ray closest-hit packets, and a ray that hits a receiver's front face picks up that
 //! texel's exitance from the *previous* iteration, `ρ/π · E` (so the estimator is
 //! `1/N Σ ρ E_hit`). Back faces are black (single-sided walls do not leak); occluders reflect,
 //! in the first iteration only, an unshadowed estimate of their direct light.
@@ -37,8 +37,12 @@ pub fn gather(
     cosine_directions(normal, seed ^ 0xB0B0, id, &mut dirs);
     let mut sum = [0.0f64; 3];
     let w = scene.atlas.width;
-    for d in &dirs {
-        let Some(hit) = scene.caster.closest_hit(origin, *d, f32::INFINITY) else {
+    let mut hits = vec![None; samples];
+    scene
+        .caster
+        .closest_hit_from(origin, &dirs, f32::INFINITY, &mut hits);
+    for (d, hit) in dirs.iter().zip(&hits) {
+        let Some(hit) = hit else {
             continue;
         };
         let t = hit.triangle as usize;

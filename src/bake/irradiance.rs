@@ -3,7 +3,8 @@
 //! mean radiance; soft shadows), the sky by stratified cosine-weighted rays into the probe's
 //! panorama (visibility by ray casting). The baker and `velum illuminance` both call these.
 //! Jitter is hashed from (seed, point id, sample): results do not depend on threads. The sun
-//! probes 9 rim-and-centre samples first and traces the rest only in the penumbra.
+//! probes 9 rim-and-centre samples first and traces the rest only in the penumbra; a fully lit
+//! disc above the surface takes the samples' exact mean cosine instead of summing 64 of them.
 
 use glam::Vec3;
 
@@ -50,18 +51,57 @@ fn square_strata(n: usize) -> (usize, usize) {
     (rows, n / rows)
 }
 
-/// The `n` stratified sample directions over the solar disc for point `id`.
-pub fn sun_directions(sun: &SunLight, seed: u64, id: u64, out: &mut [Vec3]) {
-    let (rows, cols) = square_strata(out.len().max(1));
-    let (t, b) = onb(sun.direction);
-    let tan_r = (sun.angular_radius_rad as f32).tan();
-    for (k, d) in out.iter_mut().enumerate() {
+/// The solar disc's sample frame for `n` samples: strata grid, tangent basis, tan of the radius.
+struct DiscStrata {
+    rows: usize,
+    cols: usize,
+    t: Vec3,
+    b: Vec3,
+    tan_r: f32,
+}
+
+impl DiscStrata {
+    fn new(sun: &SunLight, n: usize) -> DiscStrata {
+        let (rows, cols) = square_strata(n.max(1));
+        let (t, b) = onb(sun.direction);
+        DiscStrata {
+            rows,
+            cols,
+            t,
+            b,
+            tan_r: (sun.angular_radius_rad as f32).tan(),
+        }
+    }
+
+    /// Sample `k` for point `id`.
+    #[inline]
+    fn direction(&self, sun: &SunLight, seed: u64, id: u64, k: usize) -> Vec3 {
         let (jr, jc) = jitter(seed ^ 0x5u64, id, k as u64);
         let (x, y) = concentric(
-            ((k / cols) as f32 + jr) / rows as f32,
-            ((k % cols) as f32 + jc) / cols as f32,
+            ((k / self.cols) as f32 + jr) / self.rows as f32,
+            ((k % self.cols) as f32 + jc) / self.cols as f32,
         );
-        *d = (sun.direction + (t * x + b * y) * tan_r).normalize();
+        (sun.direction + (self.t * x + self.b * y) * self.tan_r).normalize()
+    }
+}
+
+/// The `n` stratified sample directions over the solar disc for point `id`.
+pub fn sun_directions(sun: &SunLight, seed: u64, id: u64, out: &mut [Vec3]) {
+    let strata = DiscStrata::new(sun, out.len());
+    for (k, d) in out.iter_mut().enumerate() {
+        *d = strata.direction(sun, seed, id, k);
+    }
+}
+
+/// Mean of `n · d / (n · s)` over the disc's directions `d` (uniform on the tangent-plane disc
+/// of radius `tan r`, as the samples are): `∫₀¹ (1 + x tan²r)^(−1/2) dx`. The part of `n · d`
+/// across `s` averages to zero by symmetry; exact when the whole disc is above the surface.
+fn disc_cosine_factor(tan_r: f32) -> f64 {
+    let t2 = f64::from(tan_r).powi(2);
+    if t2 < 1e-12 {
+        1.0
+    } else {
+        2.0 * ((1.0 + t2).sqrt() - 1.0) / t2
     }
 }
 
@@ -83,27 +123,44 @@ fn probe_strata(rows: usize, cols: usize) -> [usize; 9] {
     .map(|(i, j)| i * cols + j)
 }
 
-/// Shadow probe of the disc (for ≥ 16 samples on a grid of ≥ 4 × 4 strata): `Some(true)` when
-/// the 9 rim-and-centre samples are all occluded (umbra), `Some(false)` when none is (lit),
-/// `None` in the penumbra, where every sample is traced. An occluder narrower than the gap
-/// between probes (~0.27° of arc, 23 cm at 50 m) that covers none of them is missed: its
-/// partial shadow would dim the disc by at most the strata it covers.
-fn probe_disc(caster: &dyn RayCaster, origin: Vec3, dirs: &[Vec3]) -> Option<bool> {
-    let (rows, cols) = square_strata(dirs.len().max(1));
-    if dirs.len() < 16 || rows < 4 || cols < 4 {
+/// What the shadow probe of the disc found.
+enum Probe {
+    /// All 9 rim-and-centre samples occluded.
+    Umbra,
+    /// None occluded.
+    Lit,
+    /// Some: the probes' strata and answers.
+    Penumbra([usize; 9], [bool; 9]),
+}
+
+/// Shadow probe of the disc (for ≥ 16 samples on a grid of ≥ 4 × 4 strata; `None` otherwise):
+/// only the 9 rim-and-centre samples are generated and traced. In the penumbra every other
+/// sample is traced too. An occluder narrower than the gap between probes (~0.27° of arc,
+/// 23 cm at 50 m) that covers none of them is missed: its partial shadow would dim the disc
+/// by at most the strata it covers.
+fn probe_disc(
+    caster: &dyn RayCaster,
+    origin: Vec3,
+    sun: &SunLight,
+    strata: &DiscStrata,
+    seed: u64,
+    id: u64,
+) -> Option<Probe> {
+    let (rows, cols) = (strata.rows, strata.cols);
+    if rows * cols < 16 || rows < 4 || cols < 4 {
         return None;
     }
     let probes = probe_strata(rows, cols);
-    let d = probes.map(|k| dirs[k]);
+    let d = probes.map(|k| strata.direction(sun, seed, id, k));
     let mut h = [false; 9];
     caster.occluded_from(origin, &d, f32::INFINITY, &mut h);
-    if h.iter().all(|x| *x) {
-        Some(true)
+    Some(if h.iter().all(|x| *x) {
+        Probe::Umbra
     } else if h.iter().all(|x| !*x) {
-        Some(false)
+        Probe::Lit
     } else {
-        None
-    }
+        Probe::Penumbra(probes, h)
+    })
 }
 
 /// Direct sun irradiance (linear RGB; Y in lux) at `origin` with normal `normal`.
@@ -124,13 +181,36 @@ pub fn sun_irradiance(
     {
         return [0.0; 3];
     }
+    let strata = DiscStrata::new(sun, samples);
+    let probe = probe_disc(caster, origin, sun, &strata, seed, id);
+    let cos_centre = normal.dot(sun.direction);
+    if matches!(probe, Some(Probe::Umbra)) {
+        return [0.0; 3];
+    }
+    if matches!(probe, Some(Probe::Lit)) && cos_centre >= r.sin() {
+        // The whole disc is above the surface: the samples' mean cosine is known exactly.
+        let w = f64::from(cos_centre) * disc_cosine_factor(strata.tan_r) * sun.solid_angle_sr;
+        return sun.radiance_rgb.map(|c| (c * w) as f32);
+    }
     let mut dirs = vec![Vec3::ZERO; samples];
     sun_directions(sun, seed, id, &mut dirs);
     let mut hit = vec![false; samples];
-    match probe_disc(caster, origin, &dirs) {
-        Some(true) => return [0.0; 3],
-        Some(false) => {}
-        None => caster.occluded_from(origin, &dirs, f32::INFINITY, &mut hit),
+    match probe {
+        Some(Probe::Lit) => {}
+        Some(Probe::Penumbra(probes, h)) => {
+            // Trace the samples the probe did not, then put the probe's answers in.
+            let rest: Vec<usize> = (0..samples).filter(|k| !probes.contains(k)).collect();
+            let d: Vec<Vec3> = rest.iter().map(|&k| dirs[k]).collect();
+            let mut got = vec![false; d.len()];
+            caster.occluded_from(origin, &d, f32::INFINITY, &mut got);
+            for (&k, g) in rest.iter().zip(got) {
+                hit[k] = g;
+            }
+            for (&k, g) in probes.iter().zip(h) {
+                hit[k] = g;
+            }
+        }
+        _ => caster.occluded_from(origin, &dirs, f32::INFINITY, &mut hit),
     }
     let mut cos_sum = 0.0f64;
     for (d, h) in dirs.iter().zip(&hit) {

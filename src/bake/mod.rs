@@ -8,6 +8,7 @@
 
 pub mod atlas;
 pub mod bounce;
+pub mod control;
 pub mod dilate;
 pub mod glb;
 pub mod irradiance;
@@ -16,10 +17,15 @@ pub mod output;
 pub mod sparse;
 pub mod texels;
 
+use std::time::Instant;
+
 use glam::Vec3;
 use rayon::prelude::*;
 
+use control::Tracker;
+
 pub use atlas::{Atlas, AtlasError, AtlasOptions};
+pub use control::BakeControl;
 pub use irradiance::SkyLight;
 pub use lightmap_mesh::{LightmapMesh, lightmap_mesh};
 pub use sparse::Sparsity;
@@ -41,6 +47,9 @@ pub enum BakeError {
     /// A bad option.
     #[error("{0}")]
     Options(String),
+    /// The caller's cancel flag was set ([`BakeControl`]); nothing was produced.
+    #[error("bake cancelled")]
+    Cancelled,
 }
 
 /// Samples and bounces.
@@ -170,6 +179,19 @@ pub struct Lightmaps {
     pub bounce: Vec<[f32; 3]>,
     /// Bounce iterations run.
     pub bounce_iterations: usize,
+    /// Wall time of each phase.
+    pub timings: BakeTimings,
+}
+
+/// Wall seconds per phase of a bake (for reports and benchmarks).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct BakeTimings {
+    /// Sun layer.
+    pub sun_s: f64,
+    /// Sky layer.
+    pub sky_s: f64,
+    /// Each bounce iteration.
+    pub bounce_s: Vec<f64>,
 }
 
 impl Lightmaps {
@@ -194,11 +216,18 @@ fn check(options: &BakeOptions) -> Result<(), BakeError> {
     Ok(())
 }
 
+/// One layer: `f` per texel (sparsely), `units` rays per texel for the tracker; the image is
+/// dilated. `Err(Cancelled)` when the tracker's flag was set.
 fn per_texel(
     scene: &BakeScene,
     sparsity: Sparsity,
+    tracker: &Tracker,
+    units: u64,
     f: impl Fn(&Texel, u64) -> [f32; 3] + Sync,
-) -> Vec<[f32; 3]> {
+) -> Result<Vec<[f32; 3]>, BakeError> {
+    if tracker.cancelled() {
+        return Err(BakeError::Cancelled);
+    }
     let mut image = vec![[0.0f32; 3]; scene.atlas.width * scene.atlas.height];
     let values = sparse::per_texel_sparse(
         &scene.texels,
@@ -206,8 +235,19 @@ fn per_texel(
         scene.atlas.height,
         &scene.chart_of_triangle,
         sparsity,
-        f,
+        |t, k| {
+            if tracker.cancelled() {
+                return [0.0; 3];
+            }
+            let v = f(t, k);
+            tracker.add(units);
+            v
+        },
     );
+    if tracker.cancelled() {
+        return Err(BakeError::Cancelled);
+    }
+    tracker.layer_done(units * scene.texels.texels.len() as u64);
     for (t, v) in scene.texels.texels.iter().zip(values) {
         image[t.pixel as usize] = v;
     }
@@ -219,16 +259,40 @@ fn per_texel(
         scene.atlas.height,
         padding,
     );
-    image
+    Ok(image)
+}
+
+/// Planned rays of a bake (the tracker's units): sun, sky and each bounce iteration.
+fn planned_units(scene: &BakeScene, options: &BakeOptions) -> u64 {
+    let bounces = if options.bounce_samples == 0 {
+        0
+    } else {
+        options.bounces
+    };
+    let per_texel =
+        options.sun_samples.max(1) + options.sky_samples.max(1) + bounces * options.bounce_samples;
+    (per_texel * scene.texels.texels.len()) as u64
 }
 
 /// The direct-sun layer alone (what a time change re-bakes).
 pub fn bake_sun(scene: &BakeScene, light: &SkyLight, options: &BakeOptions) -> Vec<[f32; 3]> {
+    let units = options.sun_samples.max(1) as u64 * scene.texels.texels.len() as u64;
+    let tracker = Tracker::new(BakeControl::default(), units);
+    sun_layer(scene, light, options, &tracker).unwrap_or_default()
+}
+
+fn sun_layer(
+    scene: &BakeScene,
+    light: &SkyLight,
+    options: &BakeOptions,
+    tracker: &Tracker,
+) -> Result<Vec<[f32; 3]>, BakeError> {
     let dense = Sparsity {
         stride: 1,
         tolerance: 0.0,
     };
-    per_texel(scene, dense, |t, k| {
+    let units = options.sun_samples.max(1) as u64;
+    per_texel(scene, dense, tracker, units, |t, k| {
         irradiance::sun_irradiance(
             scene.caster.as_ref(),
             t.origin,
@@ -249,16 +313,33 @@ pub fn bake_bounces(
     light: Option<&SkyLight>,
     options: &BakeOptions,
 ) -> (Vec<[f32; 3]>, usize) {
+    let units = planned_units(scene, options);
+    let tracker = Tracker::new(BakeControl::default(), units);
+    match bounce_layers(scene, direct, light, options, &tracker) {
+        Ok((total, times)) => (total, times.len()),
+        Err(_) => (vec![[0.0; 3]; direct.len()], 0),
+    }
+}
+
+/// The bounce iterations: summed layer and the wall seconds of each iteration.
+fn bounce_layers(
+    scene: &BakeScene,
+    direct: &[[f32; 3]],
+    light: Option<&SkyLight>,
+    options: &BakeOptions,
+    tracker: &Tracker,
+) -> Result<(Vec<[f32; 3]>, Vec<f64>), BakeError> {
     let mut total = vec![[0.0f32; 3]; direct.len()];
+    let mut times = Vec::new();
     if options.bounces == 0 || options.bounce_samples == 0 {
-        return (total, 0);
+        return Ok((total, times));
     }
     let e_sky_up = light
         .map(|l| l.panorama.irradiance_on(Vec3::Y).map(|c| c as f32))
         .unwrap_or([0.0; 3]);
     let mut previous = direct.to_vec();
-    let mut runs = 0;
     for it in 0..options.bounces {
+        let start = Instant::now();
         let source = bounce::BounceSource {
             irradiance: &previous,
             sky: if it == 0 {
@@ -268,7 +349,8 @@ pub fn bake_bounces(
             },
         };
         let seed = options.seed.wrapping_add(it as u64 * 0x9E37);
-        let next = per_texel(scene, options.bounce_sparsity, |t, k| {
+        let units = options.bounce_samples as u64;
+        let next = per_texel(scene, options.bounce_sparsity, tracker, units, |t, k| {
             bounce::gather(
                 scene,
                 t.origin,
@@ -278,8 +360,8 @@ pub fn bake_bounces(
                 seed,
                 k,
             )
-        });
-        runs += 1;
+        })?;
+        times.push(start.elapsed().as_secs_f64());
         let (mut added, mut sum) = (0.0f64, 0.0f64);
         for i in 0..total.len() {
             for c in 0..3 {
@@ -293,7 +375,7 @@ pub fn bake_bounces(
             break;
         }
     }
-    (total, runs)
+    Ok((total, times))
 }
 
 /// Bakes every layer.
@@ -302,9 +384,25 @@ pub fn bake(
     light: &SkyLight,
     options: &BakeOptions,
 ) -> Result<Lightmaps, BakeError> {
+    bake_with(scene, light, options, BakeControl::default())
+}
+
+/// [`bake`], followed and cancellable through `control`: returns [`BakeError::Cancelled`]
+/// soon after the flag is set (checked before every texel), with no layers.
+pub fn bake_with(
+    scene: &BakeScene,
+    light: &SkyLight,
+    options: &BakeOptions,
+    control: BakeControl,
+) -> Result<Lightmaps, BakeError> {
     check(options)?;
-    let sun = bake_sun(scene, light, options);
-    let sky = per_texel(scene, options.sky_sparsity, |t, k| {
+    let tracker = Tracker::new(control, planned_units(scene, options));
+    let start = Instant::now();
+    let sun = sun_layer(scene, light, options, &tracker)?;
+    let sun_s = start.elapsed().as_secs_f64();
+    let start = Instant::now();
+    let units = options.sky_samples.max(1) as u64;
+    let sky = per_texel(scene, options.sky_sparsity, &tracker, units, |t, k| {
         irradiance::sky_irradiance(
             scene.caster.as_ref(),
             t.origin,
@@ -314,20 +412,26 @@ pub fn bake(
             options.seed,
             k,
         )
-    });
+    })?;
+    let sky_s = start.elapsed().as_secs_f64();
     let direct: Vec<[f32; 3]> = sun
         .iter()
         .zip(&sky)
         .map(|(a, b)| [a[0] + b[0], a[1] + b[1], a[2] + b[2]])
         .collect();
-    let (bounce, bounce_iterations) = bake_bounces(scene, &direct, Some(light), options);
+    let (bounce, bounce_s) = bounce_layers(scene, &direct, Some(light), options, &tracker)?;
     Ok(Lightmaps {
         width: scene.atlas.width,
         height: scene.atlas.height,
         sun,
         sky,
         bounce,
-        bounce_iterations,
+        bounce_iterations: bounce_s.len(),
+        timings: BakeTimings {
+            sun_s,
+            sky_s,
+            bounce_s,
+        },
     })
 }
 
@@ -363,7 +467,27 @@ pub fn rebake_sun(
     options: &BakeOptions,
     maps: &mut Lightmaps,
 ) {
+    let start = Instant::now();
     maps.sun = bake_sun(scene, light, options);
+    maps.timings.sun_s = start.elapsed().as_secs_f64();
+}
+
+/// [`rebake_sun`], followed and cancellable through `control`; `maps` is left as it was when
+/// cancelled.
+pub fn rebake_sun_with(
+    scene: &BakeScene,
+    light: &SkyLight,
+    options: &BakeOptions,
+    maps: &mut Lightmaps,
+    control: BakeControl,
+) -> Result<(), BakeError> {
+    check(options)?;
+    let units = options.sun_samples.max(1) as u64 * scene.texels.texels.len() as u64;
+    let tracker = Tracker::new(control, units);
+    let start = Instant::now();
+    maps.sun = sun_layer(scene, light, options, &tracker)?;
+    maps.timings.sun_s = start.elapsed().as_secs_f64();
+    Ok(())
 }
 
 /// A point to evaluate (`velum illuminance`): position and unit normal, world frame.

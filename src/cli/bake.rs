@@ -81,7 +81,8 @@ impl LightingArgs {
         ))
     }
 
-    fn options(&self) -> BakeOptions {
+    /// The bake options these flags describe.
+    pub fn options(&self) -> BakeOptions {
         let d = BakeOptions::default();
         BakeOptions {
             sun_samples: self.sun_samples,
@@ -149,6 +150,7 @@ pub fn run_bake(args: &BakeArgs) -> Result<()> {
         "scene": l.scene, "hypothesis": l.hypothesis, "triangles": mesh.triangles.len(), "receiver_parts": receivers,
         "atlas_width": maps.width, "atlas_height": maps.height, "charts": scene.atlas.charts.len(), "texels": scene.texels.texels.len(),
         "bounce_iterations": maps.bounce_iterations, "sky_s": sky_s, "setup_s": setup_s, "bake_s": bake_s,
+        "sun_layer_s": maps.timings.sun_s, "sky_layer_s": maps.timings.sky_s, "bounce_iteration_s": maps.timings.bounce_s,
     });
     write_lightmaps(&args.output, &maps, &meta, &report)?;
     let name = match &l.hypothesis {
@@ -162,8 +164,14 @@ pub fn run_bake(args: &BakeArgs) -> Result<()> {
         &meta,
         &name,
     )?;
+    let bounce_s: Vec<String> = maps
+        .timings
+        .bounce_s
+        .iter()
+        .map(|s| format!("{s:.2}"))
+        .collect();
     eprintln!(
-        "{} triangles, {} charts, {} texels in {}×{}: sun {} + sky {} + {} bounce(s) in {:.2} s (setup {:.2} s, sky {:.2} s) → {}",
+        "{} triangles, {} charts, {} texels in {}×{}: sun {} + sky {} + {} bounce(s) in {:.2} s (sun layer {:.2} s, sky layer {:.2} s, bounce [{}] s; setup {:.2} s, sky model {:.2} s) → {}",
         mesh.triangles.len(),
         scene.atlas.charts.len(),
         scene.texels.texels.len(),
@@ -173,6 +181,9 @@ pub fn run_bake(args: &BakeArgs) -> Result<()> {
         options.sky_samples,
         maps.bounce_iterations,
         bake_s,
+        maps.timings.sun_s,
+        maps.timings.sky_s,
+        bounce_s.join(", "),
         setup_s,
         sky_s,
         args.output.display()

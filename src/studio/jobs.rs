@@ -2,7 +2,8 @@
 //! shadowed transfer (DSR) of a scene's receivers, computed progressively in vertex chunks
 //! over the unshadowed (DUO) start, and the lightmap bake (atlas, sun, sky, bounce), re-baking
 //! only the sun layer when only the sun moved. A cancelled job stops at its next chunk or
-//! phase boundary and its result is dropped; a finished job's result is taken once.
+//! phase boundary (the bake: at its next texel) and its result is dropped; a finished job's
+//! result is taken once.
 
 use std::sync::atomic::{AtomicBool, AtomicU32, Ordering};
 use std::sync::{Arc, Mutex};
@@ -10,7 +11,9 @@ use std::thread::JoinHandle;
 use std::time::Instant;
 
 use crate::accel::{AccelKind, build, triangles_of};
-use crate::bake::{AtlasOptions, BakeOptions, BakeScene, Lightmaps, SkyLight};
+use crate::bake::{
+    AtlasOptions, BakeControl, BakeError, BakeOptions, BakeScene, Lightmaps, SkyLight,
+};
 use crate::prt::{PrtOptions, Transfer, dsr, duo, offset};
 use crate::scene::{Mesh, Role};
 
@@ -37,6 +40,11 @@ impl Progress {
     /// Whether the job was cancelled.
     pub fn cancelled(&self) -> bool {
         self.cancel.load(Ordering::Relaxed)
+    }
+
+    /// The cancel flag itself, for library code that checks it as it goes (the baker).
+    pub fn cancel_flag(&self) -> &AtomicBool {
+        &self.cancel
     }
 }
 
@@ -199,9 +207,18 @@ pub fn bake_layers(
     progress: &Progress,
 ) -> Result<Baked, String> {
     let sun_direction = light.sun.direction;
+    let cancelled = |e: BakeError| match e {
+        BakeError::Cancelled => "cancelled".to_string(),
+        e => e.to_string(),
+    };
     if let Some((scene, mut maps)) = previous {
-        progress.set(0.1, "re-baking the sun layer");
-        crate::bake::rebake_sun(&scene, light, options, &mut maps);
+        let report = |f: f32| progress.set(0.1 + 0.9 * f, "re-baking the sun layer");
+        let control = BakeControl {
+            cancel: Some(progress.cancel_flag()),
+            progress: Some(&report),
+        };
+        crate::bake::rebake_sun_with(&scene, light, options, &mut maps, control)
+            .map_err(cancelled)?;
         progress.set(1.0, "sun layer baked");
         return Ok(Baked {
             scene,
@@ -221,15 +238,18 @@ pub fn bake_layers(
     if progress.cancelled() {
         return Err("cancelled".into());
     }
-    progress.set(
-        0.2,
-        &format!(
-            "sun, sky and {} bounce(s) over {} texels",
-            options.bounces,
-            scene.texels.texels.len()
-        ),
+    let phase = format!(
+        "sun, sky and {} bounce(s) over {} texels",
+        options.bounces,
+        scene.texels.texels.len()
     );
-    let maps = crate::bake::bake(&scene, light, options).map_err(|e| e.to_string())?;
+    progress.set(0.2, &phase);
+    let report = |f: f32| progress.set(0.2 + 0.8 * f, &phase);
+    let control = BakeControl {
+        cancel: Some(progress.cancel_flag()),
+        progress: Some(&report),
+    };
+    let maps = crate::bake::bake_with(&scene, light, options, control).map_err(cancelled)?;
     progress.set(1.0, "baked");
     Ok(Baked {
         scene: Arc::new(scene),

@@ -1,0 +1,338 @@
+//! Closest hit of 8 rays that share one origin (a texel's bounce-gather rays) through the 4-wide
+//! BVH, SIMD across the rays, as [`super::packet`] does for occlusion: each lane keeps its own
+//! nearest distance, a child box is entered when it is crossed by some lane within that lane's
+//! nearest distance, children are visited nearest box first, and each triangle's Möller–Trumbore
+//! runs 8-wide (AVX2 when the CPU has it, portable code otherwise). The arithmetic per ray is
+//! that of [`Triangle::intersect`] (same operations, same order, no fused multiply–add) and a
+//! lane takes a hit only when it is strictly nearer, so each lane's answer is the scalar
+//! [`super::RayCaster::closest_hit`]'s: the same distance bit for bit, the same triangle except
+//! where two triangles tie at that distance (a shared edge), which either kernel may pick.
+
+use glam::Vec3;
+
+use super::bvh::{Bvh, EMPTY, LEAF, ROBUST};
+use super::packet::{Packet, Row, WIDTH, sort_desc};
+use super::{Hit, Triangle};
+
+/// Each lane's nearest hit so far.
+struct Nearest {
+    t: Row,
+    u: Row,
+    v: Row,
+    /// Index into `bvh.tris`, `u32::MAX` for none.
+    k: [u32; WIDTH],
+}
+
+/// Closest hits of up to [`WIDTH`] rays from `o` before `t_max`; `out[r]` for `dirs[r]`.
+pub(super) fn closest_packet(
+    bvh: &Bvh,
+    o: Vec3,
+    dirs: &[Vec3],
+    t_max: f32,
+    out: &mut [Option<Hit>],
+) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if bvh.avx2 {
+            // SAFETY: `bvh.avx2` is set only when the running CPU reports AVX2.
+            unsafe { closest_packet_avx2(bvh, o, dirs, t_max, out) };
+            return;
+        }
+    }
+    closest_packet_body::<Portable>(bvh, o, dirs, t_max, out)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn closest_packet_avx2(bvh: &Bvh, o: Vec3, dirs: &[Vec3], t_max: f32, out: &mut [Option<Hit>]) {
+    closest_packet_body::<avx2::Avx2>(bvh, o, dirs, t_max, out)
+}
+
+#[inline(always)]
+fn closest_packet_body<L: HitLanes>(
+    bvh: &Bvh,
+    o: Vec3,
+    dirs: &[Vec3],
+    t_max: f32,
+    out: &mut [Option<Hit>],
+) {
+    let n = dirs.len().min(WIDTH).min(out.len());
+    if n == 0 {
+        return;
+    }
+    let p = Packet::new(dirs);
+    // SAFETY: `closest_packet` instantiates `Avx2` only on CPUs with AVX2.
+    let lanes = unsafe { L::load(&p) };
+    let all: u32 = (1u32 << n) - 1;
+    let mut best = Nearest {
+        t: [t_max; WIDTH],
+        u: [0.0; WIDTH],
+        v: [0.0; WIDTH],
+        k: [u32::MAX; WIDTH],
+    };
+    let mut stack = [(0u32, 0u32); 96];
+    stack[0] = (0, all);
+    let mut sp = 1;
+    while sp > 0 {
+        sp -= 1;
+        let (node, m) = stack[sp];
+        let nd = &bvh.nodes[node as usize];
+        let mut kids = [(0.0f32, 0u32, 0u32); 4];
+        let mut count = 0;
+        for lane in 0..4 {
+            let code = nd.child[lane];
+            if code == EMPTY {
+                continue;
+            }
+            let (x0, x1) = (nd.min[0][lane] - o.x, nd.max[0][lane] - o.x);
+            let (y0, y1) = (nd.min[1][lane] - o.y, nd.max[1][lane] - o.y);
+            let (z0, z1) = (nd.min[2][lane] - o.z, nd.max[2][lane] - o.z);
+            // SAFETY: as for `load`.
+            let hit = unsafe { lanes.slab(&[x0, x1, y0, y1, z0, z1], &best.t) } & m;
+            if hit == 0 {
+                continue;
+            }
+            let gx = x0.max(-x1).max(0.0);
+            let gy = y0.max(-y1).max(0.0);
+            let gz = z0.max(-z1).max(0.0);
+            kids[count] = (gx * gx + gy * gy + gz * gz, code, hit);
+            count += 1;
+        }
+        // Leaves first, nearest first; inner nodes pushed farthest first (nearest popped next).
+        sort_desc(&mut kids[..count]);
+        for &(_, code, hit) in kids[..count].iter().rev() {
+            if code & LEAF != 0 {
+                let start = ((code & !LEAF) >> 4) as usize;
+                let end = start + (code & 15) as usize;
+                for k in start..end {
+                    // SAFETY: as for `load`.
+                    unsafe { lanes.triangle(&bvh.tris[k], k as u32, o, hit, &mut best) };
+                }
+            }
+        }
+        for &(_, code, hit) in &kids[..count] {
+            if code & LEAF == 0 && sp < stack.len() {
+                stack[sp] = (code, hit);
+                sp += 1;
+            }
+        }
+    }
+    for (r, slot) in out.iter_mut().enumerate().take(n) {
+        let k = best.k[r];
+        *slot = (k != u32::MAX).then(|| Hit {
+            t: best.t[r],
+            triangle: bvh.ids[k as usize],
+            u: best.u[r],
+            v: best.v[r],
+        });
+    }
+}
+
+/// The 8 rays in vector registers: the two tests closest-hit traversal needs.
+trait HitLanes: Sized {
+    /// # Safety
+    /// The CPU must support the instructions of the implementation.
+    unsafe fn load(p: &Packet) -> Self;
+    /// Bit mask of the lanes whose segment `[0, t_max[lane]]` crosses the box.
+    /// # Safety
+    /// As for `load`.
+    unsafe fn slab(&self, b: &[f32; 6], t_max: &Row) -> u32;
+    /// Tests `tri` (index `k` into the BVH's triangles) for the lanes in `live`: a lane whose
+    /// hit has `0 < t < best.t` takes it.
+    /// # Safety
+    /// As for `load`.
+    unsafe fn triangle(&self, tri: &Triangle, k: u32, o: Vec3, live: u32, best: &mut Nearest);
+}
+
+/// Plain arrays; the compiler vectorises the 8-lane loops.
+struct Portable(Packet);
+
+impl HitLanes for Portable {
+    #[inline(always)]
+    unsafe fn load(p: &Packet) -> Self {
+        Portable(Packet {
+            dx: p.dx,
+            dy: p.dy,
+            dz: p.dz,
+            ix: p.ix,
+            iy: p.iy,
+            iz: p.iz,
+        })
+    }
+
+    #[inline(always)]
+    unsafe fn slab(&self, b: &[f32; 6], t_max: &Row) -> u32 {
+        let p = &self.0;
+        let mut bits = 0u32;
+        for r in 0..WIDTH {
+            let (tx0, tx1) = (b[0] * p.ix[r], b[1] * p.ix[r]);
+            let (ty0, ty1) = (b[2] * p.iy[r], b[3] * p.iy[r]);
+            let (tz0, tz1) = (b[4] * p.iz[r], b[5] * p.iz[r]);
+            let tn = tx0.min(tx1).max(ty0.min(ty1)).max(tz0.min(tz1)).max(0.0);
+            let tf = (tx0.max(tx1).min(ty0.max(ty1)).min(tz0.max(tz1)) * ROBUST).min(t_max[r]);
+            bits |= u32::from(tn <= tf) << r;
+        }
+        bits
+    }
+
+    #[inline(always)]
+    unsafe fn triangle(&self, tri: &Triangle, k: u32, o: Vec3, live: u32, best: &mut Nearest) {
+        let p = &self.0;
+        let (e1, e2) = (tri.e1, tri.e2);
+        let s = o - tri.v0;
+        let q = s.cross(e1);
+        let tq = e2.dot(q);
+        for r in 0..WIDTH {
+            let (dx, dy, dz) = (p.dx[r], p.dy[r], p.dz[r]);
+            let px = dy * e2.z - e2.y * dz;
+            let py = dz * e2.x - e2.z * dx;
+            let pz = dx * e2.y - e2.x * dy;
+            let det = e1.x * px + e1.y * py + e1.z * pz;
+            let inv = 1.0 / det;
+            let u = (s.x * px + s.y * py + s.z * pz) * inv;
+            let v = (dx * q.x + dy * q.y + dz * q.z) * inv;
+            let t = tq * inv;
+            let ok = (live >> r & 1 != 0)
+                & (det != 0.0)
+                & (det.abs() < f32::INFINITY)
+                & (0.0..=1.0).contains(&u)
+                & !((v < 0.0) | (u + v > 1.0))
+                & (t > 0.0)
+                & (t < best.t[r]);
+            if ok {
+                best.t[r] = t;
+                best.u[r] = u;
+                best.v[r] = v;
+                best.k[r] = k;
+            }
+        }
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+mod avx2 {
+    //! The two tests in AVX intrinsics (the same IEEE operations in the same order as the
+    //! portable code and [`Triangle::intersect`]).
+    use std::arch::x86_64::*;
+
+    use glam::Vec3;
+
+    use super::{HitLanes, Nearest, Packet, ROBUST, Row, Triangle};
+
+    pub(super) struct Avx2 {
+        dx: __m256,
+        dy: __m256,
+        dz: __m256,
+        ix: __m256,
+        iy: __m256,
+        iz: __m256,
+    }
+
+    /// Lane masks `1 << r` as integer lanes, to turn a bit mask into a vector mask.
+    const BITS: [i32; 8] = [1, 2, 4, 8, 16, 32, 64, 128];
+
+    impl HitLanes for Avx2 {
+        #[inline(always)]
+        unsafe fn load(p: &Packet) -> Self {
+            // SAFETY: the caller guarantees AVX; the arrays hold 8 f32 each.
+            unsafe {
+                Avx2 {
+                    dx: _mm256_loadu_ps(p.dx.as_ptr()),
+                    dy: _mm256_loadu_ps(p.dy.as_ptr()),
+                    dz: _mm256_loadu_ps(p.dz.as_ptr()),
+                    ix: _mm256_loadu_ps(p.ix.as_ptr()),
+                    iy: _mm256_loadu_ps(p.iy.as_ptr()),
+                    iz: _mm256_loadu_ps(p.iz.as_ptr()),
+                }
+            }
+        }
+
+        #[inline(always)]
+        unsafe fn slab(&self, b: &[f32; 6], t_max: &Row) -> u32 {
+            // SAFETY: the caller guarantees AVX; finite inverses and boxes, so no NaN.
+            unsafe {
+                let tx0 = _mm256_mul_ps(_mm256_set1_ps(b[0]), self.ix);
+                let tx1 = _mm256_mul_ps(_mm256_set1_ps(b[1]), self.ix);
+                let ty0 = _mm256_mul_ps(_mm256_set1_ps(b[2]), self.iy);
+                let ty1 = _mm256_mul_ps(_mm256_set1_ps(b[3]), self.iy);
+                let tz0 = _mm256_mul_ps(_mm256_set1_ps(b[4]), self.iz);
+                let tz1 = _mm256_mul_ps(_mm256_set1_ps(b[5]), self.iz);
+                let tn = _mm256_max_ps(
+                    _mm256_max_ps(_mm256_min_ps(tx0, tx1), _mm256_min_ps(ty0, ty1)),
+                    _mm256_max_ps(_mm256_min_ps(tz0, tz1), _mm256_setzero_ps()),
+                );
+                let tf = _mm256_min_ps(
+                    _mm256_max_ps(tx0, tx1),
+                    _mm256_min_ps(_mm256_max_ps(ty0, ty1), _mm256_max_ps(tz0, tz1)),
+                );
+                let tf = _mm256_min_ps(
+                    _mm256_mul_ps(tf, _mm256_set1_ps(ROBUST)),
+                    _mm256_loadu_ps(t_max.as_ptr()),
+                );
+                _mm256_movemask_ps(_mm256_cmp_ps::<_CMP_LE_OQ>(tn, tf)) as u32
+            }
+        }
+
+        #[inline(always)]
+        unsafe fn triangle(&self, tri: &Triangle, k: u32, o: Vec3, live: u32, best: &mut Nearest) {
+            let (e1, e2) = (tri.e1, tri.e2);
+            let s = o - tri.v0;
+            let q = s.cross(e1);
+            let tq = e2.dot(q);
+            // SAFETY: the caller guarantees AVX2; the rows hold 8 lanes each.
+            unsafe {
+                let b = _mm256_set1_ps;
+                let (mul, sub, add) = (_mm256_mul_ps, _mm256_sub_ps, _mm256_add_ps);
+                let (dx, dy, dz) = (self.dx, self.dy, self.dz);
+                let px = sub(mul(dy, b(e2.z)), mul(b(e2.y), dz));
+                let py = sub(mul(dz, b(e2.x)), mul(b(e2.z), dx));
+                let pz = sub(mul(dx, b(e2.y)), mul(b(e2.x), dy));
+                let det = add(add(mul(b(e1.x), px), mul(b(e1.y), py)), mul(b(e1.z), pz));
+                let inv = _mm256_div_ps(b(1.0), det);
+                let u = mul(
+                    add(add(mul(b(s.x), px), mul(b(s.y), py)), mul(b(s.z), pz)),
+                    inv,
+                );
+                let v = mul(
+                    add(add(mul(dx, b(q.x)), mul(dy, b(q.y))), mul(dz, b(q.z))),
+                    inv,
+                );
+                let t = mul(b(tq), inv);
+                let t_best = _mm256_loadu_ps(best.t.as_ptr());
+                let bits = _mm256_loadu_si256(BITS.as_ptr() as *const __m256i);
+                let live_v = _mm256_castsi256_ps(_mm256_cmpeq_epi32(
+                    _mm256_and_si256(_mm256_set1_epi32(live as i32), bits),
+                    bits,
+                ));
+                let abs = _mm256_andnot_ps(b(-0.0), det);
+                let mut ok = _mm256_cmp_ps::<_CMP_NEQ_UQ>(det, _mm256_setzero_ps());
+                ok = _mm256_and_ps(ok, live_v);
+                ok = _mm256_and_ps(ok, _mm256_cmp_ps::<_CMP_LT_OQ>(abs, b(f32::INFINITY)));
+                ok = _mm256_and_ps(ok, _mm256_cmp_ps::<_CMP_GE_OQ>(u, _mm256_setzero_ps()));
+                ok = _mm256_and_ps(ok, _mm256_cmp_ps::<_CMP_LE_OQ>(u, b(1.0)));
+                let outside = _mm256_or_ps(
+                    _mm256_cmp_ps::<_CMP_LT_OQ>(v, _mm256_setzero_ps()),
+                    _mm256_cmp_ps::<_CMP_GT_OQ>(add(u, v), b(1.0)),
+                );
+                ok = _mm256_andnot_ps(outside, ok);
+                ok = _mm256_and_ps(ok, _mm256_cmp_ps::<_CMP_GT_OQ>(t, _mm256_setzero_ps()));
+                ok = _mm256_and_ps(ok, _mm256_cmp_ps::<_CMP_LT_OQ>(t, t_best));
+                let mask = _mm256_movemask_ps(ok) as u32;
+                if mask == 0 {
+                    return;
+                }
+                _mm256_storeu_ps(best.t.as_mut_ptr(), _mm256_blendv_ps(t_best, t, ok));
+                let ub = _mm256_loadu_ps(best.u.as_ptr());
+                _mm256_storeu_ps(best.u.as_mut_ptr(), _mm256_blendv_ps(ub, u, ok));
+                let vb = _mm256_loadu_ps(best.v.as_ptr());
+                _mm256_storeu_ps(best.v.as_mut_ptr(), _mm256_blendv_ps(vb, v, ok));
+                let mut m = mask;
+                while m != 0 {
+                    let r = m.trailing_zeros() as usize;
+                    m &= m - 1;
+                    best.k[r] = k;
+                }
+            }
+        }
+    }
+}
