@@ -1,7 +1,8 @@
 //! Direct irradiance at one point (a texel's origin or a user's point): the sun by stratified
 //! samples over the solar disc (uniform disc of the sky module's `SunLight`: angular radius,
 //! mean radiance; soft shadows), the sky by stratified cosine-weighted rays into the probe's
-//! panorama (visibility by ray casting). The baker and `velum illuminance` both call these.
+//! panorama (visibility by ray casting). The sun's samples carry its limb darkening (the disc is
+//! brighter at the centre; the total is unchanged). The baker and `velum illuminance` both call these.
 //! Jitter is hashed from (seed, point id, sample): results do not depend on threads. The sun
 //! probes 9 rim-and-centre samples first and traces the rest only in the penumbra; a fully lit
 //! disc above the surface takes the samples' exact mean cosine instead of summing 64 of them.
@@ -76,12 +77,36 @@ impl DiscStrata {
     /// Sample `k` for point `id`.
     #[inline]
     fn direction(&self, sun: &SunLight, seed: u64, id: u64, k: usize) -> Vec3 {
+        self.sample(sun, seed, id, k).0
+    }
+
+    /// Sample `k` for point `id`: direction, and fractional radius on the disc (0 centre, 1 limb).
+    #[inline]
+    fn sample(&self, sun: &SunLight, seed: u64, id: u64, k: usize) -> (Vec3, f32) {
         let (jr, jc) = jitter(seed ^ 0x5u64, id, k as u64);
         let (x, y) = concentric(
             ((k / self.cols) as f32 + jr) / self.rows as f32,
             ((k % self.cols) as f32 + jc) / self.cols as f32,
         );
-        (sun.direction + (self.t * x + self.b * y) * self.tan_r).normalize()
+        let d = (sun.direction + (self.t * x + self.b * y) * self.tan_r).normalize();
+        (d, (x * x + y * y).sqrt())
+    }
+}
+
+/// Limb-darkening weights of the `n = out.len()` disc samples of point `id` (the sun's law,
+/// [`SunLight::limb`]: radiance relative to the disc's mean at each sample's radius),
+/// normalised to sum to `n`, so an unoccluded disc delivers exactly the mean radiance's
+/// irradiance and only the shape across the disc changes.
+pub fn limb_weights(sun: &SunLight, seed: u64, id: u64, out: &mut [f32]) {
+    let strata = DiscStrata::new(sun, out.len());
+    for (k, w) in out.iter_mut().enumerate() {
+        let (_, rho) = strata.sample(sun, seed, id, k);
+        *w = sun.limb.relative_to_mean(f64::from(rho.min(1.0))) as f32;
+    }
+    let sum: f32 = out.iter().sum();
+    if sum > 0.0 {
+        let scale = out.len() as f32 / sum;
+        out.iter_mut().for_each(|w| *w *= scale);
     }
 }
 
@@ -95,7 +120,9 @@ pub fn sun_directions(sun: &SunLight, seed: u64, id: u64, out: &mut [Vec3]) {
 
 /// Mean of `n · d / (n · s)` over the disc's directions `d` (uniform on the tangent-plane disc
 /// of radius `tan r`, as the samples are): `∫₀¹ (1 + x tan²r)^(−1/2) dx`. The part of `n · d`
-/// across `s` averages to zero by symmetry; exact when the whole disc is above the surface.
+/// across `s` averages to zero by symmetry (also under limb darkening, which is radial); exact
+/// when the whole disc is above the surface. Limb darkening moves it by < 1e-6 (it is
+/// 1 − tan²r/4 + …, with tan²r ≈ 2e-5), which is left out.
 fn disc_cosine_factor(tan_r: f32) -> f64 {
     let t2 = f64::from(tan_r).powi(2);
     if t2 < 1e-12 {
@@ -163,7 +190,9 @@ fn probe_disc(
     })
 }
 
-/// Direct sun irradiance (linear RGB; Y in lux) at `origin` with normal `normal`.
+/// Direct sun irradiance (linear RGB; Y in lux) at `origin` with normal `normal`. Each sample
+/// is weighted by the sun's limb darkening ([`limb_weights`]): the disc's total is that of its
+/// mean radiance, but a penumbra is steeper in the middle and fainter at its ends.
 pub fn sun_irradiance(
     caster: &dyn RayCaster,
     origin: Vec3,
@@ -212,10 +241,12 @@ pub fn sun_irradiance(
         }
         _ => caster.occluded_from(origin, &dirs, f32::INFINITY, &mut hit),
     }
+    let mut weight = vec![0.0f32; samples];
+    limb_weights(sun, seed, id, &mut weight);
     let mut cos_sum = 0.0f64;
-    for (d, h) in dirs.iter().zip(&hit) {
+    for ((d, h), w) in dirs.iter().zip(&hit).zip(&weight) {
         if !h {
-            cos_sum += f64::from(normal.dot(*d).max(0.0));
+            cos_sum += f64::from(w * normal.dot(*d).max(0.0));
         }
     }
     let w = cos_sum * sun.solid_angle_sr / samples as f64;
