@@ -190,8 +190,12 @@ pub struct BakeTimings {
     pub sun_s: f64,
     /// Sky layer.
     pub sky_s: f64,
+    /// Texels whose sky was traced (the others interpolated, [`sparse`]).
+    pub sky_texels_traced: usize,
     /// Each bounce iteration.
     pub bounce_s: Vec<f64>,
+    /// Texels traced in each bounce iteration.
+    pub bounce_texels_traced: Vec<usize>,
 }
 
 impl Lightmaps {
@@ -217,17 +221,19 @@ fn check(options: &BakeOptions) -> Result<(), BakeError> {
 }
 
 /// One layer: `f` per texel (sparsely), `units` rays per texel for the tracker; the image is
-/// dilated. `Err(Cancelled)` when the tracker's flag was set.
+/// dilated. Also returns how many texels ran `f` (the rest were interpolated).
+/// `Err(Cancelled)` when the tracker's flag was set.
 fn per_texel(
     scene: &BakeScene,
     sparsity: Sparsity,
     tracker: &Tracker,
     units: u64,
     f: impl Fn(&Texel, u64) -> [f32; 3] + Sync,
-) -> Result<Vec<[f32; 3]>, BakeError> {
+) -> Result<(Vec<[f32; 3]>, usize), BakeError> {
     if tracker.cancelled() {
         return Err(BakeError::Cancelled);
     }
+    let traced = std::sync::atomic::AtomicUsize::new(0);
     let mut image = vec![[0.0f32; 3]; scene.atlas.width * scene.atlas.height];
     let values = sparse::per_texel_sparse(
         &scene.texels,
@@ -241,6 +247,7 @@ fn per_texel(
             }
             let v = f(t, k);
             tracker.add(units);
+            traced.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
             v
         },
     );
@@ -259,7 +266,7 @@ fn per_texel(
         scene.atlas.height,
         padding,
     );
-    Ok(image)
+    Ok((image, traced.into_inner()))
 }
 
 /// Planned rays of a bake (the tracker's units): sun, sky and each bounce iteration.
@@ -292,7 +299,7 @@ fn sun_layer(
         tolerance: 0.0,
     };
     let units = options.sun_samples.max(1) as u64;
-    per_texel(scene, dense, tracker, units, |t, k| {
+    let (image, _) = per_texel(scene, dense, tracker, units, |t, k| {
         irradiance::sun_irradiance(
             scene.caster.as_ref(),
             t.origin,
@@ -302,7 +309,8 @@ fn sun_layer(
             options.seed,
             k,
         )
-    })
+    })?;
+    Ok(image)
 }
 
 /// Bounce iterations over `direct` (sun + sky per pixel): returns the summed bounce layer
@@ -316,19 +324,19 @@ pub fn bake_bounces(
     let units = planned_units(scene, options);
     let tracker = Tracker::new(BakeControl::default(), units);
     match bounce_layers(scene, direct, light, options, &tracker) {
-        Ok((total, times)) => (total, times.len()),
+        Ok((total, runs)) => (total, runs.len()),
         Err(_) => (vec![[0.0; 3]; direct.len()], 0),
     }
 }
 
-/// The bounce iterations: summed layer and the wall seconds of each iteration.
+/// The bounce iterations: summed layer, and each iteration's wall seconds and traced texels.
 fn bounce_layers(
     scene: &BakeScene,
     direct: &[[f32; 3]],
     light: Option<&SkyLight>,
     options: &BakeOptions,
     tracker: &Tracker,
-) -> Result<(Vec<[f32; 3]>, Vec<f64>), BakeError> {
+) -> Result<(Vec<[f32; 3]>, Vec<(f64, usize)>), BakeError> {
     let mut total = vec![[0.0f32; 3]; direct.len()];
     let mut times = Vec::new();
     if options.bounces == 0 || options.bounce_samples == 0 {
@@ -350,7 +358,7 @@ fn bounce_layers(
         };
         let seed = options.seed.wrapping_add(it as u64 * 0x9E37);
         let units = options.bounce_samples as u64;
-        let next = per_texel(scene, options.bounce_sparsity, tracker, units, |t, k| {
+        let (next, traced) = per_texel(scene, options.bounce_sparsity, tracker, units, |t, k| {
             bounce::gather(
                 scene,
                 t.origin,
@@ -361,7 +369,7 @@ fn bounce_layers(
                 k,
             )
         })?;
-        times.push(start.elapsed().as_secs_f64());
+        times.push((start.elapsed().as_secs_f64(), traced));
         let (mut added, mut sum) = (0.0f64, 0.0f64);
         for i in 0..total.len() {
             for c in 0..3 {
@@ -402,35 +410,43 @@ pub fn bake_with(
     let sun_s = start.elapsed().as_secs_f64();
     let start = Instant::now();
     let units = options.sky_samples.max(1) as u64;
-    let sky = per_texel(scene, options.sky_sparsity, &tracker, units, |t, k| {
-        irradiance::sky_irradiance(
-            scene.caster.as_ref(),
-            t.origin,
-            t.normal,
-            &light.panorama,
-            options.sky_samples,
-            options.seed,
-            k,
-        )
-    })?;
+    let (sky, sky_traced) = if options.sky_samples == 0 {
+        // No sky term (e.g. a sun-only bake): nothing to trace or dilate.
+        tracker.layer_done(units * scene.texels.texels.len() as u64);
+        (vec![[0.0f32; 3]; scene.atlas.width * scene.atlas.height], 0)
+    } else {
+        per_texel(scene, options.sky_sparsity, &tracker, units, |t, k| {
+            irradiance::sky_irradiance(
+                scene.caster.as_ref(),
+                t.origin,
+                t.normal,
+                &light.panorama,
+                options.sky_samples,
+                options.seed,
+                k,
+            )
+        })?
+    };
     let sky_s = start.elapsed().as_secs_f64();
     let direct: Vec<[f32; 3]> = sun
         .iter()
         .zip(&sky)
         .map(|(a, b)| [a[0] + b[0], a[1] + b[1], a[2] + b[2]])
         .collect();
-    let (bounce, bounce_s) = bounce_layers(scene, &direct, Some(light), options, &tracker)?;
+    let (bounce, runs) = bounce_layers(scene, &direct, Some(light), options, &tracker)?;
     Ok(Lightmaps {
         width: scene.atlas.width,
         height: scene.atlas.height,
         sun,
         sky,
         bounce,
-        bounce_iterations: bounce_s.len(),
+        bounce_iterations: runs.len(),
         timings: BakeTimings {
             sun_s,
             sky_s,
-            bounce_s,
+            sky_texels_traced: sky_traced,
+            bounce_s: runs.iter().map(|r| r.0).collect(),
+            bounce_texels_traced: runs.iter().map(|r| r.1).collect(),
         },
     })
 }
@@ -500,7 +516,9 @@ pub struct Point {
 }
 
 /// Irradiance at points, by the baker's own functions: (sun, sky, bounce) per point. The bounce
-/// term gathers from `maps` (a bake of the same scene and light) when given.
+/// term gathers from `maps` (a bake of the same scene and light) when given: the first order
+/// from its sun and sky layers, orders 2 to `options.bounces` from its bounce layer, which
+/// should therefore hold `options.bounces − 1` iterations (`velum illuminance` bakes so).
 pub fn irradiance_at_points(
     scene: &BakeScene,
     light: &SkyLight,

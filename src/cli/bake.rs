@@ -151,6 +151,7 @@ pub fn run_bake(args: &BakeArgs) -> Result<()> {
         "atlas_width": maps.width, "atlas_height": maps.height, "charts": scene.atlas.charts.len(), "texels": scene.texels.texels.len(),
         "bounce_iterations": maps.bounce_iterations, "sky_s": sky_s, "setup_s": setup_s, "bake_s": bake_s,
         "sun_layer_s": maps.timings.sun_s, "sky_layer_s": maps.timings.sky_s, "bounce_iteration_s": maps.timings.bounce_s,
+        "sky_texels_traced": maps.timings.sky_texels_traced, "bounce_texels_traced": maps.timings.bounce_texels_traced,
     });
     write_lightmaps(&args.output, &maps, &meta, &report)?;
     let name = match &l.hypothesis {
@@ -171,7 +172,7 @@ pub fn run_bake(args: &BakeArgs) -> Result<()> {
         .map(|s| format!("{s:.2}"))
         .collect();
     eprintln!(
-        "{} triangles, {} charts, {} texels in {}×{}: sun {} + sky {} + {} bounce(s) in {:.2} s (sun layer {:.2} s, sky layer {:.2} s, bounce [{}] s; setup {:.2} s, sky model {:.2} s) → {}",
+        "{} triangles, {} charts, {} texels in {}×{}: sun {} + sky {} + {} bounce(s) in {:.2} s (sun layer {:.2} s, sky layer {:.2} s over {} traced texels, bounce [{}] s over {:?}; setup {:.2} s, sky model {:.2} s) → {}",
         mesh.triangles.len(),
         scene.atlas.charts.len(),
         scene.texels.texels.len(),
@@ -183,7 +184,9 @@ pub fn run_bake(args: &BakeArgs) -> Result<()> {
         bake_s,
         maps.timings.sun_s,
         maps.timings.sky_s,
+        maps.timings.sky_texels_traced,
         bounce_s.join(", "),
+        maps.timings.bounce_texels_traced,
         setup_s,
         sky_s,
         args.output.display()
@@ -265,8 +268,14 @@ pub fn run_illuminance(args: &IlluminanceArgs) -> Result<()> {
         },
     )?;
     let options = l.options();
+    // The points gather the first order themselves, from the baked direct layers; the baked
+    // bounce layer supplies orders 2 to N, so the bake runs N − 1 iterations (none for N = 1).
     let maps = if options.bounces > 0 {
-        Some(bake(&scene, &light, &options)?)
+        let source = BakeOptions {
+            bounces: options.bounces - 1,
+            ..options
+        };
+        Some(bake(&scene, &light, &source)?)
     } else {
         None
     };

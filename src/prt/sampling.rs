@@ -51,12 +51,19 @@ pub fn onb(n: Vec3) -> (Vec3, Vec3) {
     )
 }
 
+/// `f32::round` (half away from zero) for |y| < 2³¹ without the library call: adding the float
+/// just below ½ with y's sign and truncating is exact (it is LLVM's own lowering of `round`).
+#[inline(always)]
+fn round_half_away(y: f32) -> f32 {
+    ((y + 0.499_999_97f32.copysign(y)) as i32) as f32
+}
+
 /// `(sin 2πx, cos 2πx)` for `x` in turns, inlined (no library call, so the sample loop stays
 /// in registers): reduced to the nearest quarter turn, then Taylor polynomials on
 /// [−π/4, π/4] (degree 9 and 10; error below 3e-7 absolute, tested against the f64 library).
 #[inline(always)]
 pub fn sin_cos_turns(x: f32) -> (f32, f32) {
-    let q = (4.0 * x).round();
+    let q = round_half_away(4.0 * x);
     let r = std::f32::consts::TAU * (x - 0.25 * q);
     let r2 = r * r;
     let s =
@@ -78,15 +85,32 @@ pub fn cosine_directions(n: Vec3, seed: u64, vertex: u64, out: &mut [Vec3]) {
     let (rows, cols) = strata(out.len());
     let (t, b) = onb(n);
     let tiled = rows % 2 == 0 && cols % 4 == 0;
+    // The stratum of sample k, stepped without integer division (the hot loop of every bake).
+    let tiles_per_row = (cols / 4).max(1);
+    let (mut tile_row, mut tile_col) = (0usize, 0usize);
+    let (mut plain_row, mut plain_col) = (0usize, 0usize);
     for (k, d) in out.iter_mut().enumerate() {
         let (jr, jc) = jitter(seed, vertex, k as u64);
         // Consecutive groups of 8 samples cover 2 × 4 neighbouring strata, so an 8-ray packet
         // is a narrow bundle (the same set of strata either way).
         let (row, col) = if tiled {
-            let (t, w) = (k / 8, k % 8);
-            ((t / (cols / 4)) * 2 + w / 4, (t % (cols / 4)) * 4 + w % 4)
+            let w = k & 7;
+            if w == 0 && k > 0 {
+                tile_col += 1;
+                if tile_col == tiles_per_row {
+                    tile_col = 0;
+                    tile_row += 1;
+                }
+            }
+            (tile_row * 2 + (w >> 2), tile_col * 4 + (w & 3))
         } else {
-            (k / cols, k % cols)
+            let rc = (plain_row, plain_col);
+            plain_col += 1;
+            if plain_col == cols {
+                plain_col = 0;
+                plain_row += 1;
+            }
+            rc
         };
         let u1 = (row as f32 + jr) / rows as f32;
         let u2 = (col as f32 + jc) / cols as f32;
@@ -100,6 +124,64 @@ pub fn cosine_directions(n: Vec3, seed: u64, vertex: u64, out: &mut [Vec3]) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The stratum order and quarter-turn rounding as first written (divisions, `f32::round`).
+    fn reference_directions(n: Vec3, seed: u64, vertex: u64, out: &mut [Vec3]) {
+        let (rows, cols) = strata(out.len());
+        let (t, b) = onb(n);
+        let tiled = rows % 2 == 0 && cols % 4 == 0;
+        for (k, d) in out.iter_mut().enumerate() {
+            let (jr, jc) = jitter(seed, vertex, k as u64);
+            let (row, col) = if tiled {
+                let (t, w) = (k / 8, k % 8);
+                ((t / (cols / 4)) * 2 + w / 4, (t % (cols / 4)) * 4 + w % 4)
+            } else {
+                (k / cols, k % cols)
+            };
+            let u1 = (row as f32 + jr) / rows as f32;
+            let u2 = (col as f32 + jc) / cols as f32;
+            let r = u1.sqrt();
+            let x = u2;
+            let q = (4.0 * x).round();
+            let rr = std::f32::consts::TAU * (x - 0.25 * q);
+            let r2 = rr * rr;
+            let s = rr
+                * (1.0
+                    + r2 * (-1.0 / 6.0
+                        + r2 * (1.0 / 120.0 + r2 * (-1.0 / 5040.0 + r2 / 362_880.0))));
+            let c = 1.0
+                + r2 * (-0.5
+                    + r2 * (1.0 / 24.0
+                        + r2 * (-1.0 / 720.0 + r2 * (1.0 / 40_320.0 - r2 / 3_628_800.0))));
+            let (s, c) = match (q as i32).rem_euclid(4) {
+                0 => (s, c),
+                1 => (c, -s),
+                2 => (-s, -c),
+                _ => (-c, s),
+            };
+            let z = (1.0 - u1).max(0.0).sqrt();
+            *d = (t * (r * c) + b * (r * s) + n * z).normalize_or(n);
+        }
+    }
+
+    #[test]
+    fn directions_are_bit_identical_to_the_first_version() {
+        let n = Vec3::new(-0.3, 0.8, 0.52).normalize();
+        for count in [1usize, 7, 8, 24, 64, 256, 512, 1000] {
+            for vertex in 0..50u64 {
+                let (mut a, mut b) = (vec![Vec3::ZERO; count], vec![Vec3::ZERO; count]);
+                cosine_directions(n, 9, vertex, &mut a);
+                reference_directions(n, 9, vertex, &mut b);
+                assert_eq!(a, b, "count {count} vertex {vertex}");
+            }
+        }
+        for k in -40_000..=40_000 {
+            let y = k as f32 * 1.25e-4;
+            for y in [y, y + 0.5, f32::from_bits(0.5f32.to_bits() - 1) + y.trunc()] {
+                assert_eq!(round_half_away(y), y.round(), "{y}");
+            }
+        }
+    }
 
     #[test]
     fn strata_and_directions() {
