@@ -329,6 +329,9 @@ pub fn bake_bounces(
     }
 }
 
+/// One bounce iteration's wall seconds and traced texels.
+type IterationStats = (f64, usize);
+
 /// The bounce iterations: summed layer, and each iteration's wall seconds and traced texels.
 fn bounce_layers(
     scene: &BakeScene,
@@ -336,7 +339,7 @@ fn bounce_layers(
     light: Option<&SkyLight>,
     options: &BakeOptions,
     tracker: &Tracker,
-) -> Result<(Vec<[f32; 3]>, Vec<(f64, usize)>), BakeError> {
+) -> Result<(Vec<[f32; 3]>, Vec<IterationStats>), BakeError> {
     let mut total = vec![[0.0f32; 3]; direct.len()];
     let mut times = Vec::new();
     if options.bounces == 0 || options.bounce_samples == 0 {
