@@ -78,6 +78,13 @@ impl<'a> Tracker<'a> {
         }
     }
 
+    /// The bake is finished (it may run fewer bounce iterations than planned): reports 1.
+    pub(super) fn finish(&self) {
+        if let Some(report) = self.control.progress {
+            report(1.0);
+        }
+    }
+
     /// A layer planned at `units` is finished (sparse layers evaluate fewer texels than planned).
     pub(super) fn layer_done(&self, units: u64) {
         let finished = self.finished.fetch_add(units, Ordering::Relaxed) + units;

@@ -437,6 +437,7 @@ pub fn bake_with(
         .map(|(a, b)| [a[0] + b[0], a[1] + b[1], a[2] + b[2]])
         .collect();
     let (bounce, runs) = bounce_layers(scene, &direct, Some(light), options, &tracker)?;
+    tracker.finish();
     Ok(Lightmaps {
         width: scene.atlas.width,
         height: scene.atlas.height,
@@ -506,6 +507,7 @@ pub fn rebake_sun_with(
     let start = Instant::now();
     maps.sun = sun_layer(scene, light, options, &tracker)?;
     maps.timings.sun_s = start.elapsed().as_secs_f64();
+    tracker.finish();
     Ok(())
 }
 
