@@ -81,7 +81,8 @@ impl LightingArgs {
         ))
     }
 
-    fn options(&self) -> BakeOptions {
+    /// The bake options these flags describe.
+    pub fn options(&self) -> BakeOptions {
         let d = BakeOptions::default();
         BakeOptions {
             sun_samples: self.sun_samples,
@@ -149,6 +150,8 @@ pub fn run_bake(args: &BakeArgs) -> Result<()> {
         "scene": l.scene, "hypothesis": l.hypothesis, "triangles": mesh.triangles.len(), "receiver_parts": receivers,
         "atlas_width": maps.width, "atlas_height": maps.height, "charts": scene.atlas.charts.len(), "texels": scene.texels.texels.len(),
         "bounce_iterations": maps.bounce_iterations, "sky_s": sky_s, "setup_s": setup_s, "bake_s": bake_s,
+        "sun_layer_s": maps.timings.sun_s, "sky_layer_s": maps.timings.sky_s, "bounce_iteration_s": maps.timings.bounce_s,
+        "sky_texels_traced": maps.timings.sky_texels_traced, "bounce_texels_traced": maps.timings.bounce_texels_traced,
     });
     write_lightmaps(&args.output, &maps, &meta, &report)?;
     let name = match &l.hypothesis {
@@ -162,8 +165,14 @@ pub fn run_bake(args: &BakeArgs) -> Result<()> {
         &meta,
         &name,
     )?;
+    let bounce_s: Vec<String> = maps
+        .timings
+        .bounce_s
+        .iter()
+        .map(|s| format!("{s:.2}"))
+        .collect();
     eprintln!(
-        "{} triangles, {} charts, {} texels in {}×{}: sun {} + sky {} + {} bounce(s) in {:.2} s (setup {:.2} s, sky {:.2} s) → {}",
+        "{} triangles, {} charts, {} texels in {}×{}: sun {} + sky {} + {} bounce(s) in {:.2} s (sun layer {:.2} s, sky layer {:.2} s over {} traced texels, bounce [{}] s over {:?}; setup {:.2} s, sky model {:.2} s) → {}",
         mesh.triangles.len(),
         scene.atlas.charts.len(),
         scene.texels.texels.len(),
@@ -173,6 +182,11 @@ pub fn run_bake(args: &BakeArgs) -> Result<()> {
         options.sky_samples,
         maps.bounce_iterations,
         bake_s,
+        maps.timings.sun_s,
+        maps.timings.sky_s,
+        maps.timings.sky_texels_traced,
+        bounce_s.join(", "),
+        maps.timings.bounce_texels_traced,
         setup_s,
         sky_s,
         args.output.display()
@@ -254,8 +268,14 @@ pub fn run_illuminance(args: &IlluminanceArgs) -> Result<()> {
         },
     )?;
     let options = l.options();
+    // The points gather the first order themselves, from the baked direct layers; the baked
+    // bounce layer supplies orders 2 to N, so the bake runs N − 1 iterations (none for N = 1).
     let maps = if options.bounces > 0 {
-        Some(bake(&scene, &light, &options)?)
+        let source = BakeOptions {
+            bounces: options.bounces - 1,
+            ..options
+        };
+        Some(bake(&scene, &light, &source)?)
     } else {
         None
     };
