@@ -1,5 +1,6 @@
-//! Physical sky speed: cold (all tables), only the sun moved (atmosphere tables reused), quality
-//! mode (every pixel marched), and the cloud layer, for a 2048×1024 panorama.
+//! Physical sky speed: cold (all tables built afresh, not taken from the process's cache), only
+//! the sun moved (atmosphere tables reused), quality mode (every pixel marched, fresh tables),
+//! and the cloud layer, for a 2048×1024 panorama.
 
 use std::hint::black_box;
 use std::sync::Arc;
@@ -27,7 +28,9 @@ fn physical(c: &mut Criterion) {
     });
     group.bench_function("lut-cold", |b| {
         b.iter(|| {
-            let sky = PhysicalSky::new(black_box(&conditions(30.0)), PhysicalQuality::Lut).unwrap();
+            let c = conditions(30.0);
+            let tables = Arc::new(AtmosphereTables::new(Atmosphere::new(black_box(&c))));
+            let sky = PhysicalSky::with_tables(tables, &c, PhysicalQuality::Lut).unwrap();
             render_panorama(&sky, 2048, 0.2, DiscMode::Burn).unwrap()
         })
     });
@@ -51,8 +54,9 @@ fn physical(c: &mut Criterion) {
     });
     group.bench_function("quality-cold", |b| {
         b.iter(|| {
-            let sky =
-                PhysicalSky::new(black_box(&conditions(30.0)), PhysicalQuality::Quality).unwrap();
+            let c = conditions(30.0);
+            let tables = Arc::new(AtmosphereTables::new(Atmosphere::new(black_box(&c))));
+            let sky = PhysicalSky::with_tables(tables, &c, PhysicalQuality::Quality).unwrap();
             render_panorama(&sky, 2048, 0.2, DiscMode::Burn).unwrap()
         })
     });

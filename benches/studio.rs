@@ -14,16 +14,31 @@ use velum::studio::sky_light::{LiveSky, PREVIEW_WIDTH};
 fn sky_change(c: &mut Criterion) {
     let mut group = c.benchmark_group("studio");
     group.sample_size(20);
-    for (model, minutes) in [("physical", 15.0 * 60.0), ("hosek", 15.0 * 60.0)] {
-        let settings = StudioSettings {
-            model: Some(model.into()),
-            minutes,
-            ..StudioSettings::default()
-        };
-        let sky = settings.resolve_sky().expect("bundled settings resolve");
+    for model in ["physical", "hosek"] {
+        // Each iteration is a different instant: the slider's hours on two dates half a year
+        // apart (perihelion and aphelion side), so no per-instant result can be reused; what a
+        // date or time change leaves alone (the physical model's atmosphere tables) may be.
+        let skies: Vec<_> = ["2025-06-21", "2025-12-21"]
+            .iter()
+            .flat_map(|date| {
+                (9..=15).map(move |hour| StudioSettings {
+                    model: Some(model.into()),
+                    date: (*date).into(),
+                    minutes: f64::from(hour) * 60.0,
+                    ..StudioSettings::default()
+                })
+            })
+            .map(|s| s.resolve_sky().expect("bundled settings resolve"))
+            .collect();
+        let mut next = 0;
         group.bench_function(
             format!("sky change {model} {PREVIEW_WIDTH}x{}", PREVIEW_WIDTH / 2),
-            |b| b.iter(|| black_box(LiveSky::compute(&sky, PREVIEW_WIDTH, 3).unwrap())),
+            |b| {
+                b.iter(|| {
+                    next = (next + 1) % skies.len();
+                    black_box(LiveSky::compute(&skies[next], PREVIEW_WIDTH, 3).unwrap())
+                })
+            },
         );
     }
     let mesh = load_scene("aspendos", Some("velum-izenour")).unwrap();

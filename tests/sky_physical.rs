@@ -340,7 +340,7 @@ fn direct_beam_matches_the_astm_g173_standard_spectrum() {
     let mut g173_lux = 0.0;
     for k in 0..NL {
         let lo = FIRST_BAND_NM + BAND_NM * k as f64;
-        let ours = f64::from(atm.solar_irradiance[k] * t[k]);
+        let ours = f64::from(sky.solar_irradiance()[k] * t[k]);
         let standard = g173_band_mean(&rows, lo, lo + BAND_NM);
         let y = f64::from(atm.cmf[k][1]) * 683.0 * BAND_NM;
         ours_lux += ours * y;
@@ -364,7 +364,7 @@ fn direct_beam_matches_the_astm_g173_standard_spectrum() {
     assert!(luminous.abs() < 0.025, "luminous {luminous:+.4}");
     for k in 0..NL - 1 {
         let lo = FIRST_BAND_NM + BAND_NM * k as f64;
-        let ours = f64::from(atm.solar_irradiance[k] * t[k]);
+        let ours = f64::from(sky.solar_irradiance()[k] * t[k]);
         let err = ours / g173_band_mean(&rows, lo, lo + BAND_NM) - 1.0;
         assert!(err.abs() < 0.05, "band {lo} nm: {err:+.3}");
     }
@@ -374,4 +374,85 @@ fn direct_beam_matches_the_astm_g173_standard_spectrum() {
         worst.0,
         worst.1
     );
+}
+
+/// Earth–Sun distance at perihelion (early January) and aphelion (early July), AU.
+const PERIHELION_AU: f64 = 0.983_29;
+const APHELION_AU: f64 = 1.016_71;
+
+#[test]
+fn tables_built_for_one_date_render_another_date_bit_for_bit() {
+    use std::sync::Arc;
+    use velum::sky::atmosphere::Atmosphere;
+    use velum::sky::physical::AtmosphereTables;
+    // Tables built for a January morning serve a July afternoon: the date's 1/d² and the sun
+    // are outside them, so the reused tables must give exactly what fresh ones give.
+    let january = SkyConditions {
+        earth_sun_distance_au: PERIHELION_AU,
+        ..conditions(12.0, 140.0, 3.0)
+    };
+    let july = SkyConditions {
+        earth_sun_distance_au: APHELION_AU,
+        ..conditions(64.0, 230.0, 3.0)
+    };
+    assert_eq!(Atmosphere::new(&january), Atmosphere::new(&july));
+    let january_tables = Arc::new(AtmosphereTables::new(Atmosphere::new(&january)));
+    for quality in [PhysicalQuality::Lut, PhysicalQuality::Quality] {
+        let reused = PhysicalSky::with_tables(Arc::clone(&january_tables), &july, quality).unwrap();
+        let fresh = PhysicalSky::with_tables(
+            Arc::new(AtmosphereTables::new(Atmosphere::new(&july))),
+            &july,
+            quality,
+        )
+        .unwrap();
+        let a = render_panorama(&reused, 128, 0.2, DiscMode::Burn).unwrap();
+        let b = render_panorama(&fresh, 128, 0.2, DiscMode::Burn).unwrap();
+        let differing = a
+            .pixels()
+            .iter()
+            .zip(b.pixels())
+            .filter(|(p, q)| p.map(f32::to_bits) != q.map(f32::to_bits))
+            .count();
+        assert_eq!(differing, 0, "{quality:?}: {differing} pixels differ");
+        assert_eq!(reused.sun().radiance_rgb, fresh.sun().radiance_rgb);
+    }
+    // The process's cache hands both dates the same tables, and another atmosphere its own.
+    let a = AtmosphereTables::cached(Atmosphere::new(&january));
+    let b = AtmosphereTables::cached(Atmosphere::new(&july));
+    assert!(Arc::ptr_eq(&a, &b));
+    let hazy = AtmosphereTables::cached(Atmosphere::new(&SkyConditions {
+        turbidity: 5.0,
+        ..july.clone()
+    }));
+    assert!(!Arc::ptr_eq(&a, &hazy));
+    assert_ne!(hazy.atmosphere, a.atmosphere);
+}
+
+#[test]
+fn global_illuminance_follows_the_inverse_square_of_the_earth_sun_distance() {
+    // Everything the sky and the disc deliver is linear in the extraterrestrial irradiance, so
+    // perihelion over aphelion is (d_aph / d_peri)² ≈ 1.069 for the global horizontal
+    // illuminance, the sky's and the sun's alike (tables shared through the cache).
+    let at = |d: f64| {
+        let sky = PhysicalSky::new(
+            &SkyConditions {
+                earth_sun_distance_au: d,
+                ..conditions(76.5, 180.0, 3.0)
+            },
+            PhysicalQuality::Lut,
+        )
+        .unwrap();
+        illuminances(&sky)
+    };
+    let (sky_peri, sun_peri) = at(PERIHELION_AU);
+    let (sky_aph, sun_aph) = at(APHELION_AU);
+    let want = (APHELION_AU / PERIHELION_AU).powi(2);
+    assert!((want - 1.069).abs() < 1e-3, "{want}");
+    let global = (sky_peri + sun_peri) / (sky_aph + sun_aph);
+    assert!(
+        (global / want - 1.0).abs() < 1e-3,
+        "global {global} vs {want}"
+    );
+    assert!((sky_peri / sky_aph / want - 1.0).abs() < 1e-3, "sky");
+    assert!((sun_peri / sun_aph / want - 1.0).abs() < 1e-3, "sun");
 }

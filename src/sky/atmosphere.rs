@@ -38,6 +38,11 @@
 //! - Planet radius 6360 km, top of the atmosphere 100 km above it. The observer may stand 0–15 km
 //!   above sea level.
 //!
+//! - **The sun above it** is not part of the medium: [`solar_irradiance`] gives the
+//!   extraterrestrial spectrum (ASTM G173's, band means) scaled by 1/d² for the Earth–Sun
+//!   distance d, and every table built from an [`Atmosphere`] is per unit of it, so one set of
+//!   tables serves every date (`physical::AtmosphereTables`).
+//!
 //! Units: metres and m⁻¹ throughout; spectral irradiance in W·m⁻²·nm⁻¹.
 
 use super::SkyConditions;
@@ -84,6 +89,18 @@ pub fn rayleigh_optical_depth(nm: f64) -> f64 {
         / (1.0 + 0.002_705_988_9 / l2 - 85.968_563 * l2)
 }
 
+/// Extraterrestrial solar spectral irradiance per band at `earth_sun_distance_au` (clamped to
+/// ≥ 0.5 AU), W·m⁻²·nm⁻¹: the band means of ASTM G173's extraterrestrial spectrum at 1 AU
+/// divided by d².
+pub fn solar_irradiance(earth_sun_distance_au: f64) -> Bands {
+    let t = &*TABLES;
+    let distance2 = earth_sun_distance_au.max(0.5).powi(2);
+    std::array::from_fn(|k| {
+        let b = first_bin(k);
+        (0.5 * (t.solar_etr[b] + t.solar_etr[b + 1]) / distance2) as f32
+    })
+}
+
 /// Precipitable water assumed by the broadband Linke-turbidity mapping and by default in the
 /// water-vapour absorption, cm.
 pub const TURBIDITY_WATER_VAPOUR_CM: f64 = 1.4;
@@ -108,8 +125,9 @@ pub fn aod_550_from_linke_turbidity(turbidity: f64) -> f64 {
     ((turbidity - rest) / (3.91 * (0.689 * p).exp())).max(MIN_AOD_550)
 }
 
-/// The medium's coefficients, per band.
-#[derive(Debug, Clone)]
+/// The medium's coefficients, per band: everything that depends on the air, aerosol, gases and
+/// ground, and nothing on the sun or the date (equal atmospheres share tables).
+#[derive(Debug, Clone, PartialEq)]
 pub struct Atmosphere {
     /// Rayleigh scattering coefficient at sea level, m⁻¹.
     pub rayleigh_scattering: Bands,
@@ -123,8 +141,6 @@ pub struct Atmosphere {
     pub water_vapour_absorption: Bands,
     /// Oxygen absorption coefficient at sea level (the air's profile), m⁻¹.
     pub oxygen_absorption: Bands,
-    /// Extraterrestrial solar spectral irradiance at the Earth–Sun distance, W·m⁻²·nm⁻¹.
-    pub solar_irradiance: Bands,
     /// CIE 1931 x̄ ȳ z̄ averaged over each band.
     pub cmf: [[f32; 3]; NL],
     /// Ground albedo.
@@ -148,12 +164,10 @@ impl Atmosphere {
             ozone_absorption: [0.0; NL],
             water_vapour_absorption: [0.0; NL],
             oxygen_absorption: [0.0; NL],
-            solar_irradiance: [0.0; NL],
             cmf: [[0.0; 3]; NL],
             ground_albedo: conditions.ground_albedo.clamp(0.0, 1.0) as f32,
             aod_550,
         };
-        let distance2 = conditions.earth_sun_distance_au.max(0.5).powi(2);
         // Ozone: column spread over a tent of half-width 15 km → peak density column / 15 km.
         let ozone_peak_density = conditions.ozone_du.max(0.0) * DOBSON_UNIT_M2 / 15_000.0;
         let (water_tau, oxygen_tau) =
@@ -172,8 +186,6 @@ impl Atmosphere {
             a.ozone_absorption[k] = (sigma * ozone_peak_density) as f32;
             a.water_vapour_absorption[k] = (water_tau[k] / WATER_VAPOUR_SCALE_HEIGHT_M) as f32;
             a.oxygen_absorption[k] = (oxygen_tau[k] / RAYLEIGH_SCALE_HEIGHT_M) as f32;
-            a.solar_irradiance[k] =
-                (0.5 * (t.solar_etr[b] + t.solar_etr[b + 1]) / distance2) as f32;
             for c in 0..3 {
                 a.cmf[k][c] = (0.5 * (t.cmf[b][c] + t.cmf[b + 1][c])) as f32;
             }

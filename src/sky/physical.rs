@@ -13,7 +13,14 @@
 //!    parameterisation, 64-step optical-depth quadrature (quadratic spacing). Depends on the atmosphere only.
 //! 2. **Multiple scattering** `Ψ(r, μₛ)`, 32 × 32: second-order light at each point from 64
 //!    directions × 20 steps with isotropic phase (ground bounce included), and all higher
-//!    orders as the geometric series `1/(1 − f_ms)`. Depends on the atmosphere only.
+//!    orders as the geometric series `1/(1 − f_ms)`, per unit extraterrestrial solar
+//!    irradiance. Depends on the atmosphere only.
+//!
+//! Tables 1 and 2 hold nothing of the sun or the date: the solar spectrum (1/d² with the
+//! Earth–Sun distance) multiplies the radiance at the end of each march. So one pair of tables
+//! serves every hour and every day of an atmosphere; [`AtmosphereTables::cached`] keeps the last
+//! few, and [`PhysicalSky::new`] takes its tables from there (the studio's time slider and a
+//! `velum probe` sequence build them once).
 //! 3. **Sky view**, 192 × 108 over (azimuth from the sun 0…π, elevation 0…90° with a quadratic
 //!    spacing that crowds texels at the horizon): the single-scattering ray march (30 steps,
 //!    quadratic spacing) plus `Ψ·σₛ`, converted to RGB. Depends on the sun.
@@ -27,7 +34,7 @@
 //! functions, so Y is in cd/m². The sun may stand down to −18° (and lower): twilight comes from
 //! points high in the atmosphere that still see it.
 
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
 
 use glam::{Vec3, Vec3A};
 use rayon::prelude::*;
@@ -51,6 +58,11 @@ pub const SKY_VIEW_W: usize = 192;
 pub const SKY_VIEW_H: usize = 108;
 const SKY_VIEW_STEPS: usize = 30;
 const QUALITY_STEPS: usize = 40;
+/// Atmospheres whose tables [`AtmosphereTables::cached`] keeps (about 1.4 MB each).
+pub const CACHED_ATMOSPHERES: usize = 8;
+
+/// The process's table cache, most recently used last.
+static TABLE_CACHE: Mutex<Vec<Arc<AtmosphereTables>>> = Mutex::new(Vec::new());
 
 /// How the physical sky evaluates each direction.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -129,6 +141,32 @@ impl AtmosphereTables {
         tables
     }
 
+    /// The tables of `atmosphere` from the process's cache, built (and kept, evicting the least
+    /// recently used of [`CACHED_ATMOSPHERES`]) on a miss. Equal atmospheres give the same
+    /// tables, so the result is the one [`Self::new`] would build, bit for bit.
+    pub fn cached(atmosphere: Atmosphere) -> Arc<AtmosphereTables> {
+        let lock = || TABLE_CACHE.lock().unwrap_or_else(|e| e.into_inner());
+        {
+            let mut cache = lock();
+            if let Some(i) = cache.iter().position(|t| t.atmosphere == atmosphere) {
+                let tables = cache.remove(i);
+                cache.push(Arc::clone(&tables));
+                return tables;
+            }
+        }
+        // Built outside the lock: a miss must not stall other threads' hits.
+        let tables = Arc::new(AtmosphereTables::new(atmosphere));
+        let mut cache = lock();
+        if let Some(i) = cache.iter().position(|t| t.atmosphere == tables.atmosphere) {
+            cache.remove(i);
+        }
+        cache.push(Arc::clone(&tables));
+        if cache.len() > CACHED_ATMOSPHERES {
+            cache.remove(0);
+        }
+        tables
+    }
+
     /// Transmittance from radius `r` towards direction cosine `mu` to space, 0 if the planet is in
     /// the way; softened over the solar disc's angular radius at the planet's limb.
     pub fn sun_transmittance(&self, r: f32, mu_s: f32) -> Bands {
@@ -196,7 +234,8 @@ impl AtmosphereTables {
         bilinear(&self.multiple_scattering, MS_SIZE, MS_SIZE, x, y)
     }
 
-    /// Ψ_ms at one point (Hillaire 2020 §5.5), per unit solar irradiance scaled by the sun's.
+    /// Ψ_ms at one point (Hillaire 2020 §5.5), per unit extraterrestrial solar irradiance (the
+    /// sun's spectrum multiplies it where it is read).
     fn multiple_scattering_at(&self, r: f32, mu_s: f32) -> Bands {
         let atm = &self.atmosphere;
         let sun = Vec3A::new(safe_sqrt(1.0 - mu_s * mu_s), mu_s, 0.0);
@@ -233,12 +272,8 @@ impl AtmosphereTables {
                         } else {
                             dt
                         };
-                        second_order[k] += throughput[k]
-                            * scat
-                            * uniform_phase
-                            * tsun[k]
-                            * atm.solar_irradiance[k]
-                            * integral;
+                        second_order[k] +=
+                            throughput[k] * scat * uniform_phase * tsun[k] * integral;
                         transfer[k] += throughput[k] * scat * integral;
                         throughput[k] *= step_t;
                     }
@@ -249,11 +284,7 @@ impl AtmosphereTables {
                     let cos_sun = up.dot(sun).max(0.0);
                     let tsun = self.sun_transmittance(GROUND_RADIUS_M as f32 + 1.0, up.dot(sun));
                     for k in 0..NL {
-                        second_order[k] += throughput[k]
-                            * tsun[k]
-                            * atm.solar_irradiance[k]
-                            * cos_sun
-                            * atm.ground_albedo
+                        second_order[k] += throughput[k] * tsun[k] * cos_sun * atm.ground_albedo
                             / std::f32::consts::PI;
                     }
                 }
@@ -378,22 +409,26 @@ pub struct PhysicalSky {
     observer_radius_m: f32,
     sun_local: Vec3A,
     sky_view: Vec<[f32; 3]>,
+    /// Extraterrestrial solar spectrum at the date's Earth–Sun distance.
+    solar_irradiance: Bands,
     sun: SunLight,
 }
 
 impl PhysicalSky {
-    /// Builds the tables and the sky for `conditions`.
+    /// The sky for `conditions`, with the atmosphere's tables from the process's cache
+    /// ([`AtmosphereTables::cached`]: built on the first use of an atmosphere).
     pub fn new(
         conditions: &SkyConditions,
         quality: PhysicalQuality,
     ) -> Result<PhysicalSky, SkyError> {
         validate(conditions)?;
-        let tables = Arc::new(AtmosphereTables::new(Atmosphere::new(conditions)));
+        let tables = AtmosphereTables::cached(Atmosphere::new(conditions));
         PhysicalSky::with_tables(tables, conditions, quality)
     }
 
-    /// Reuses atmosphere tables (valid while turbidity/AOD, albedo, ozone and distance are
-    /// unchanged): only the sky-view table is rebuilt for a new sun.
+    /// The sky for `conditions` on given atmosphere tables (those of `Atmosphere::new` of
+    /// conditions that differ from these at most in the sun and the date: turbidity/AOD, Ångström
+    /// exponent, ozone, water vapour and albedo equal). Only the sky-view table is built.
     pub fn with_tables(
         tables: Arc<AtmosphereTables>,
         conditions: &SkyConditions,
@@ -404,6 +439,10 @@ impl PhysicalSky {
             (GROUND_RADIUS_M + conditions.altitude_m.clamp(1.0, 15_000.0)) as f32;
         let e = (conditions.sun_elevation_deg as f32).to_radians();
         let sun_local = Vec3A::new(e.cos(), e.sin(), 0.0);
+        debug_assert!(
+            tables.atmosphere == Atmosphere::new(conditions),
+            "atmosphere tables of another atmosphere"
+        );
         let mut sky = PhysicalSky {
             tables,
             conditions: conditions.clone(),
@@ -411,6 +450,7 @@ impl PhysicalSky {
             observer_radius_m,
             sun_local,
             sky_view: Vec::new(),
+            solar_irradiance: super::atmosphere::solar_irradiance(conditions.earth_sun_distance_au),
             sun: SunLight::dark(conditions.sun_direction, conditions.earth_sun_distance_au),
         };
         sky.sun = sky.compute_sun();
@@ -448,6 +488,12 @@ impl PhysicalSky {
         Arc::clone(&self.tables)
     }
 
+    /// Extraterrestrial solar spectral irradiance at the conditions' Earth–Sun distance,
+    /// W·m⁻²·nm⁻¹ per band.
+    pub fn solar_irradiance(&self) -> &Bands {
+        &self.solar_irradiance
+    }
+
     fn compute_sun(&self) -> SunLight {
         let atm = &self.tables.atmosphere;
         let t = self
@@ -457,7 +503,7 @@ impl PhysicalSky {
         let omega =
             super::sunlight::disc_solid_angle_sr(super::sunlight::angular_radius_rad(distance))
                 as f32;
-        let radiance: Bands = std::array::from_fn(|k| atm.solar_irradiance[k] * t[k] / omega);
+        let radiance: Bands = std::array::from_fn(|k| self.solar_irradiance[k] * t[k] / omega);
         let rgb = atm.to_rec709(&radiance).map(f64::from);
         SunLight::new(self.conditions.sun_direction, distance, rgb)
     }
@@ -495,18 +541,20 @@ impl PhysicalSky {
         out: &mut [Bands],
     ) {
         struct Step {
-            t: f32,
-            y: f32,
-            rp: f32,
+            /// The sun's direction cosine at the step is `mu_s0 + mu_s1 · cos φ`.
+            mu_s0: f32,
+            mu_s1: f32,
             at: AtRadius,
-            /// throughput · ∫ e^{−σt} dt · σ_s for Rayleigh and Mie.
+            /// throughput · ∫ e^{−σt} dt · σ_s for Rayleigh and Mie, and their sum.
             wr: Bands,
             wm: Bands,
+            ws: Bands,
         }
         let atm = &self.tables.atmosphere;
         let r0 = self.observer_radius_m;
         let t_max = distance_to_ground(r0, sin_h).unwrap_or_else(|| distance_to_top(r0, sin_h));
         let mut throughput = [1.0f32; NL];
+        let (cos_e, sin_e) = (self.sun_local.x, self.sun_local.y);
         let row: Vec<Step> = quadratic_steps(t_max, steps)
             .map(|(t, dt)| {
                 let y = r0 + sin_h * t;
@@ -530,38 +578,37 @@ impl PhysicalSky {
                     throughput[k] *= step_t;
                 }
                 Step {
-                    t,
-                    y,
-                    rp,
+                    mu_s0: y * sin_e / rp,
+                    mu_s1: ct * cos_e / rp,
                     at: at_radius(rp),
                     wr,
                     wm,
+                    ws: std::array::from_fn(|k| wr[k] + wm[k]),
                 }
             })
             .collect();
-        let (cos_e, sin_e) = (self.sun_local.x, self.sun_local.y);
+        // Per unit extraterrestrial irradiance; the sun's spectrum multiplies the sum.
+        let solar = &self.solar_irradiance;
         for (o, &cp) in out.iter_mut().zip(cos_phi) {
             let nu = (cos_h * cp * cos_e + sin_h * sin_e).clamp(-1.0, 1.0);
             let (pr, pm) = (rayleigh_phase(nu), mie_phase(nu));
             let mut radiance = [0.0f32; NL];
             for st in &row {
-                let mu_sp = (cos_h * cp * st.t * cos_e + st.y * sin_e) / st.rp;
+                let mu_sp = st.mu_s0 + st.mu_s1 * cp;
                 let tsun = self.tables.sun_transmittance_at(&st.at, mu_sp);
                 if multiple {
                     let psi = self.tables.multiple_scattering_at_radius(&st.at, mu_sp);
                     for k in 0..NL {
-                        let sun = atm.solar_irradiance[k] * tsun[k];
                         radiance[k] +=
-                            st.wr[k] * (sun * pr + psi[k]) + st.wm[k] * (sun * pm + psi[k]);
+                            tsun[k] * (st.wr[k] * pr + st.wm[k] * pm) + psi[k] * st.ws[k];
                     }
                 } else {
                     for k in 0..NL {
-                        let sun = atm.solar_irradiance[k] * tsun[k];
-                        radiance[k] += sun * (st.wr[k] * pr + st.wm[k] * pm);
+                        radiance[k] += tsun[k] * (st.wr[k] * pr + st.wm[k] * pm);
                     }
                 }
             }
-            *o = radiance;
+            *o = std::array::from_fn(|k| radiance[k] * solar[k]);
         }
     }
 

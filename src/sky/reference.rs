@@ -68,6 +68,8 @@ impl Pcg {
 pub struct ReferenceSky {
     conditions: SkyConditions,
     atmosphere: Atmosphere,
+    /// Extraterrestrial solar spectrum at the conditions' Earth–Sun distance.
+    solar_irradiance: Bands,
     observer_radius_m: f32,
     sun: Vec3A,
     settings: ReferenceSettings,
@@ -86,6 +88,7 @@ impl ReferenceSky {
         ReferenceSky {
             conditions: conditions.clone(),
             atmosphere: Atmosphere::new(conditions),
+            solar_irradiance: super::atmosphere::solar_irradiance(conditions.earth_sun_distance_au),
             observer_radius_m: (GROUND_RADIUS_M + conditions.altitude_m.clamp(1.0, 15_000.0))
                 as f32,
             sun: Vec3A::new(e.cos(), e.sin(), 0.0),
@@ -167,7 +170,7 @@ impl ReferenceSky {
                     if cos_sun > 0.0 {
                         radiance += throughput * atm.ground_albedo / std::f32::consts::PI
                             * cos_sun
-                            * atm.solar_irradiance[k]
+                            * self.solar_irradiance[k]
                             * self.transmittance_to_sun(p, k);
                     }
                     throughput *= atm.ground_albedo;
@@ -195,7 +198,7 @@ impl ReferenceSky {
                     };
                     radiance += throughput
                         * phase
-                        * atm.solar_irradiance[k]
+                        * self.solar_irradiance[k]
                         * self.transmittance_to_sun(p, k);
                     d = if rayleigh {
                         sample_rayleigh(d, &mut rng)
@@ -279,7 +282,7 @@ impl SkyModel for ReferenceSky {
             super::sunlight::disc_solid_angle_sr(super::sunlight::angular_radius_rad(distance))
                 as f32;
         let radiance: Bands = std::array::from_fn(|k| {
-            self.atmosphere.solar_irradiance[k] * self.transmittance_to_sun(origin, k) / omega
+            self.solar_irradiance[k] * self.transmittance_to_sun(origin, k) / omega
         });
         SunLight::new(
             self.conditions.sun_direction,
