@@ -182,36 +182,51 @@ impl AtmosphereTables {
         t.map(|v| v * visible)
     }
 
-    /// [`Self::sun_transmittance`] at a radius prepared by [`at_radius`] (the ray march calls it
-    /// for every direction of a row at the same radii).
-    fn sun_transmittance_at(&self, a: &AtRadius, mu_s: f32) -> Bands {
-        let half = 0.004_65f32;
-        let visible = ((mu_s - a.horizon + half) / (2.0 * half)).clamp(0.0, 1.0);
-        if visible <= 0.0 {
-            return [0.0; NL];
-        }
-        let visible = visible * visible * (3.0 - 2.0 * visible);
-        let mu = mu_s.max(a.horizon + 1e-4);
-        let d = distance_to_top(a.r, mu);
-        let x_mu = if a.d_max > a.d_min {
-            ((d - a.d_min) / (a.d_max - a.d_min)).clamp(0.0, 1.0)
-        } else {
-            0.0
+    /// Prepares the lookups of a ray-march step at radius `a` for sun cosines in
+    /// `mu_lo..=mu_hi` (every direction of a row): both tables' rows at that radius are
+    /// interpolated once, into `rows`, over the columns those cosines read; each direction's
+    /// lookup is then linear in μₛ ([`StepRows::sun_transmittance`], [`StepRows::multiple_scattering`]).
+    fn step_rows(&self, a: &AtRadius, mu_lo: f32, mu_hi: f32, rows: &mut StepRows) {
+        let (xa, xb) = (a.transmittance_x(mu_lo), a.transmittance_x(mu_hi));
+        rows.t_x = (xa.min(xb), xa.max(xb));
+        rows.ms_x = (ms_x(mu_lo), ms_x(mu_hi));
+        let blend = |table: &[Bands],
+                     w: usize,
+                     h: usize,
+                     y: f32,
+                     (x0, x1): (f32, f32),
+                     out: &mut [Bands]| {
+            let y = y.clamp(0.0, (h - 1) as f32);
+            let y0 = y.floor() as usize;
+            let y1 = (y0 + 1).min(h - 1);
+            let fy = y - y0 as f32;
+            let (c0, c1) = (x0 as usize, (x1 as usize + 1).min(w - 1));
+            let (top, bottom) = (&table[y0 * w..y0 * w + w], &table[y1 * w..y1 * w + w]);
+            for ((o, a), b) in out[c0..=c1]
+                .iter_mut()
+                .zip(&top[c0..=c1])
+                .zip(&bottom[c0..=c1])
+            {
+                *o = std::array::from_fn(|k| a[k] * (1.0 - fy) + b[k] * fy);
+            }
         };
-        let t = bilinear(
+        blend(
             &self.transmittance,
             TRANSMITTANCE_W,
             TRANSMITTANCE_H,
-            x_mu * (TRANSMITTANCE_W - 1) as f32,
             a.transmittance_y,
+            rows.t_x,
+            &mut rows.transmittance,
         );
-        t.map(|v| v * visible)
-    }
-
-    /// [`Self::multiple_scattering_lookup`] at a prepared radius.
-    fn multiple_scattering_at_radius(&self, a: &AtRadius, mu_s: f32) -> Bands {
-        let x = (mu_s * 0.5 + 0.5) * MS_SIZE as f32 - 0.5;
-        bilinear(&self.multiple_scattering, MS_SIZE, MS_SIZE, x, a.ms_y)
+        blend(
+            &self.multiple_scattering,
+            MS_SIZE,
+            MS_SIZE,
+            a.ms_y,
+            rows.ms_x,
+            &mut rows.multiple_scattering,
+        );
+        rows.at = *a;
     }
 
     fn transmittance_lookup(&self, r: f32, mu: f32) -> Bands {
@@ -306,7 +321,8 @@ struct AtRadius {
     /// Cosine of the zenith angle of the geometric horizon.
     horizon: f32,
     d_min: f32,
-    d_max: f32,
+    /// 1 / (d_max − d_min), 0 where the range is empty (at the top).
+    inv_d_range: f32,
     /// Row coordinate in the transmittance table.
     transmittance_y: f32,
     /// Row coordinate in the multiple-scattering table.
@@ -323,9 +339,93 @@ fn at_radius(r: f32) -> AtRadius {
         r: rc,
         horizon,
         d_min: rt - rc,
-        d_max: rho + h,
+        inv_d_range: if rho + h > rt - rc {
+            1.0 / (rho + h - (rt - rc))
+        } else {
+            0.0
+        },
         transmittance_y: (rho / h).clamp(0.0, 1.0) * (TRANSMITTANCE_H - 1) as f32,
         ms_y: (r - rg) / (rt - rg) * MS_SIZE as f32 - 0.5,
+    }
+}
+
+impl AtRadius {
+    /// Column coordinate in the transmittance table of the sun at cosine `mu_s` (clamped above
+    /// the horizon, as [`AtmosphereTables::sun_transmittance`] looks it up).
+    #[inline]
+    fn transmittance_x(&self, mu_s: f32) -> f32 {
+        let mu = mu_s.max(self.horizon + 1e-4);
+        let d = distance_to_top(self.r, mu);
+        let x_mu = ((d - self.d_min) * self.inv_d_range).clamp(0.0, 1.0);
+        x_mu * (TRANSMITTANCE_W - 1) as f32
+    }
+
+    /// How much of the solar disc stands above the horizon at cosine `mu_s` (smoothed over its
+    /// angular radius).
+    #[inline]
+    fn sun_visible(&self, mu_s: f32) -> f32 {
+        const HALF: f32 = 0.004_65;
+        const INV_WIDTH: f32 = 1.0 / (2.0 * HALF);
+        let visible = ((mu_s - self.horizon + HALF) * INV_WIDTH).clamp(0.0, 1.0);
+        visible * visible * (3.0 - 2.0 * visible)
+    }
+}
+
+/// Column coordinate in the multiple-scattering table of the sun at cosine `mu_s`.
+#[inline]
+fn ms_x(mu_s: f32) -> f32 {
+    ((mu_s * 0.5 + 0.5) * MS_SIZE as f32 - 0.5).clamp(0.0, (MS_SIZE - 1) as f32)
+}
+
+/// Linear interpolation in a table row at column `x` (clamped to `x_range`, inside the row).
+#[inline(always)]
+fn lerp_row(row: &[Bands], x: f32, (lo, hi): (f32, f32)) -> Bands {
+    // max/min, not clamp: no check of lo ≤ hi in the inner loop (lo ≥ 0 by construction).
+    let x = x.max(lo).min(hi);
+    let x0 = x as i32 as usize;
+    let x1 = (x0 + 1).min(row.len() - 1);
+    let fx = x - x0 as f32;
+    let (a, b) = (&row[x0], &row[x1]);
+    std::array::from_fn(|k| a[k] * (1.0 - fx) + b[k] * fx)
+}
+
+/// Both tables at one ray-march radius, interpolated in r over the columns a row of directions
+/// reads ([`AtmosphereTables::step_rows`]); reused from step to step.
+struct StepRows {
+    at: AtRadius,
+    t_x: (f32, f32),
+    ms_x: (f32, f32),
+    transmittance: Vec<Bands>,
+    multiple_scattering: Vec<Bands>,
+}
+
+impl StepRows {
+    fn new() -> StepRows {
+        StepRows {
+            at: at_radius(GROUND_RADIUS_M as f32),
+            t_x: (0.0, 0.0),
+            ms_x: (0.0, 0.0),
+            transmittance: vec![[0.0; NL]; TRANSMITTANCE_W],
+            multiple_scattering: vec![[0.0; NL]; MS_SIZE],
+        }
+    }
+
+    /// Transmittance to the sun at cosine `mu_s` (within the prepared range), disc visibility
+    /// included; `None` when the disc is below the horizon.
+    #[inline(always)]
+    fn sun_transmittance(&self, mu_s: f32) -> Option<Bands> {
+        let visible = self.at.sun_visible(mu_s);
+        if visible <= 0.0 {
+            return None;
+        }
+        let t = lerp_row(&self.transmittance, self.at.transmittance_x(mu_s), self.t_x);
+        Some(t.map(|v| v * visible))
+    }
+
+    /// Ψ at cosine `mu_s` (within the prepared range), per unit extraterrestrial irradiance.
+    #[inline(always)]
+    fn multiple_scattering(&self, mu_s: f32) -> Bands {
+        lerp_row(&self.multiple_scattering, ms_x(mu_s), self.ms_x)
     }
 }
 
@@ -587,28 +687,58 @@ impl PhysicalSky {
                 }
             })
             .collect();
-        // Per unit extraterrestrial irradiance; the sun's spectrum multiplies the sum.
-        let solar = &self.solar_irradiance;
-        for (o, &cp) in out.iter_mut().zip(cos_phi) {
-            let nu = (cos_h * cp * cos_e + sin_h * sin_e).clamp(-1.0, 1.0);
-            let (pr, pm) = (rayleigh_phase(nu), mie_phase(nu));
-            let mut radiance = [0.0f32; NL];
-            for st in &row {
+        // Step by step over every direction of the row (each step's table rows stay in cache),
+        // per unit extraterrestrial irradiance; the sun's spectrum multiplies the sums.
+        let phases: Vec<(f32, f32)> = cos_phi
+            .iter()
+            .map(|&cp| {
+                let nu = (cos_h * cp * cos_e + sin_h * sin_e).clamp(-1.0, 1.0);
+                (rayleigh_phase(nu), mie_phase(nu))
+            })
+            .collect();
+        let (cp_lo, cp_hi) = cos_phi
+            .iter()
+            .fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), &c| {
+                (lo.min(c), hi.max(c))
+            });
+        let n = cos_phi.len().min(out.len());
+        let out = &mut out[..n];
+        out.fill([0.0; NL]);
+        if out.is_empty() {
+            return;
+        }
+        let mut rows = StepRows::new();
+        for st in &row {
+            let (a, b) = (st.mu_s0 + st.mu_s1 * cp_lo, st.mu_s0 + st.mu_s1 * cp_hi);
+            self.tables.step_rows(&st.at, a.min(b), a.max(b), &mut rows);
+            for ((radiance, &cp), &(pr, pm)) in out.iter_mut().zip(cos_phi).zip(&phases) {
                 let mu_sp = st.mu_s0 + st.mu_s1 * cp;
-                let tsun = self.tables.sun_transmittance_at(&st.at, mu_sp);
+                let tsun = rows.sun_transmittance(mu_sp);
                 if multiple {
-                    let psi = self.tables.multiple_scattering_at_radius(&st.at, mu_sp);
-                    for k in 0..NL {
-                        radiance[k] +=
-                            tsun[k] * (st.wr[k] * pr + st.wm[k] * pm) + psi[k] * st.ws[k];
+                    let psi = rows.multiple_scattering(mu_sp);
+                    match tsun {
+                        Some(tsun) => {
+                            for k in 0..NL {
+                                radiance[k] +=
+                                    tsun[k] * (st.wr[k] * pr + st.wm[k] * pm) + psi[k] * st.ws[k];
+                            }
+                        }
+                        None => {
+                            for k in 0..NL {
+                                radiance[k] += psi[k] * st.ws[k];
+                            }
+                        }
                     }
-                } else {
+                } else if let Some(tsun) = tsun {
                     for k in 0..NL {
                         radiance[k] += tsun[k] * (st.wr[k] * pr + st.wm[k] * pm);
                     }
                 }
             }
-            *o = std::array::from_fn(|k| radiance[k] * solar[k]);
+        }
+        let solar = &self.solar_irradiance;
+        for radiance in out.iter_mut() {
+            *radiance = std::array::from_fn(|k| radiance[k] * solar[k]);
         }
     }
 
@@ -751,10 +881,18 @@ impl SkyModel for PhysicalSky {
             (0.0, 1.0)
         };
         let scale = last as f32 / std::f32::consts::PI;
-        for ((o, sa), ca) in out.iter_mut().zip(sin_az).zip(cos_az) {
-            let cos_phi = (ca * cos_sa + sa * sin_sa).clamp(-1.0, 1.0);
-            let x = super::fastmath::acos(cos_phi) * scale;
-            let x0 = (x as usize).min(last);
+        // Two passes: the table coordinates of the whole row first (branch-free, vectorised),
+        // then the lookups.
+        let xs: Vec<f32> = sin_az
+            .iter()
+            .zip(cos_az)
+            .map(|(sa, ca)| {
+                let cos_phi = (ca * cos_sa + sa * sin_sa).clamp(-1.0, 1.0);
+                (super::fastmath::acos(cos_phi) * scale).clamp(0.0, last as f32)
+            })
+            .collect();
+        for (o, &x) in out.iter_mut().zip(&xs) {
+            let x0 = x as i32 as usize;
             let x1 = (x0 + 1).min(last);
             let fx = x - x0 as f32;
             let (a, b) = (row[x0], row[x1]);
@@ -793,9 +931,10 @@ mod tests {
     use super::*;
 
     #[test]
-    fn prepared_radius_lookups_equal_the_direct_ones() {
+    fn prepared_step_rows_equal_the_direct_lookups() {
         let c = SkyConditions::default();
         let tables = AtmosphereTables::new(Atmosphere::new(&c));
+        let mut rows = StepRows::new();
         for r in [
             GROUND_RADIUS_M as f32 + 1.0,
             GROUND_RADIUS_M as f32 + 3_000.0,
@@ -803,21 +942,31 @@ mod tests {
             TOP_RADIUS_M as f32 - 10.0,
         ] {
             let a = at_radius(r);
-            for mu in [-0.3f32, -0.05, 0.0, 0.01, 0.2, 0.7, 1.0] {
-                let (t1, t2) = (
-                    tables.sun_transmittance(r, mu),
-                    tables.sun_transmittance_at(&a, mu),
-                );
-                let (m1, m2) = (
-                    tables.multiple_scattering_lookup(r, mu),
-                    tables.multiple_scattering_at_radius(&a, mu),
-                );
-                for k in 0..NL {
-                    assert!((t1[k] - t2[k]).abs() <= 1e-6 * t1[k].max(1e-3), "{r} {mu}");
-                    assert!(
-                        (m1[k] - m2[k]).abs() <= 1e-6 * m1[k].abs().max(1e-9),
-                        "{r} {mu}"
+            // Ranges as a row of directions spans them: the whole circle, and narrow ones.
+            for (lo, hi) in [(-1.0f32, 1.0f32), (-0.32, -0.28), (0.0, 0.02), (0.65, 0.75)] {
+                tables.step_rows(&a, lo, hi, &mut rows);
+                for i in 0..=16 {
+                    let mu = lo + (hi - lo) * i as f32 / 16.0;
+                    let want = tables.sun_transmittance(r, mu);
+                    let got = rows.sun_transmittance(mu).unwrap_or([0.0; NL]);
+                    let (m1, m2) = (
+                        tables.multiple_scattering_lookup(r, mu),
+                        rows.multiple_scattering(mu),
                     );
+                    for k in 0..NL {
+                        assert!(
+                            // f32 rounding of the column coordinate (a reciprocal
+                            // multiply here, a division there) on steep grazing rows.
+                            (want[k] - got[k]).abs() <= 1e-5 * want[k].max(1e-3),
+                            "{r} {mu}: {} vs {}",
+                            want[k],
+                            got[k]
+                        );
+                        assert!(
+                            (m1[k] - m2[k]).abs() <= 1e-6 * m1[k].abs().max(1e-9),
+                            "{r} {mu}"
+                        );
+                    }
                 }
             }
         }
