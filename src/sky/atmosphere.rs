@@ -194,7 +194,7 @@ impl Atmosphere {
     }
 
     /// Densities relative to sea level at height `h` (m): (Rayleigh, Mie, ozone-tent).
-    #[inline]
+    #[inline(always)]
     pub fn densities(h: f32) -> (f32, f32, f32) {
         let h = h.max(0.0);
         let rayleigh = super::fastmath::exp(-h / RAYLEIGH_SCALE_HEIGHT_M as f32);
@@ -204,13 +204,13 @@ impl Atmosphere {
     }
 
     /// Water-vapour density relative to sea level at height `h` (m).
-    #[inline]
+    #[inline(always)]
     pub fn water_vapour_density(h: f32) -> f32 {
         super::fastmath::exp(-h.max(0.0) / WATER_VAPOUR_SCALE_HEIGHT_M as f32)
     }
 
     /// Extinction coefficient per band at height `h`, m⁻¹.
-    #[inline]
+    #[inline(always)]
     pub fn extinction(&self, h: f32) -> Bands {
         let (r, m, o) = Atmosphere::densities(h);
         let w = Atmosphere::water_vapour_density(h);

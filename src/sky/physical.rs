@@ -122,8 +122,7 @@ impl AtmosphereTables {
                 let x_mu = i as f32 / (TRANSMITTANCE_W - 1) as f32;
                 let x_r = j as f32 / (TRANSMITTANCE_H - 1) as f32;
                 let (r, mu) = transmittance_uv_to_r_mu(x_mu, x_r);
-                let depth = optical_depth_to_top(atm, r, mu);
-                std::array::from_fn(|k| exp(-depth[k]))
+                transmittance_to_top(atm, r, mu)
             })
             .collect();
         tables.transmittance = transmittance;
@@ -169,6 +168,7 @@ impl AtmosphereTables {
 
     /// Transmittance from radius `r` towards direction cosine `mu` to space, 0 if the planet is in
     /// the way; softened over the solar disc's angular radius at the planet's limb.
+    #[inline(always)]
     pub fn sun_transmittance(&self, r: f32, mu_s: f32) -> Bands {
         let rg = GROUND_RADIUS_M as f32;
         let horizon = -safe_sqrt(1.0 - (rg / r).powi(2));
@@ -229,6 +229,7 @@ impl AtmosphereTables {
         rows.at = *a;
     }
 
+    #[inline]
     fn transmittance_lookup(&self, r: f32, mu: f32) -> Bands {
         let (x_mu, x_r) = transmittance_r_mu_to_uv(r, mu);
         bilinear(
@@ -250,8 +251,27 @@ impl AtmosphereTables {
     }
 
     /// Ψ_ms at one point (Hillaire 2020 §5.5), per unit extraterrestrial solar irradiance (the
-    /// sun's spectrum multiplies it where it is read).
+    /// sun's spectrum multiplies it where it is read); with AVX2 where the CPU has it (the same
+    /// IEEE operations, so the same bits).
     fn multiple_scattering_at(&self, r: f32, mu_s: f32) -> Bands {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::arch::is_x86_feature_detected!("avx2") {
+                // SAFETY: the running CPU reports AVX2.
+                return unsafe { self.multiple_scattering_avx2(r, mu_s) };
+            }
+        }
+        self.multiple_scattering_body(r, mu_s)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn multiple_scattering_avx2(&self, r: f32, mu_s: f32) -> Bands {
+        self.multiple_scattering_body(r, mu_s)
+    }
+
+    #[inline(always)]
+    fn multiple_scattering_body(&self, r: f32, mu_s: f32) -> Bands {
         let atm = &self.atmosphere;
         let sun = Vec3A::new(safe_sqrt(1.0 - mu_s * mu_s), mu_s, 0.0);
         let position = Vec3A::new(0.0, r, 0.0);
@@ -389,6 +409,90 @@ fn lerp_row(row: &[Bands], x: f32, (lo, hi): (f32, f32)) -> Bands {
     std::array::from_fn(|k| a[k] * (1.0 - fx) + b[k] * fx)
 }
 
+/// One step of a row's ray march: what depends on the elevation only.
+struct Step {
+    /// The sun's direction cosine at the step is `mu_s0 + mu_s1 · cos φ`.
+    mu_s0: f32,
+    mu_s1: f32,
+    at: AtRadius,
+    /// throughput · ∫ e^{−σt} dt · σ_s for Rayleigh and Mie, and their sum.
+    wr: Bands,
+    wm: Bands,
+    ws: Bands,
+}
+
+/// Adds one step's in-scattered light (per unit extraterrestrial irradiance) to every direction
+/// of a row: `radiance[i]` for the direction with azimuth cosine `cos_phi[i]` and phase values
+/// `phases[i]`. The inner loop of the physical sky; [`accumulate_step`] runs it with AVX2 where
+/// the CPU has it (the same IEEE operations, so the same bits, eight bands at a time).
+#[inline(always)]
+fn accumulate_step_body(
+    st: &Step,
+    rows: &StepRows,
+    cos_phi: &[f32],
+    phases: &[(f32, f32)],
+    multiple: bool,
+    out: &mut [Bands],
+) {
+    for ((radiance, &cp), &(pr, pm)) in out.iter_mut().zip(cos_phi).zip(phases) {
+        let mu_sp = st.mu_s0 + st.mu_s1 * cp;
+        let tsun = rows.sun_transmittance(mu_sp);
+        if multiple {
+            let psi = rows.multiple_scattering(mu_sp);
+            match tsun {
+                Some(tsun) => {
+                    for k in 0..NL {
+                        radiance[k] +=
+                            tsun[k] * (st.wr[k] * pr + st.wm[k] * pm) + psi[k] * st.ws[k];
+                    }
+                }
+                None => {
+                    for k in 0..NL {
+                        radiance[k] += psi[k] * st.ws[k];
+                    }
+                }
+            }
+        } else if let Some(tsun) = tsun {
+            for k in 0..NL {
+                radiance[k] += tsun[k] * (st.wr[k] * pr + st.wm[k] * pm);
+            }
+        }
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn accumulate_step_avx2(
+    st: &Step,
+    rows: &StepRows,
+    cos_phi: &[f32],
+    phases: &[(f32, f32)],
+    multiple: bool,
+    out: &mut [Bands],
+) {
+    accumulate_step_body(st, rows, cos_phi, phases, multiple, out);
+}
+
+/// [`accumulate_step_body`], with AVX2 when the running CPU reports it.
+fn accumulate_step(
+    st: &Step,
+    rows: &StepRows,
+    cos_phi: &[f32],
+    phases: &[(f32, f32)],
+    multiple: bool,
+    out: &mut [Bands],
+) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the running CPU reports AVX2.
+            unsafe { accumulate_step_avx2(st, rows, cos_phi, phases, multiple, out) };
+            return;
+        }
+    }
+    accumulate_step_body(st, rows, cos_phi, phases, multiple, out);
+}
+
 /// Both tables at one ray-march radius, interpolated in r over the columns a row of directions
 /// reads ([`AtmosphereTables::step_rows`]); reused from step to step.
 struct StepRows {
@@ -445,6 +549,7 @@ fn transmittance_uv_to_r_mu(x_mu: f32, x_r: f32) -> (f32, f32) {
     (r, mu)
 }
 
+#[inline]
 fn transmittance_r_mu_to_uv(r: f32, mu: f32) -> (f32, f32) {
     let (rg, rt) = (GROUND_RADIUS_M as f32, TOP_RADIUS_M as f32);
     let r = r.clamp(rg, rt);
@@ -471,6 +576,32 @@ pub fn quadratic_steps(t_max: f32, steps: usize) -> impl Iterator<Item = (f32, f
     })
 }
 
+/// Transmittance from radius `r` along direction cosine `mu` to the top of the atmosphere
+/// (ground ignored), with AVX2 where the CPU has it (the same bits).
+fn transmittance_to_top(atm: &Atmosphere, r: f32, mu: f32) -> Bands {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the running CPU reports AVX2.
+            return unsafe { transmittance_to_top_avx2(atm, r, mu) };
+        }
+    }
+    transmittance_to_top_body(atm, r, mu)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn transmittance_to_top_avx2(atm: &Atmosphere, r: f32, mu: f32) -> Bands {
+    transmittance_to_top_body(atm, r, mu)
+}
+
+#[inline(always)]
+fn transmittance_to_top_body(atm: &Atmosphere, r: f32, mu: f32) -> Bands {
+    let depth = optical_depth_to_top(atm, r, mu);
+    std::array::from_fn(|k| exp(-depth[k]))
+}
+
+#[inline(always)]
 fn optical_depth_to_top(atm: &Atmosphere, r: f32, mu: f32) -> Bands {
     let t_max = distance_to_top(r, mu);
     let mut depth = [0.0f32; NL];
@@ -484,6 +615,7 @@ fn optical_depth_to_top(atm: &Atmosphere, r: f32, mu: f32) -> Bands {
     depth
 }
 
+#[inline]
 fn bilinear<const N: usize>(table: &[[f32; N]], w: usize, h: usize, x: f32, y: f32) -> [f32; N] {
     let x = x.clamp(0.0, (w - 1) as f32);
     let y = y.clamp(0.0, (h - 1) as f32);
@@ -640,16 +772,6 @@ impl PhysicalSky {
         multiple: bool,
         out: &mut [Bands],
     ) {
-        struct Step {
-            /// The sun's direction cosine at the step is `mu_s0 + mu_s1 · cos φ`.
-            mu_s0: f32,
-            mu_s1: f32,
-            at: AtRadius,
-            /// throughput · ∫ e^{−σt} dt · σ_s for Rayleigh and Mie, and their sum.
-            wr: Bands,
-            wm: Bands,
-            ws: Bands,
-        }
         let atm = &self.tables.atmosphere;
         let r0 = self.observer_radius_m;
         let t_max = distance_to_ground(r0, sin_h).unwrap_or_else(|| distance_to_top(r0, sin_h));
@@ -711,30 +833,7 @@ impl PhysicalSky {
         for st in &row {
             let (a, b) = (st.mu_s0 + st.mu_s1 * cp_lo, st.mu_s0 + st.mu_s1 * cp_hi);
             self.tables.step_rows(&st.at, a.min(b), a.max(b), &mut rows);
-            for ((radiance, &cp), &(pr, pm)) in out.iter_mut().zip(cos_phi).zip(&phases) {
-                let mu_sp = st.mu_s0 + st.mu_s1 * cp;
-                let tsun = rows.sun_transmittance(mu_sp);
-                if multiple {
-                    let psi = rows.multiple_scattering(mu_sp);
-                    match tsun {
-                        Some(tsun) => {
-                            for k in 0..NL {
-                                radiance[k] +=
-                                    tsun[k] * (st.wr[k] * pr + st.wm[k] * pm) + psi[k] * st.ws[k];
-                            }
-                        }
-                        None => {
-                            for k in 0..NL {
-                                radiance[k] += psi[k] * st.ws[k];
-                            }
-                        }
-                    }
-                } else if let Some(tsun) = tsun {
-                    for k in 0..NL {
-                        radiance[k] += tsun[k] * (st.wr[k] * pr + st.wm[k] * pm);
-                    }
-                }
-            }
+            accumulate_step(st, &rows, cos_phi, &phases, multiple, out);
         }
         let solar = &self.solar_irradiance;
         for radiance in out.iter_mut() {
