@@ -15,15 +15,15 @@
 //!    directions × 20 steps with isotropic phase (ground bounce included), and all higher
 //!    orders as the geometric series `1/(1 − f_ms)`, per unit extraterrestrial solar
 //!    irradiance. Depends on the atmosphere only.
+//! 3. **Sky view**, 192 × 108 over (azimuth from the sun 0…π, elevation 0…90° with a quadratic
+//!    spacing that crowds texels at the horizon): the single-scattering ray march (30 steps,
+//!    quadratic spacing) plus `Ψ·σₛ`, converted to RGB. Depends on the sun.
 //!
 //! Tables 1 and 2 hold nothing of the sun or the date: the solar spectrum (1/d² with the
 //! Earth–Sun distance) multiplies the radiance at the end of each march. So one pair of tables
 //! serves every hour and every day of an atmosphere; [`AtmosphereTables::cached`] keeps the last
 //! few, and [`PhysicalSky::new`] takes its tables from there (the studio's time slider and a
 //! `velum probe` sequence build them once).
-//! 3. **Sky view**, 192 × 108 over (azimuth from the sun 0…π, elevation 0…90° with a quadratic
-//!    spacing that crowds texels at the horizon): the single-scattering ray march (30 steps,
-//!    quadratic spacing) plus `Ψ·σₛ`, converted to RGB. Depends on the sun.
 //!
 //! Quality mode marches every pixel (40 steps) instead of reading table 3: per panorama row the
 //! azimuths from the sun 0…π at the panorama's own spacing (the sky is symmetric about the
@@ -761,8 +761,9 @@ impl PhysicalSky {
     /// Spectral radiance along the local directions of one elevation (sine `sin_h`, cosine
     /// `cos_h`) at the azimuths from the sun whose cosines are `cos_phi`, into `out`. What
     /// depends on the elevation only (the ray's heights, densities, extinction, transmittance
-    /// from the observer) is computed once for the row;
-    /// per direction remain the sun's angle at each step and two table lookups.
+    /// from the observer) is computed once for the row; then step by step, both tables' rows at
+    /// the step's radius are interpolated once and every direction adds its in-scattering from
+    /// two lookups linear in the sun's angle.
     pub fn march_row(
         &self,
         sin_h: f32,
