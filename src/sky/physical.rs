@@ -1071,4 +1071,48 @@ mod tests {
             }
         }
     }
+
+    #[test]
+    fn simd_code_paths_give_the_portable_bits() {
+        // `accumulate_step`, `multiple_scattering_at` and `transmittance_to_top` dispatch to
+        // AVX2 where the CPU has it; the `_body` functions called here are compiled for the
+        // baseline target. The same IEEE operations in the same order: the same bits.
+        let c = SkyConditions::default();
+        let atm = Atmosphere::new(&c);
+        let tables = AtmosphereTables::new(atm.clone());
+        for (r, mu) in [(GROUND_RADIUS_M as f32 + 40.0, 0.3f32), (6_380_000.0, -0.2)] {
+            assert_eq!(
+                transmittance_to_top(&atm, r, mu).map(f32::to_bits),
+                transmittance_to_top_body(&atm, r, mu).map(f32::to_bits)
+            );
+            assert_eq!(
+                tables.multiple_scattering_at(r, mu).map(f32::to_bits),
+                tables.multiple_scattering_body(r, mu).map(f32::to_bits)
+            );
+        }
+        let st = Step {
+            mu_s0: 0.4,
+            mu_s1: 0.5,
+            at: at_radius(GROUND_RADIUS_M as f32 + 2_000.0),
+            wr: std::array::from_fn(|k| 1e-3 * (k as f32 + 1.0)),
+            wm: std::array::from_fn(|k| 2e-4 * (20.0 - k as f32)),
+            ws: std::array::from_fn(|k| 1e-3 * (k as f32 + 1.0) + 2e-4 * (20.0 - k as f32)),
+        };
+        let mut rows = StepRows::new();
+        tables.step_rows(&st.at, -0.1, 0.9, &mut rows);
+        let cos_phi: Vec<f32> = (0..37).map(|i| (i as f32 * 0.0873).cos()).collect();
+        let phases: Vec<(f32, f32)> = cos_phi
+            .iter()
+            .map(|&c| (rayleigh_phase(c), mie_phase(c)))
+            .collect();
+        for multiple in [true, false] {
+            let mut a = vec![[0.5f32; NL]; cos_phi.len()];
+            let mut b = a.clone();
+            accumulate_step(&st, &rows, &cos_phi, &phases, multiple, &mut a);
+            accumulate_step_body(&st, &rows, &cos_phi, &phases, multiple, &mut b);
+            for (x, y) in a.iter().zip(&b) {
+                assert_eq!(x.map(f32::to_bits), y.map(f32::to_bits));
+            }
+        }
+    }
 }
