@@ -126,15 +126,9 @@ impl AtmosphereTables {
             })
             .collect();
         tables.transmittance = transmittance;
-        let ms: Vec<Bands> = (0..MS_SIZE * MS_SIZE)
+        let ms: Vec<Bands> = (0..MS_SIZE)
             .into_par_iter()
-            .map(|n| {
-                let (i, j) = (n % MS_SIZE, n / MS_SIZE);
-                let mu_s = -1.0 + 2.0 * (i as f32 + 0.5) / MS_SIZE as f32;
-                let r = GROUND_RADIUS_M as f32
-                    + ((j as f32 + 0.5) / MS_SIZE as f32) * (TOP_RADIUS_M - GROUND_RADIUS_M) as f32;
-                tables.multiple_scattering_at(r, mu_s)
-            })
+            .flat_map_iter(|j| tables.multiple_scattering_row(ms_radius(j)))
             .collect();
         tables.multiple_scattering = ms;
         tables
@@ -250,26 +244,130 @@ impl AtmosphereTables {
         bilinear(&self.multiple_scattering, MS_SIZE, MS_SIZE, x, y)
     }
 
-    /// Ψ_ms at one point (Hillaire 2020 §5.5), per unit extraterrestrial solar irradiance (the
-    /// sun's spectrum multiplies it where it is read); with AVX2 where the CPU has it (the same
-    /// IEEE operations, so the same bits).
-    fn multiple_scattering_at(&self, r: f32, mu_s: f32) -> Bands {
+    /// One row of the multiple-scattering table, Ψ_ms at radius `r` for the table's
+    /// [`MS_SIZE`] sun cosines (Hillaire 2020 §5.5), per unit extraterrestrial solar irradiance
+    /// (the sun's spectrum multiplies it where it is read); with AVX2 where the CPU has it (the
+    /// same IEEE operations, so the same bits). The 64 rays × 20 steps (heights, extinction,
+    /// throughput, f_ms) do not depend on the sun, so they are marched once for the row; per sun
+    /// cosine remain the transmittance lookups.
+    fn multiple_scattering_row(&self, r: f32) -> Vec<Bands> {
         #[cfg(target_arch = "x86_64")]
         {
             if std::arch::is_x86_feature_detected!("avx2") {
                 // SAFETY: the running CPU reports AVX2.
-                return unsafe { self.multiple_scattering_avx2(r, mu_s) };
+                return unsafe { self.multiple_scattering_row_avx2(r) };
             }
         }
-        self.multiple_scattering_body(r, mu_s)
+        self.multiple_scattering_row_body(r)
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    fn multiple_scattering_avx2(&self, r: f32, mu_s: f32) -> Bands {
-        self.multiple_scattering_body(r, mu_s)
+    fn multiple_scattering_row_avx2(&self, r: f32) -> Vec<Bands> {
+        self.multiple_scattering_row_body(r)
     }
 
+    #[inline(always)]
+    fn multiple_scattering_row_body(&self, r: f32) -> Vec<Bands> {
+        /// A step of one of the 64 rays: where it is and its weights.
+        struct Sample {
+            p: Vec3A,
+            rp: f32,
+            /// throughput · σ_s · (1/4π) and ∫ e^{−σt} dt over the step.
+            a: Bands,
+            integral: Bands,
+        }
+        let atm = &self.atmosphere;
+        let position = Vec3A::new(0.0, r, 0.0);
+        let mut transfer = [0.0f32; NL];
+        let n = MS_DIRECTIONS_SQRT;
+        let uniform_phase = 1.0 / (4.0 * std::f32::consts::PI);
+        let mut samples: Vec<Sample> = Vec::with_capacity(n * n * MS_STEPS);
+        // Rays that hit the ground: where, and their throughput there.
+        let mut grounds: Vec<(usize, Vec3A, Bands)> = Vec::new();
+        for a in 0..n {
+            for b in 0..n {
+                let phi = std::f32::consts::TAU * (a as f32 + 0.5) / n as f32;
+                let cos_theta = 1.0 - 2.0 * (b as f32 + 0.5) / n as f32;
+                let sin_theta = safe_sqrt(1.0 - cos_theta * cos_theta);
+                let dir = Vec3A::new(sin_theta * phi.cos(), cos_theta, sin_theta * phi.sin());
+                let mu = cos_theta;
+                let ground = distance_to_ground(r, mu);
+                let t_max = ground.unwrap_or_else(|| distance_to_top(r, mu));
+                let mut throughput = [1.0f32; NL];
+                let dt = t_max / MS_STEPS as f32;
+                for s in 0..MS_STEPS {
+                    let t = (s as f32 + 0.5) * dt;
+                    let p = position + dir * t;
+                    let rp = p.length();
+                    let h = rp - GROUND_RADIUS_M as f32;
+                    let (dr, dm, _) = Atmosphere::densities(h);
+                    let ext = atm.extinction(h);
+                    let mut sample = Sample {
+                        p,
+                        rp,
+                        a: [0.0; NL],
+                        integral: [0.0; NL],
+                    };
+                    for k in 0..NL {
+                        let scat = atm.rayleigh_scattering[k] * dr + atm.mie_scattering[k] * dm;
+                        let step_t = exp(-ext[k] * dt);
+                        let integral = if ext[k] > 0.0 {
+                            (1.0 - step_t) / ext[k]
+                        } else {
+                            dt
+                        };
+                        sample.a[k] = throughput[k] * scat * uniform_phase;
+                        sample.integral[k] = integral;
+                        transfer[k] += throughput[k] * scat * integral;
+                        throughput[k] *= step_t;
+                    }
+                    samples.push(sample);
+                }
+                if ground.is_some() {
+                    let p = position + dir * t_max;
+                    grounds.push((samples.len(), p.normalize(), throughput));
+                }
+            }
+        }
+        let count = (n * n) as f32;
+        (0..MS_SIZE)
+            .map(|i| {
+                let mu_s = ms_sun_cosine(i);
+                let sun = Vec3A::new(safe_sqrt(1.0 - mu_s * mu_s), mu_s, 0.0);
+                let mut second_order = [0.0f32; NL];
+                // The same sums in the same order as ray by ray, step by step.
+                let mut next_ground = grounds.iter().peekable();
+                for (index, s) in samples.iter().enumerate() {
+                    let tsun = self.sun_transmittance(s.rp, s.p.dot(sun) / s.rp);
+                    for k in 0..NL {
+                        second_order[k] += s.a[k] * tsun[k] * s.integral[k];
+                    }
+                    if let Some((_, up, throughput)) =
+                        next_ground.next_if(|(end, _, _)| *end == index + 1)
+                    {
+                        let cos_sun = up.dot(sun).max(0.0);
+                        let tsun =
+                            self.sun_transmittance(GROUND_RADIUS_M as f32 + 1.0, up.dot(sun));
+                        for k in 0..NL {
+                            second_order[k] +=
+                                throughput[k] * tsun[k] * cos_sun * atm.ground_albedo
+                                    / std::f32::consts::PI;
+                        }
+                    }
+                }
+                std::array::from_fn(|k| {
+                    let l2 = second_order[k] / count;
+                    let f = (transfer[k] / count).min(0.99);
+                    l2 / (1.0 - f)
+                })
+            })
+            .collect()
+    }
+
+    /// Ψ_ms at one point, ray by ray: the plain form of [`Self::multiple_scattering_row`], kept
+    /// to check it.
+    #[cfg(test)]
     #[inline(always)]
     fn multiple_scattering_body(&self, r: f32, mu_s: f32) -> Bands {
         let atm = &self.atmosphere;
@@ -389,6 +487,17 @@ impl AtRadius {
         let visible = ((mu_s - self.horizon + HALF) * INV_WIDTH).clamp(0.0, 1.0);
         visible * visible * (3.0 - 2.0 * visible)
     }
+}
+
+/// Radius of row `j` of the multiple-scattering table (texel centres, linear in height).
+fn ms_radius(j: usize) -> f32 {
+    GROUND_RADIUS_M as f32
+        + ((j as f32 + 0.5) / MS_SIZE as f32) * (TOP_RADIUS_M - GROUND_RADIUS_M) as f32
+}
+
+/// Sun cosine of column `i` of the multiple-scattering table (texel centres).
+fn ms_sun_cosine(i: usize) -> f32 {
+    -1.0 + 2.0 * (i as f32 + 0.5) / MS_SIZE as f32
 }
 
 /// Column coordinate in the multiple-scattering table of the sun at cosine `mu_s`.
@@ -1074,7 +1183,7 @@ mod tests {
 
     #[test]
     fn simd_code_paths_give_the_portable_bits() {
-        // `accumulate_step`, `multiple_scattering_at` and `transmittance_to_top` dispatch to
+        // `accumulate_step`, `multiple_scattering_row` and `transmittance_to_top` dispatch to
         // AVX2 where the CPU has it; the `_body` functions called here are compiled for the
         // baseline target. The same IEEE operations in the same order: the same bits.
         let c = SkyConditions::default();
@@ -1085,10 +1194,19 @@ mod tests {
                 transmittance_to_top(&atm, r, mu).map(f32::to_bits),
                 transmittance_to_top_body(&atm, r, mu).map(f32::to_bits)
             );
-            assert_eq!(
-                tables.multiple_scattering_at(r, mu).map(f32::to_bits),
-                tables.multiple_scattering_body(r, mu).map(f32::to_bits)
+        }
+        for j in [0, 7, MS_SIZE - 1] {
+            let r = ms_radius(j);
+            let (fast, plain) = (
+                tables.multiple_scattering_row(r),
+                tables.multiple_scattering_row_body(r),
             );
+            for (i, (x, y)) in fast.iter().zip(&plain).enumerate() {
+                assert_eq!(x.map(f32::to_bits), y.map(f32::to_bits));
+                // And the row's shared march is the ray-by-ray sum, bit for bit.
+                let point = tables.multiple_scattering_body(r, ms_sun_cosine(i));
+                assert_eq!(x.map(f32::to_bits), point.map(f32::to_bits), "{j} {i}");
+            }
         }
         let st = Step {
             mu_s0: 0.4,
