@@ -13,10 +13,17 @@
 //!    parameterisation, 64-step optical-depth quadrature (quadratic spacing). Depends on the atmosphere only.
 //! 2. **Multiple scattering** `Ψ(r, μₛ)`, 32 × 32: second-order light at each point from 64
 //!    directions × 20 steps with isotropic phase (ground bounce included), and all higher
-//!    orders as the geometric series `1/(1 − f_ms)`. Depends on the atmosphere only.
+//!    orders as the geometric series `1/(1 − f_ms)`, per unit extraterrestrial solar
+//!    irradiance. Depends on the atmosphere only.
 //! 3. **Sky view**, 192 × 108 over (azimuth from the sun 0…π, elevation 0…90° with a quadratic
 //!    spacing that crowds texels at the horizon): the single-scattering ray march (30 steps,
 //!    quadratic spacing) plus `Ψ·σₛ`, converted to RGB. Depends on the sun.
+//!
+//! Tables 1 and 2 hold nothing of the sun or the date: the solar spectrum (1/d² with the
+//! Earth–Sun distance) multiplies the radiance at the end of each march. So one pair of tables
+//! serves every hour and every day of an atmosphere; [`AtmosphereTables::cached`] keeps the last
+//! few, and [`PhysicalSky::new`] takes its tables from there (the studio's time slider and a
+//! `velum probe` sequence build them once).
 //!
 //! Quality mode marches every pixel (40 steps) instead of reading table 3: per panorama row the
 //! azimuths from the sun 0…π at the panorama's own spacing (the sky is symmetric about the
@@ -27,7 +34,7 @@
 //! functions, so Y is in cd/m². The sun may stand down to −18° (and lower): twilight comes from
 //! points high in the atmosphere that still see it.
 
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
 
 use glam::{Vec3, Vec3A};
 use rayon::prelude::*;
@@ -51,6 +58,11 @@ pub const SKY_VIEW_W: usize = 192;
 pub const SKY_VIEW_H: usize = 108;
 const SKY_VIEW_STEPS: usize = 30;
 const QUALITY_STEPS: usize = 40;
+/// Atmospheres whose tables [`AtmosphereTables::cached`] keeps (about 1.4 MB each).
+pub const CACHED_ATMOSPHERES: usize = 8;
+
+/// The process's table cache, most recently used last.
+static TABLE_CACHE: Mutex<Vec<Arc<AtmosphereTables>>> = Mutex::new(Vec::new());
 
 /// How the physical sky evaluates each direction.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -110,27 +122,47 @@ impl AtmosphereTables {
                 let x_mu = i as f32 / (TRANSMITTANCE_W - 1) as f32;
                 let x_r = j as f32 / (TRANSMITTANCE_H - 1) as f32;
                 let (r, mu) = transmittance_uv_to_r_mu(x_mu, x_r);
-                let depth = optical_depth_to_top(atm, r, mu);
-                std::array::from_fn(|k| exp(-depth[k]))
+                transmittance_to_top(atm, r, mu)
             })
             .collect();
         tables.transmittance = transmittance;
-        let ms: Vec<Bands> = (0..MS_SIZE * MS_SIZE)
+        let ms: Vec<Bands> = (0..MS_SIZE)
             .into_par_iter()
-            .map(|n| {
-                let (i, j) = (n % MS_SIZE, n / MS_SIZE);
-                let mu_s = -1.0 + 2.0 * (i as f32 + 0.5) / MS_SIZE as f32;
-                let r = GROUND_RADIUS_M as f32
-                    + ((j as f32 + 0.5) / MS_SIZE as f32) * (TOP_RADIUS_M - GROUND_RADIUS_M) as f32;
-                tables.multiple_scattering_at(r, mu_s)
-            })
+            .flat_map_iter(|j| tables.multiple_scattering_row(ms_radius(j)))
             .collect();
         tables.multiple_scattering = ms;
         tables
     }
 
+    /// The tables of `atmosphere` from the process's cache, built (and kept, evicting the least
+    /// recently used of [`CACHED_ATMOSPHERES`]) on a miss. Equal atmospheres give the same
+    /// tables, so the result is the one [`Self::new`] would build, bit for bit.
+    pub fn cached(atmosphere: Atmosphere) -> Arc<AtmosphereTables> {
+        let lock = || TABLE_CACHE.lock().unwrap_or_else(|e| e.into_inner());
+        {
+            let mut cache = lock();
+            if let Some(i) = cache.iter().position(|t| t.atmosphere == atmosphere) {
+                let tables = cache.remove(i);
+                cache.push(Arc::clone(&tables));
+                return tables;
+            }
+        }
+        // Built outside the lock: a miss must not stall other threads' hits.
+        let tables = Arc::new(AtmosphereTables::new(atmosphere));
+        let mut cache = lock();
+        if let Some(i) = cache.iter().position(|t| t.atmosphere == tables.atmosphere) {
+            cache.remove(i);
+        }
+        cache.push(Arc::clone(&tables));
+        if cache.len() > CACHED_ATMOSPHERES {
+            cache.remove(0);
+        }
+        tables
+    }
+
     /// Transmittance from radius `r` towards direction cosine `mu` to space, 0 if the planet is in
     /// the way; softened over the solar disc's angular radius at the planet's limb.
+    #[inline(always)]
     pub fn sun_transmittance(&self, r: f32, mu_s: f32) -> Bands {
         let rg = GROUND_RADIUS_M as f32;
         let horizon = -safe_sqrt(1.0 - (rg / r).powi(2));
@@ -144,38 +176,54 @@ impl AtmosphereTables {
         t.map(|v| v * visible)
     }
 
-    /// [`Self::sun_transmittance`] at a radius prepared by [`at_radius`] (the ray march calls it
-    /// for every direction of a row at the same radii).
-    fn sun_transmittance_at(&self, a: &AtRadius, mu_s: f32) -> Bands {
-        let half = 0.004_65f32;
-        let visible = ((mu_s - a.horizon + half) / (2.0 * half)).clamp(0.0, 1.0);
-        if visible <= 0.0 {
-            return [0.0; NL];
-        }
-        let visible = visible * visible * (3.0 - 2.0 * visible);
-        let mu = mu_s.max(a.horizon + 1e-4);
-        let d = distance_to_top(a.r, mu);
-        let x_mu = if a.d_max > a.d_min {
-            ((d - a.d_min) / (a.d_max - a.d_min)).clamp(0.0, 1.0)
-        } else {
-            0.0
+    /// Prepares the lookups of a ray-march step at radius `a` for sun cosines in
+    /// `mu_lo..=mu_hi` (every direction of a row): both tables' rows at that radius are
+    /// interpolated once, into `rows`, over the columns those cosines read; each direction's
+    /// lookup is then linear in μₛ ([`StepRows::sun_transmittance`], [`StepRows::multiple_scattering`]).
+    fn step_rows(&self, a: &AtRadius, mu_lo: f32, mu_hi: f32, rows: &mut StepRows) {
+        let (xa, xb) = (a.transmittance_x(mu_lo), a.transmittance_x(mu_hi));
+        rows.t_x = (xa.min(xb), xa.max(xb));
+        rows.ms_x = (ms_x(mu_lo), ms_x(mu_hi));
+        let blend = |table: &[Bands],
+                     w: usize,
+                     h: usize,
+                     y: f32,
+                     (x0, x1): (f32, f32),
+                     out: &mut [Bands]| {
+            let y = y.clamp(0.0, (h - 1) as f32);
+            let y0 = y.floor() as usize;
+            let y1 = (y0 + 1).min(h - 1);
+            let fy = y - y0 as f32;
+            let (c0, c1) = (x0 as usize, (x1 as usize + 1).min(w - 1));
+            let (top, bottom) = (&table[y0 * w..y0 * w + w], &table[y1 * w..y1 * w + w]);
+            for ((o, a), b) in out[c0..=c1]
+                .iter_mut()
+                .zip(&top[c0..=c1])
+                .zip(&bottom[c0..=c1])
+            {
+                *o = std::array::from_fn(|k| a[k] * (1.0 - fy) + b[k] * fy);
+            }
         };
-        let t = bilinear(
+        blend(
             &self.transmittance,
             TRANSMITTANCE_W,
             TRANSMITTANCE_H,
-            x_mu * (TRANSMITTANCE_W - 1) as f32,
             a.transmittance_y,
+            rows.t_x,
+            &mut rows.transmittance,
         );
-        t.map(|v| v * visible)
+        blend(
+            &self.multiple_scattering,
+            MS_SIZE,
+            MS_SIZE,
+            a.ms_y,
+            rows.ms_x,
+            &mut rows.multiple_scattering,
+        );
+        rows.at = *a;
     }
 
-    /// [`Self::multiple_scattering_lookup`] at a prepared radius.
-    fn multiple_scattering_at_radius(&self, a: &AtRadius, mu_s: f32) -> Bands {
-        let x = (mu_s * 0.5 + 0.5) * MS_SIZE as f32 - 0.5;
-        bilinear(&self.multiple_scattering, MS_SIZE, MS_SIZE, x, a.ms_y)
-    }
-
+    #[inline]
     fn transmittance_lookup(&self, r: f32, mu: f32) -> Bands {
         let (x_mu, x_r) = transmittance_r_mu_to_uv(r, mu);
         bilinear(
@@ -196,8 +244,132 @@ impl AtmosphereTables {
         bilinear(&self.multiple_scattering, MS_SIZE, MS_SIZE, x, y)
     }
 
-    /// Ψ_ms at one point (Hillaire 2020 §5.5), per unit solar irradiance scaled by the sun's.
-    fn multiple_scattering_at(&self, r: f32, mu_s: f32) -> Bands {
+    /// One row of the multiple-scattering table, Ψ_ms at radius `r` for the table's
+    /// [`MS_SIZE`] sun cosines (Hillaire 2020 §5.5), per unit extraterrestrial solar irradiance
+    /// (the sun's spectrum multiplies it where it is read); with AVX2 where the CPU has it (the
+    /// same IEEE operations, so the same bits). The 64 rays × 20 steps (heights, extinction,
+    /// throughput, f_ms) do not depend on the sun, so they are marched once for the row; per sun
+    /// cosine remain the transmittance lookups.
+    fn multiple_scattering_row(&self, r: f32) -> Vec<Bands> {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::arch::is_x86_feature_detected!("avx2") {
+                // SAFETY: the running CPU reports AVX2.
+                return unsafe { self.multiple_scattering_row_avx2(r) };
+            }
+        }
+        self.multiple_scattering_row_body(r)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn multiple_scattering_row_avx2(&self, r: f32) -> Vec<Bands> {
+        self.multiple_scattering_row_body(r)
+    }
+
+    #[inline(always)]
+    fn multiple_scattering_row_body(&self, r: f32) -> Vec<Bands> {
+        /// A step of one of the 64 rays: where it is and its weights.
+        struct Sample {
+            p: Vec3A,
+            rp: f32,
+            /// throughput · σ_s · (1/4π) and ∫ e^{−σt} dt over the step.
+            a: Bands,
+            integral: Bands,
+        }
+        let atm = &self.atmosphere;
+        let position = Vec3A::new(0.0, r, 0.0);
+        let mut transfer = [0.0f32; NL];
+        let n = MS_DIRECTIONS_SQRT;
+        let uniform_phase = 1.0 / (4.0 * std::f32::consts::PI);
+        let mut samples: Vec<Sample> = Vec::with_capacity(n * n * MS_STEPS);
+        // Rays that hit the ground: where, and their throughput there.
+        let mut grounds: Vec<(usize, Vec3A, Bands)> = Vec::new();
+        for a in 0..n {
+            for b in 0..n {
+                let phi = std::f32::consts::TAU * (a as f32 + 0.5) / n as f32;
+                let cos_theta = 1.0 - 2.0 * (b as f32 + 0.5) / n as f32;
+                let sin_theta = safe_sqrt(1.0 - cos_theta * cos_theta);
+                let dir = Vec3A::new(sin_theta * phi.cos(), cos_theta, sin_theta * phi.sin());
+                let mu = cos_theta;
+                let ground = distance_to_ground(r, mu);
+                let t_max = ground.unwrap_or_else(|| distance_to_top(r, mu));
+                let mut throughput = [1.0f32; NL];
+                let dt = t_max / MS_STEPS as f32;
+                for s in 0..MS_STEPS {
+                    let t = (s as f32 + 0.5) * dt;
+                    let p = position + dir * t;
+                    let rp = p.length();
+                    let h = rp - GROUND_RADIUS_M as f32;
+                    let (dr, dm, _) = Atmosphere::densities(h);
+                    let ext = atm.extinction(h);
+                    let mut sample = Sample {
+                        p,
+                        rp,
+                        a: [0.0; NL],
+                        integral: [0.0; NL],
+                    };
+                    for k in 0..NL {
+                        let scat = atm.rayleigh_scattering[k] * dr + atm.mie_scattering[k] * dm;
+                        let step_t = exp(-ext[k] * dt);
+                        let integral = if ext[k] > 0.0 {
+                            (1.0 - step_t) / ext[k]
+                        } else {
+                            dt
+                        };
+                        sample.a[k] = throughput[k] * scat * uniform_phase;
+                        sample.integral[k] = integral;
+                        transfer[k] += throughput[k] * scat * integral;
+                        throughput[k] *= step_t;
+                    }
+                    samples.push(sample);
+                }
+                if ground.is_some() {
+                    let p = position + dir * t_max;
+                    grounds.push((samples.len(), p.normalize(), throughput));
+                }
+            }
+        }
+        let count = (n * n) as f32;
+        (0..MS_SIZE)
+            .map(|i| {
+                let mu_s = ms_sun_cosine(i);
+                let sun = Vec3A::new(safe_sqrt(1.0 - mu_s * mu_s), mu_s, 0.0);
+                let mut second_order = [0.0f32; NL];
+                // The same sums in the same order as ray by ray, step by step.
+                let mut next_ground = grounds.iter().peekable();
+                for (index, s) in samples.iter().enumerate() {
+                    let tsun = self.sun_transmittance(s.rp, s.p.dot(sun) / s.rp);
+                    for k in 0..NL {
+                        second_order[k] += s.a[k] * tsun[k] * s.integral[k];
+                    }
+                    if let Some((_, up, throughput)) =
+                        next_ground.next_if(|(end, _, _)| *end == index + 1)
+                    {
+                        let cos_sun = up.dot(sun).max(0.0);
+                        let tsun =
+                            self.sun_transmittance(GROUND_RADIUS_M as f32 + 1.0, up.dot(sun));
+                        for k in 0..NL {
+                            second_order[k] +=
+                                throughput[k] * tsun[k] * cos_sun * atm.ground_albedo
+                                    / std::f32::consts::PI;
+                        }
+                    }
+                }
+                std::array::from_fn(|k| {
+                    let l2 = second_order[k] / count;
+                    let f = (transfer[k] / count).min(0.99);
+                    l2 / (1.0 - f)
+                })
+            })
+            .collect()
+    }
+
+    /// Ψ_ms at one point, ray by ray: the plain form of [`Self::multiple_scattering_row`], kept
+    /// to check it.
+    #[cfg(test)]
+    #[inline(always)]
+    fn multiple_scattering_body(&self, r: f32, mu_s: f32) -> Bands {
         let atm = &self.atmosphere;
         let sun = Vec3A::new(safe_sqrt(1.0 - mu_s * mu_s), mu_s, 0.0);
         let position = Vec3A::new(0.0, r, 0.0);
@@ -233,12 +405,8 @@ impl AtmosphereTables {
                         } else {
                             dt
                         };
-                        second_order[k] += throughput[k]
-                            * scat
-                            * uniform_phase
-                            * tsun[k]
-                            * atm.solar_irradiance[k]
-                            * integral;
+                        second_order[k] +=
+                            throughput[k] * scat * uniform_phase * tsun[k] * integral;
                         transfer[k] += throughput[k] * scat * integral;
                         throughput[k] *= step_t;
                     }
@@ -249,11 +417,7 @@ impl AtmosphereTables {
                     let cos_sun = up.dot(sun).max(0.0);
                     let tsun = self.sun_transmittance(GROUND_RADIUS_M as f32 + 1.0, up.dot(sun));
                     for k in 0..NL {
-                        second_order[k] += throughput[k]
-                            * tsun[k]
-                            * atm.solar_irradiance[k]
-                            * cos_sun
-                            * atm.ground_albedo
+                        second_order[k] += throughput[k] * tsun[k] * cos_sun * atm.ground_albedo
                             / std::f32::consts::PI;
                     }
                 }
@@ -275,7 +439,8 @@ struct AtRadius {
     /// Cosine of the zenith angle of the geometric horizon.
     horizon: f32,
     d_min: f32,
-    d_max: f32,
+    /// 1 / (d_max − d_min), 0 where the range is empty (at the top).
+    inv_d_range: f32,
     /// Row coordinate in the transmittance table.
     transmittance_y: f32,
     /// Row coordinate in the multiple-scattering table.
@@ -292,9 +457,188 @@ fn at_radius(r: f32) -> AtRadius {
         r: rc,
         horizon,
         d_min: rt - rc,
-        d_max: rho + h,
+        inv_d_range: if rho + h > rt - rc {
+            1.0 / (rho + h - (rt - rc))
+        } else {
+            0.0
+        },
         transmittance_y: (rho / h).clamp(0.0, 1.0) * (TRANSMITTANCE_H - 1) as f32,
         ms_y: (r - rg) / (rt - rg) * MS_SIZE as f32 - 0.5,
+    }
+}
+
+impl AtRadius {
+    /// Column coordinate in the transmittance table of the sun at cosine `mu_s` (clamped above
+    /// the horizon, as [`AtmosphereTables::sun_transmittance`] looks it up).
+    #[inline]
+    fn transmittance_x(&self, mu_s: f32) -> f32 {
+        let mu = mu_s.max(self.horizon + 1e-4);
+        let d = distance_to_top(self.r, mu);
+        let x_mu = ((d - self.d_min) * self.inv_d_range).clamp(0.0, 1.0);
+        x_mu * (TRANSMITTANCE_W - 1) as f32
+    }
+
+    /// How much of the solar disc stands above the horizon at cosine `mu_s` (smoothed over its
+    /// angular radius).
+    #[inline]
+    fn sun_visible(&self, mu_s: f32) -> f32 {
+        const HALF: f32 = 0.004_65;
+        const INV_WIDTH: f32 = 1.0 / (2.0 * HALF);
+        let visible = ((mu_s - self.horizon + HALF) * INV_WIDTH).clamp(0.0, 1.0);
+        visible * visible * (3.0 - 2.0 * visible)
+    }
+}
+
+/// Radius of row `j` of the multiple-scattering table (texel centres, linear in height).
+fn ms_radius(j: usize) -> f32 {
+    GROUND_RADIUS_M as f32
+        + ((j as f32 + 0.5) / MS_SIZE as f32) * (TOP_RADIUS_M - GROUND_RADIUS_M) as f32
+}
+
+/// Sun cosine of column `i` of the multiple-scattering table (texel centres).
+fn ms_sun_cosine(i: usize) -> f32 {
+    -1.0 + 2.0 * (i as f32 + 0.5) / MS_SIZE as f32
+}
+
+/// Column coordinate in the multiple-scattering table of the sun at cosine `mu_s`.
+#[inline]
+fn ms_x(mu_s: f32) -> f32 {
+    ((mu_s * 0.5 + 0.5) * MS_SIZE as f32 - 0.5).clamp(0.0, (MS_SIZE - 1) as f32)
+}
+
+/// Linear interpolation in a table row at column `x` (clamped to `x_range`, inside the row).
+#[inline(always)]
+fn lerp_row(row: &[Bands], x: f32, (lo, hi): (f32, f32)) -> Bands {
+    // max/min, not clamp: no check of lo ≤ hi in the inner loop (lo ≥ 0 by construction).
+    let x = x.max(lo).min(hi);
+    let x0 = x as i32 as usize;
+    let x1 = (x0 + 1).min(row.len() - 1);
+    let fx = x - x0 as f32;
+    let (a, b) = (&row[x0], &row[x1]);
+    std::array::from_fn(|k| a[k] * (1.0 - fx) + b[k] * fx)
+}
+
+/// One step of a row's ray march: what depends on the elevation only.
+struct Step {
+    /// The sun's direction cosine at the step is `mu_s0 + mu_s1 · cos φ`.
+    mu_s0: f32,
+    mu_s1: f32,
+    at: AtRadius,
+    /// throughput · ∫ e^{−σt} dt · σ_s for Rayleigh and Mie, and their sum.
+    wr: Bands,
+    wm: Bands,
+    ws: Bands,
+}
+
+/// Adds one step's in-scattered light (per unit extraterrestrial irradiance) to every direction
+/// of a row: `radiance[i]` for the direction with azimuth cosine `cos_phi[i]` and phase values
+/// `phases[i]`. The inner loop of the physical sky; [`accumulate_step`] runs it with AVX2 where
+/// the CPU has it (the same IEEE operations, so the same bits, eight bands at a time).
+#[inline(always)]
+fn accumulate_step_body(
+    st: &Step,
+    rows: &StepRows,
+    cos_phi: &[f32],
+    phases: &[(f32, f32)],
+    multiple: bool,
+    out: &mut [Bands],
+) {
+    for ((radiance, &cp), &(pr, pm)) in out.iter_mut().zip(cos_phi).zip(phases) {
+        let mu_sp = st.mu_s0 + st.mu_s1 * cp;
+        let tsun = rows.sun_transmittance(mu_sp);
+        if multiple {
+            let psi = rows.multiple_scattering(mu_sp);
+            match tsun {
+                Some(tsun) => {
+                    for k in 0..NL {
+                        radiance[k] +=
+                            tsun[k] * (st.wr[k] * pr + st.wm[k] * pm) + psi[k] * st.ws[k];
+                    }
+                }
+                None => {
+                    for k in 0..NL {
+                        radiance[k] += psi[k] * st.ws[k];
+                    }
+                }
+            }
+        } else if let Some(tsun) = tsun {
+            for k in 0..NL {
+                radiance[k] += tsun[k] * (st.wr[k] * pr + st.wm[k] * pm);
+            }
+        }
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn accumulate_step_avx2(
+    st: &Step,
+    rows: &StepRows,
+    cos_phi: &[f32],
+    phases: &[(f32, f32)],
+    multiple: bool,
+    out: &mut [Bands],
+) {
+    accumulate_step_body(st, rows, cos_phi, phases, multiple, out);
+}
+
+/// [`accumulate_step_body`], with AVX2 when the running CPU reports it.
+fn accumulate_step(
+    st: &Step,
+    rows: &StepRows,
+    cos_phi: &[f32],
+    phases: &[(f32, f32)],
+    multiple: bool,
+    out: &mut [Bands],
+) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the running CPU reports AVX2.
+            unsafe { accumulate_step_avx2(st, rows, cos_phi, phases, multiple, out) };
+            return;
+        }
+    }
+    accumulate_step_body(st, rows, cos_phi, phases, multiple, out);
+}
+
+/// Both tables at one ray-march radius, interpolated in r over the columns a row of directions
+/// reads ([`AtmosphereTables::step_rows`]); reused from step to step.
+struct StepRows {
+    at: AtRadius,
+    t_x: (f32, f32),
+    ms_x: (f32, f32),
+    transmittance: Vec<Bands>,
+    multiple_scattering: Vec<Bands>,
+}
+
+impl StepRows {
+    fn new() -> StepRows {
+        StepRows {
+            at: at_radius(GROUND_RADIUS_M as f32),
+            t_x: (0.0, 0.0),
+            ms_x: (0.0, 0.0),
+            transmittance: vec![[0.0; NL]; TRANSMITTANCE_W],
+            multiple_scattering: vec![[0.0; NL]; MS_SIZE],
+        }
+    }
+
+    /// Transmittance to the sun at cosine `mu_s` (within the prepared range), disc visibility
+    /// included; `None` when the disc is below the horizon.
+    #[inline(always)]
+    fn sun_transmittance(&self, mu_s: f32) -> Option<Bands> {
+        let visible = self.at.sun_visible(mu_s);
+        if visible <= 0.0 {
+            return None;
+        }
+        let t = lerp_row(&self.transmittance, self.at.transmittance_x(mu_s), self.t_x);
+        Some(t.map(|v| v * visible))
+    }
+
+    /// Ψ at cosine `mu_s` (within the prepared range), per unit extraterrestrial irradiance.
+    #[inline(always)]
+    fn multiple_scattering(&self, mu_s: f32) -> Bands {
+        lerp_row(&self.multiple_scattering, ms_x(mu_s), self.ms_x)
     }
 }
 
@@ -314,6 +658,7 @@ fn transmittance_uv_to_r_mu(x_mu: f32, x_r: f32) -> (f32, f32) {
     (r, mu)
 }
 
+#[inline]
 fn transmittance_r_mu_to_uv(r: f32, mu: f32) -> (f32, f32) {
     let (rg, rt) = (GROUND_RADIUS_M as f32, TOP_RADIUS_M as f32);
     let r = r.clamp(rg, rt);
@@ -340,6 +685,32 @@ pub fn quadratic_steps(t_max: f32, steps: usize) -> impl Iterator<Item = (f32, f
     })
 }
 
+/// Transmittance from radius `r` along direction cosine `mu` to the top of the atmosphere
+/// (ground ignored), with AVX2 where the CPU has it (the same bits).
+fn transmittance_to_top(atm: &Atmosphere, r: f32, mu: f32) -> Bands {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the running CPU reports AVX2.
+            return unsafe { transmittance_to_top_avx2(atm, r, mu) };
+        }
+    }
+    transmittance_to_top_body(atm, r, mu)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn transmittance_to_top_avx2(atm: &Atmosphere, r: f32, mu: f32) -> Bands {
+    transmittance_to_top_body(atm, r, mu)
+}
+
+#[inline(always)]
+fn transmittance_to_top_body(atm: &Atmosphere, r: f32, mu: f32) -> Bands {
+    let depth = optical_depth_to_top(atm, r, mu);
+    std::array::from_fn(|k| exp(-depth[k]))
+}
+
+#[inline(always)]
 fn optical_depth_to_top(atm: &Atmosphere, r: f32, mu: f32) -> Bands {
     let t_max = distance_to_top(r, mu);
     let mut depth = [0.0f32; NL];
@@ -353,6 +724,7 @@ fn optical_depth_to_top(atm: &Atmosphere, r: f32, mu: f32) -> Bands {
     depth
 }
 
+#[inline]
 fn bilinear<const N: usize>(table: &[[f32; N]], w: usize, h: usize, x: f32, y: f32) -> [f32; N] {
     let x = x.clamp(0.0, (w - 1) as f32);
     let y = y.clamp(0.0, (h - 1) as f32);
@@ -378,22 +750,26 @@ pub struct PhysicalSky {
     observer_radius_m: f32,
     sun_local: Vec3A,
     sky_view: Vec<[f32; 3]>,
+    /// Extraterrestrial solar spectrum at the date's Earth–Sun distance.
+    solar_irradiance: Bands,
     sun: SunLight,
 }
 
 impl PhysicalSky {
-    /// Builds the tables and the sky for `conditions`.
+    /// The sky for `conditions`, with the atmosphere's tables from the process's cache
+    /// ([`AtmosphereTables::cached`]: built on the first use of an atmosphere).
     pub fn new(
         conditions: &SkyConditions,
         quality: PhysicalQuality,
     ) -> Result<PhysicalSky, SkyError> {
         validate(conditions)?;
-        let tables = Arc::new(AtmosphereTables::new(Atmosphere::new(conditions)));
+        let tables = AtmosphereTables::cached(Atmosphere::new(conditions));
         PhysicalSky::with_tables(tables, conditions, quality)
     }
 
-    /// Reuses atmosphere tables (valid while turbidity/AOD, albedo, ozone and distance are
-    /// unchanged): only the sky-view table is rebuilt for a new sun.
+    /// The sky for `conditions` on given atmosphere tables (those of `Atmosphere::new` of
+    /// conditions that differ from these at most in the sun and the date: turbidity/AOD, Ångström
+    /// exponent, ozone, water vapour and albedo equal). Only the sky-view table is built.
     pub fn with_tables(
         tables: Arc<AtmosphereTables>,
         conditions: &SkyConditions,
@@ -404,6 +780,10 @@ impl PhysicalSky {
             (GROUND_RADIUS_M + conditions.altitude_m.clamp(1.0, 15_000.0)) as f32;
         let e = (conditions.sun_elevation_deg as f32).to_radians();
         let sun_local = Vec3A::new(e.cos(), e.sin(), 0.0);
+        debug_assert!(
+            tables.atmosphere == Atmosphere::new(conditions),
+            "atmosphere tables of another atmosphere"
+        );
         let mut sky = PhysicalSky {
             tables,
             conditions: conditions.clone(),
@@ -411,6 +791,7 @@ impl PhysicalSky {
             observer_radius_m,
             sun_local,
             sky_view: Vec::new(),
+            solar_irradiance: super::atmosphere::solar_irradiance(conditions.earth_sun_distance_au),
             sun: SunLight::dark(conditions.sun_direction, conditions.earth_sun_distance_au),
         };
         sky.sun = sky.compute_sun();
@@ -448,6 +829,12 @@ impl PhysicalSky {
         Arc::clone(&self.tables)
     }
 
+    /// Extraterrestrial solar spectral irradiance at the conditions' Earth–Sun distance,
+    /// W·m⁻²·nm⁻¹ per band.
+    pub fn solar_irradiance(&self) -> &Bands {
+        &self.solar_irradiance
+    }
+
     fn compute_sun(&self) -> SunLight {
         let atm = &self.tables.atmosphere;
         let t = self
@@ -457,7 +844,7 @@ impl PhysicalSky {
         let omega =
             super::sunlight::disc_solid_angle_sr(super::sunlight::angular_radius_rad(distance))
                 as f32;
-        let radiance: Bands = std::array::from_fn(|k| atm.solar_irradiance[k] * t[k] / omega);
+        let radiance: Bands = std::array::from_fn(|k| self.solar_irradiance[k] * t[k] / omega);
         let rgb = atm.to_rec709(&radiance).map(f64::from);
         SunLight::new(self.conditions.sun_direction, distance, rgb)
     }
@@ -483,8 +870,9 @@ impl PhysicalSky {
     /// Spectral radiance along the local directions of one elevation (sine `sin_h`, cosine
     /// `cos_h`) at the azimuths from the sun whose cosines are `cos_phi`, into `out`. What
     /// depends on the elevation only (the ray's heights, densities, extinction, transmittance
-    /// from the observer) is computed once for the row;
-    /// per direction remain the sun's angle at each step and two table lookups.
+    /// from the observer) is computed once for the row; then step by step, both tables' rows at
+    /// the step's radius are interpolated once and every direction adds its in-scattering from
+    /// two lookups linear in the sun's angle.
     pub fn march_row(
         &self,
         sin_h: f32,
@@ -494,19 +882,11 @@ impl PhysicalSky {
         multiple: bool,
         out: &mut [Bands],
     ) {
-        struct Step {
-            t: f32,
-            y: f32,
-            rp: f32,
-            at: AtRadius,
-            /// throughput · ∫ e^{−σt} dt · σ_s for Rayleigh and Mie.
-            wr: Bands,
-            wm: Bands,
-        }
         let atm = &self.tables.atmosphere;
         let r0 = self.observer_radius_m;
         let t_max = distance_to_ground(r0, sin_h).unwrap_or_else(|| distance_to_top(r0, sin_h));
         let mut throughput = [1.0f32; NL];
+        let (cos_e, sin_e) = (self.sun_local.x, self.sun_local.y);
         let row: Vec<Step> = quadratic_steps(t_max, steps)
             .map(|(t, dt)| {
                 let y = r0 + sin_h * t;
@@ -530,38 +910,44 @@ impl PhysicalSky {
                     throughput[k] *= step_t;
                 }
                 Step {
-                    t,
-                    y,
-                    rp,
+                    mu_s0: y * sin_e / rp,
+                    mu_s1: ct * cos_e / rp,
                     at: at_radius(rp),
                     wr,
                     wm,
+                    ws: std::array::from_fn(|k| wr[k] + wm[k]),
                 }
             })
             .collect();
-        let (cos_e, sin_e) = (self.sun_local.x, self.sun_local.y);
-        for (o, &cp) in out.iter_mut().zip(cos_phi) {
-            let nu = (cos_h * cp * cos_e + sin_h * sin_e).clamp(-1.0, 1.0);
-            let (pr, pm) = (rayleigh_phase(nu), mie_phase(nu));
-            let mut radiance = [0.0f32; NL];
-            for st in &row {
-                let mu_sp = (cos_h * cp * st.t * cos_e + st.y * sin_e) / st.rp;
-                let tsun = self.tables.sun_transmittance_at(&st.at, mu_sp);
-                if multiple {
-                    let psi = self.tables.multiple_scattering_at_radius(&st.at, mu_sp);
-                    for k in 0..NL {
-                        let sun = atm.solar_irradiance[k] * tsun[k];
-                        radiance[k] +=
-                            st.wr[k] * (sun * pr + psi[k]) + st.wm[k] * (sun * pm + psi[k]);
-                    }
-                } else {
-                    for k in 0..NL {
-                        let sun = atm.solar_irradiance[k] * tsun[k];
-                        radiance[k] += sun * (st.wr[k] * pr + st.wm[k] * pm);
-                    }
-                }
-            }
-            *o = radiance;
+        // Step by step over every direction of the row (each step's table rows stay in cache),
+        // per unit extraterrestrial irradiance; the sun's spectrum multiplies the sums.
+        let phases: Vec<(f32, f32)> = cos_phi
+            .iter()
+            .map(|&cp| {
+                let nu = (cos_h * cp * cos_e + sin_h * sin_e).clamp(-1.0, 1.0);
+                (rayleigh_phase(nu), mie_phase(nu))
+            })
+            .collect();
+        let (cp_lo, cp_hi) = cos_phi
+            .iter()
+            .fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), &c| {
+                (lo.min(c), hi.max(c))
+            });
+        let n = cos_phi.len().min(out.len());
+        let out = &mut out[..n];
+        out.fill([0.0; NL]);
+        if out.is_empty() {
+            return;
+        }
+        let mut rows = StepRows::new();
+        for st in &row {
+            let (a, b) = (st.mu_s0 + st.mu_s1 * cp_lo, st.mu_s0 + st.mu_s1 * cp_hi);
+            self.tables.step_rows(&st.at, a.min(b), a.max(b), &mut rows);
+            accumulate_step(st, &rows, cos_phi, &phases, multiple, out);
+        }
+        let solar = &self.solar_irradiance;
+        for radiance in out.iter_mut() {
+            *radiance = std::array::from_fn(|k| radiance[k] * solar[k]);
         }
     }
 
@@ -704,10 +1090,18 @@ impl SkyModel for PhysicalSky {
             (0.0, 1.0)
         };
         let scale = last as f32 / std::f32::consts::PI;
-        for ((o, sa), ca) in out.iter_mut().zip(sin_az).zip(cos_az) {
-            let cos_phi = (ca * cos_sa + sa * sin_sa).clamp(-1.0, 1.0);
-            let x = super::fastmath::acos(cos_phi) * scale;
-            let x0 = (x as usize).min(last);
+        // Two passes: the table coordinates of the whole row first (branch-free, vectorised),
+        // then the lookups.
+        let xs: Vec<f32> = sin_az
+            .iter()
+            .zip(cos_az)
+            .map(|(sa, ca)| {
+                let cos_phi = (ca * cos_sa + sa * sin_sa).clamp(-1.0, 1.0);
+                (super::fastmath::acos(cos_phi) * scale).clamp(0.0, last as f32)
+            })
+            .collect();
+        for (o, &x) in out.iter_mut().zip(&xs) {
+            let x0 = x as i32 as usize;
             let x1 = (x0 + 1).min(last);
             let fx = x - x0 as f32;
             let (a, b) = (row[x0], row[x1]);
@@ -746,9 +1140,10 @@ mod tests {
     use super::*;
 
     #[test]
-    fn prepared_radius_lookups_equal_the_direct_ones() {
+    fn prepared_step_rows_equal_the_direct_lookups() {
         let c = SkyConditions::default();
         let tables = AtmosphereTables::new(Atmosphere::new(&c));
+        let mut rows = StepRows::new();
         for r in [
             GROUND_RADIUS_M as f32 + 1.0,
             GROUND_RADIUS_M as f32 + 3_000.0,
@@ -756,22 +1151,85 @@ mod tests {
             TOP_RADIUS_M as f32 - 10.0,
         ] {
             let a = at_radius(r);
-            for mu in [-0.3f32, -0.05, 0.0, 0.01, 0.2, 0.7, 1.0] {
-                let (t1, t2) = (
-                    tables.sun_transmittance(r, mu),
-                    tables.sun_transmittance_at(&a, mu),
-                );
-                let (m1, m2) = (
-                    tables.multiple_scattering_lookup(r, mu),
-                    tables.multiple_scattering_at_radius(&a, mu),
-                );
-                for k in 0..NL {
-                    assert!((t1[k] - t2[k]).abs() <= 1e-6 * t1[k].max(1e-3), "{r} {mu}");
-                    assert!(
-                        (m1[k] - m2[k]).abs() <= 1e-6 * m1[k].abs().max(1e-9),
-                        "{r} {mu}"
+            // Ranges as a row of directions spans them: the whole circle, and narrow ones.
+            for (lo, hi) in [(-1.0f32, 1.0f32), (-0.32, -0.28), (0.0, 0.02), (0.65, 0.75)] {
+                tables.step_rows(&a, lo, hi, &mut rows);
+                for i in 0..=16 {
+                    let mu = lo + (hi - lo) * i as f32 / 16.0;
+                    let want = tables.sun_transmittance(r, mu);
+                    let got = rows.sun_transmittance(mu).unwrap_or([0.0; NL]);
+                    let (m1, m2) = (
+                        tables.multiple_scattering_lookup(r, mu),
+                        rows.multiple_scattering(mu),
                     );
+                    for k in 0..NL {
+                        assert!(
+                            // f32 rounding of the column coordinate (a reciprocal
+                            // multiply here, a division there) on steep grazing rows.
+                            (want[k] - got[k]).abs() <= 1e-5 * want[k].max(1e-3),
+                            "{r} {mu}: {} vs {}",
+                            want[k],
+                            got[k]
+                        );
+                        assert!(
+                            (m1[k] - m2[k]).abs() <= 1e-6 * m1[k].abs().max(1e-9),
+                            "{r} {mu}"
+                        );
+                    }
                 }
+            }
+        }
+    }
+
+    #[test]
+    fn simd_code_paths_give_the_portable_bits() {
+        // `accumulate_step`, `multiple_scattering_row` and `transmittance_to_top` dispatch to
+        // AVX2 where the CPU has it; the `_body` functions called here are compiled for the
+        // baseline target. The same IEEE operations in the same order: the same bits.
+        let c = SkyConditions::default();
+        let atm = Atmosphere::new(&c);
+        let tables = AtmosphereTables::new(atm.clone());
+        for (r, mu) in [(GROUND_RADIUS_M as f32 + 40.0, 0.3f32), (6_380_000.0, -0.2)] {
+            assert_eq!(
+                transmittance_to_top(&atm, r, mu).map(f32::to_bits),
+                transmittance_to_top_body(&atm, r, mu).map(f32::to_bits)
+            );
+        }
+        for j in [0, 7, MS_SIZE - 1] {
+            let r = ms_radius(j);
+            let (fast, plain) = (
+                tables.multiple_scattering_row(r),
+                tables.multiple_scattering_row_body(r),
+            );
+            for (i, (x, y)) in fast.iter().zip(&plain).enumerate() {
+                assert_eq!(x.map(f32::to_bits), y.map(f32::to_bits));
+                // And the row's shared march is the ray-by-ray sum, bit for bit.
+                let point = tables.multiple_scattering_body(r, ms_sun_cosine(i));
+                assert_eq!(x.map(f32::to_bits), point.map(f32::to_bits), "{j} {i}");
+            }
+        }
+        let st = Step {
+            mu_s0: 0.4,
+            mu_s1: 0.5,
+            at: at_radius(GROUND_RADIUS_M as f32 + 2_000.0),
+            wr: std::array::from_fn(|k| 1e-3 * (k as f32 + 1.0)),
+            wm: std::array::from_fn(|k| 2e-4 * (20.0 - k as f32)),
+            ws: std::array::from_fn(|k| 1e-3 * (k as f32 + 1.0) + 2e-4 * (20.0 - k as f32)),
+        };
+        let mut rows = StepRows::new();
+        tables.step_rows(&st.at, -0.1, 0.9, &mut rows);
+        let cos_phi: Vec<f32> = (0..37).map(|i| (i as f32 * 0.0873).cos()).collect();
+        let phases: Vec<(f32, f32)> = cos_phi
+            .iter()
+            .map(|&c| (rayleigh_phase(c), mie_phase(c)))
+            .collect();
+        for multiple in [true, false] {
+            let mut a = vec![[0.5f32; NL]; cos_phi.len()];
+            let mut b = a.clone();
+            accumulate_step(&st, &rows, &cos_phi, &phases, multiple, &mut a);
+            accumulate_step_body(&st, &rows, &cos_phi, &phases, multiple, &mut b);
+            for (x, y) in a.iter().zip(&b) {
+                assert_eq!(x.map(f32::to_bits), y.map(f32::to_bits));
             }
         }
     }
