@@ -275,10 +275,12 @@ pub fn run(args: &MergeArgs) -> Result<()> {
                 Method::Robertson => {
                     let options = RobertsonOptions::from(&options);
                     let (curve, report) = recover_robertson(&crefs, times, &options)?;
-                    if report.converged.iter().any(|c| !c) {
+                    // The bound is part of the method (see hdr::robertson); a curve still
+                    // moving by more than 1 % per iteration is worth a word.
+                    if report.last_change_nat.iter().any(|c| *c > 1e-2) {
                         eprintln!(
-                            "warning: Robertson recovery stopped at {} iterations before converging (R/G/B {:?}); with brackets more than 2 EV apart prefer --method debevec",
-                            options.max_iterations, report.converged
+                            "warning: the Robertson recovery was still changing by {:.3?} nats per iteration at its {}-iteration bound; with brackets more than 2 EV apart prefer --method debevec",
+                            report.last_change_nat, options.max_iterations
                         );
                     }
                     (
