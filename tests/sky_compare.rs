@@ -81,8 +81,8 @@ fn every_model_is_within_its_stated_error_of_the_reference() {
     // values in BENCHMARKS.md, "Sky models against the reference"; bounds above them with margin
     // for the reference's noise).
     let bounds = [
-        ("physical (LUT)", 0.25, 0.08, 0.025),
-        ("physical (quality)", 0.25, 0.08, 0.025),
+        ("physical (LUT)", 0.20, 0.05, 0.025),
+        ("physical (quality)", 0.20, 0.05, 0.025),
         ("hosek", 0.80, 0.30, 0.03),
         ("hosek-spectral", 0.80, 0.30, 0.03),
         ("preetham", 0.85, 0.30, 0.03),

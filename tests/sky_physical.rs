@@ -246,6 +246,7 @@ fn multiple_scattering_lut_is_close_to_the_reference_all_orders() {
     );
     let atm = physical.tables().atmosphere.clone();
     let mut worst = 0.0f64;
+    let mut zenith = f64::NAN;
     for dir in [
         Vec3A::Y,
         Vec3A::new(-0.5, 0.5, std::f32::consts::FRAC_1_SQRT_2).normalize(),
@@ -254,11 +255,16 @@ fn multiple_scattering_lut_is_close_to_the_reference_all_orders() {
         let ours = atm.to_xyz(&physical.march(dir, 40))[1];
         let truth = atm.to_xyz(&reference.radiance(dir, 17))[1];
         worst = worst.max((ours / truth - 1.0).abs());
+        if dir == Vec3A::Y {
+            zenith = ours / truth - 1.0;
+        }
         eprintln!("{dir}: physical {ours:.1} reference {truth:.1} cd/m²");
     }
-    // Hillaire's isotropic multiple-scattering approximation, at turbidity 3 (τ₅₅₀ = 0.195):
-    // measured +19 % overhead, +20 % at 45° away from the sun, +4 % at 11° (BENCHMARKS.md).
-    assert!(worst < 0.24, "worst relative difference {worst}");
+    // Hillaire's isotropic multiple-scattering term on the δ-Eddington-scaled aerosol, at
+    // turbidity 3 (τ₅₅₀ = 0.195): measured +11.6 % overhead, +8.7 % at 45° away from the sun,
+    // −6.3 % at 11.5° across (BENCHMARKS.md; before the δ-scaling +19 %, +20 %, +4 %).
+    assert!(zenith.abs() < 0.15, "zenith relative difference {zenith}");
+    assert!(worst < 0.15, "worst relative difference {worst}");
 }
 
 #[test]

@@ -14,7 +14,11 @@
 //! 2. **Multiple scattering** `Ψ(r, μₛ)`, 32 × 32: second-order light at each point from 64
 //!    directions × 20 steps with isotropic phase (ground bounce included), and all higher
 //!    orders as the geometric series `1/(1 − f_ms)`, per unit extraterrestrial solar
-//!    irradiance. Depends on the atmosphere only.
+//!    irradiance; built in the δ-Eddington-scaled medium (the aerosol's forward peak f = g²
+//!    counted as unscattered, with its own transmittance table, which also lights the sky's
+//!    single scattering in the full march; the sun's disc keeps the true transmittance), so the
+//!    isotropic term carries only the diffuse part of the strongly forward aerosol light
+//!    (BENCHMARKS.md, issue 3). Depends on the atmosphere only.
 //! 3. **Sky view**, 192 × 108 over (azimuth from the sun 0…π, elevation 0…90° with a quadratic
 //!    spacing that crowds texels at the horizon): the single-scattering ray march (30 steps,
 //!    quadratic spacing) plus `Ψ·σₛ`, converted to RGB. Depends on the sun.
@@ -40,7 +44,7 @@ use glam::{Vec3, Vec3A};
 use rayon::prelude::*;
 
 use super::atmosphere::{
-    Atmosphere, Bands, GROUND_RADIUS_M, NL, TOP_RADIUS_M, mie_phase, rayleigh_phase,
+    Atmosphere, Bands, GROUND_RADIUS_M, MIE_G, NL, TOP_RADIUS_M, mie_phase, rayleigh_phase,
 };
 use super::fastmath::exp;
 use super::{SkyConditions, SkyError, SkyModel, SunLight};
@@ -103,35 +107,61 @@ pub struct AtmosphereTables {
     /// The medium.
     pub atmosphere: Atmosphere,
     transmittance: Vec<Bands>,
+    /// Transmittance of the δ-Eddington-scaled medium ([`delta_scaled`]): the sunlight that
+    /// feeds the sky's in-scattering, the aerosol's forward peak counted as unscattered.
+    scattering_transmittance: Vec<Bands>,
     multiple_scattering: Vec<Bands>,
+}
+
+/// The medium with the aerosol's forward peak f = g² treated as unscattered (δ-Eddington,
+/// Joseph, Wiscombe & Weinman 1976): σ_s' = (1 − f) σ_s, σ_t' = σ_t − f σ_s; the remaining
+/// scattering is what Hillaire's isotropic multiple-scattering term can carry.
+fn delta_scaled(atmosphere: &Atmosphere) -> Atmosphere {
+    let mut scaled = atmosphere.clone();
+    let f = (MIE_G * MIE_G) as f32;
+    for k in 0..NL {
+        scaled.mie_extinction[k] -= f * scaled.mie_scattering[k];
+        scaled.mie_scattering[k] *= 1.0 - f;
+    }
+    scaled
+}
+
+/// The transmittance table of `atm`.
+fn transmittance_table(atm: &Atmosphere) -> Vec<Bands> {
+    (0..TRANSMITTANCE_W * TRANSMITTANCE_H)
+        .into_par_iter()
+        .map(|n| {
+            let (i, j) = (n % TRANSMITTANCE_W, n / TRANSMITTANCE_W);
+            let x_mu = i as f32 / (TRANSMITTANCE_W - 1) as f32;
+            let x_r = j as f32 / (TRANSMITTANCE_H - 1) as f32;
+            let (r, mu) = transmittance_uv_to_r_mu(x_mu, x_r);
+            transmittance_to_top(atm, r, mu)
+        })
+        .collect()
 }
 
 impl AtmosphereTables {
     /// Builds the transmittance and multiple-scattering tables.
     pub fn new(atmosphere: Atmosphere) -> AtmosphereTables {
-        let mut tables = AtmosphereTables {
-            atmosphere,
-            transmittance: vec![[0.0; NL]; TRANSMITTANCE_W * TRANSMITTANCE_H],
-            multiple_scattering: vec![[0.0; NL]; MS_SIZE * MS_SIZE],
+        // The multiple-scattering table is built in the δ-scaled medium throughout (its rays'
+        // extinction and scattering, the sunlight and the ground's light reaching them).
+        let scaled = delta_scaled(&atmosphere);
+        let mut diffuse = AtmosphereTables {
+            transmittance: transmittance_table(&scaled),
+            atmosphere: scaled,
+            scattering_transmittance: Vec::new(),
+            multiple_scattering: Vec::new(),
         };
-        let atm = &tables.atmosphere;
-        let transmittance: Vec<Bands> = (0..TRANSMITTANCE_W * TRANSMITTANCE_H)
+        diffuse.multiple_scattering = (0..MS_SIZE)
             .into_par_iter()
-            .map(|n| {
-                let (i, j) = (n % TRANSMITTANCE_W, n / TRANSMITTANCE_W);
-                let x_mu = i as f32 / (TRANSMITTANCE_W - 1) as f32;
-                let x_r = j as f32 / (TRANSMITTANCE_H - 1) as f32;
-                let (r, mu) = transmittance_uv_to_r_mu(x_mu, x_r);
-                transmittance_to_top(atm, r, mu)
-            })
+            .flat_map_iter(|j| diffuse.multiple_scattering_row(ms_radius(j)))
             .collect();
-        tables.transmittance = transmittance;
-        let ms: Vec<Bands> = (0..MS_SIZE)
-            .into_par_iter()
-            .flat_map_iter(|j| tables.multiple_scattering_row(ms_radius(j)))
-            .collect();
-        tables.multiple_scattering = ms;
-        tables
+        AtmosphereTables {
+            transmittance: transmittance_table(&atmosphere),
+            atmosphere,
+            scattering_transmittance: diffuse.transmittance,
+            multiple_scattering: diffuse.multiple_scattering,
+        }
     }
 
     /// The tables of `atmosphere` from the process's cache, built (and kept, evicting the least
@@ -180,7 +210,7 @@ impl AtmosphereTables {
     /// `mu_lo..=mu_hi` (every direction of a row): both tables' rows at that radius are
     /// interpolated once, into `rows`, over the columns those cosines read; each direction's
     /// lookup is then linear in μₛ ([`StepRows::sun_transmittance`], [`StepRows::multiple_scattering`]).
-    fn step_rows(&self, a: &AtRadius, mu_lo: f32, mu_hi: f32, rows: &mut StepRows) {
+    fn step_rows(&self, a: &AtRadius, mu_lo: f32, mu_hi: f32, multiple: bool, rows: &mut StepRows) {
         let (xa, xb) = (a.transmittance_x(mu_lo), a.transmittance_x(mu_hi));
         rows.t_x = (xa.min(xb), xa.max(xb));
         rows.ms_x = (ms_x(mu_lo), ms_x(mu_hi));
@@ -204,8 +234,17 @@ impl AtmosphereTables {
                 *o = std::array::from_fn(|k| a[k] * (1.0 - fy) + b[k] * fy);
             }
         };
+        // With the multiple-scattering term the sunlight that feeds single scattering is that of
+        // the δ-scaled medium: light scattered into the aerosol's forward peak still comes
+        // from the sun (the isotropic Ψ no longer carries it); single scattering alone keeps
+        // the true transmittance.
+        let sunlight = if multiple {
+            &self.scattering_transmittance
+        } else {
+            &self.transmittance
+        };
         blend(
-            &self.transmittance,
+            sunlight,
             TRANSMITTANCE_W,
             TRANSMITTANCE_H,
             a.transmittance_y,
@@ -942,7 +981,8 @@ impl PhysicalSky {
         let mut rows = StepRows::new();
         for st in &row {
             let (a, b) = (st.mu_s0 + st.mu_s1 * cp_lo, st.mu_s0 + st.mu_s1 * cp_hi);
-            self.tables.step_rows(&st.at, a.min(b), a.max(b), &mut rows);
+            self.tables
+                .step_rows(&st.at, a.min(b), a.max(b), multiple, &mut rows);
             accumulate_step(st, &rows, cos_phi, &phases, multiple, out);
         }
         let solar = &self.solar_irradiance;
@@ -1153,7 +1193,7 @@ mod tests {
             let a = at_radius(r);
             // Ranges as a row of directions spans them: the whole circle, and narrow ones.
             for (lo, hi) in [(-1.0f32, 1.0f32), (-0.32, -0.28), (0.0, 0.02), (0.65, 0.75)] {
-                tables.step_rows(&a, lo, hi, &mut rows);
+                tables.step_rows(&a, lo, hi, false, &mut rows);
                 for i in 0..=16 {
                     let mu = lo + (hi - lo) * i as f32 / 16.0;
                     let want = tables.sun_transmittance(r, mu);
@@ -1217,7 +1257,7 @@ mod tests {
             ws: std::array::from_fn(|k| 1e-3 * (k as f32 + 1.0) + 2e-4 * (20.0 - k as f32)),
         };
         let mut rows = StepRows::new();
-        tables.step_rows(&st.at, -0.1, 0.9, &mut rows);
+        tables.step_rows(&st.at, -0.1, 0.9, true, &mut rows);
         let cos_phi: Vec<f32> = (0..37).map(|i| (i as f32 * 0.0873).cos()).collect();
         let phases: Vec<(f32, f32)> = cos_phi
             .iter()
