@@ -34,6 +34,7 @@ fn baker(c: &mut Criterion) {
     let dense = Sparsity {
         stride: 1,
         tolerance: 0.0,
+        noise: 0.0,
     };
     let o = BakeOptions {
         bounces: 0,

@@ -85,10 +85,14 @@ impl Default for BakeOptions {
             sky_sparsity: Sparsity {
                 stride: 2,
                 tolerance: 0.1,
+                noise: 2.0,
             },
             bounce_sparsity: Sparsity {
                 stride: 4,
                 tolerance: 0.25,
+                // Measured (BENCHMARKS, 2026-12-13): an allowance here costs the bounce layer
+                // more error than the sky, whose interpolation error stays below its noise.
+                noise: 0.0,
             },
         }
     }
@@ -241,6 +245,7 @@ fn per_texel(
         scene.atlas.height,
         &scene.chart_of_triangle,
         sparsity,
+        units as usize,
         |t, k| {
             if tracker.cancelled() {
                 return [0.0; 3];
@@ -297,6 +302,7 @@ fn sun_layer(
     let dense = Sparsity {
         stride: 1,
         tolerance: 0.0,
+        noise: 0.0,
     };
     let units = options.sun_samples.max(1) as u64;
     let (image, _) = per_texel(scene, dense, tracker, units, |t, k| {

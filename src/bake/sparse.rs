@@ -19,18 +19,33 @@ pub struct Sparsity {
     pub stride: usize,
     /// Largest (max − min) / mean luminance of the four corners for interpolation.
     pub tolerance: f32,
+    /// Monte Carlo allowance: the bake adds `noise / √samples` (about this many relative
+    /// standard errors of one texel's estimate) to `tolerance`, so that corners which differ
+    /// only by sampling noise are interpolated (their mean is less noisy than a traced texel)
+    /// instead of refined. 0: the plain `tolerance`.
+    pub noise: f32,
 }
 
-/// Values per texel (texel order) of `f`, evaluated sparsely. `chart` is each triangle's chart.
+impl Sparsity {
+    /// The spread test's tolerance for an integrand of `samples` rays per texel.
+    pub fn tolerance_for(&self, samples: usize) -> f32 {
+        self.tolerance + self.noise / (samples.max(1) as f32).sqrt()
+    }
+}
+
+/// Values per texel (texel order) of `f`, evaluated sparsely. `chart` is each triangle's chart;
+/// `samples` is `f`'s rays per texel (for [`Sparsity::noise`]).
 pub fn per_texel_sparse(
     texels: &TexelSetup,
     width: usize,
     height: usize,
     chart: &[u32],
     sparsity: Sparsity,
+    samples: usize,
     f: impl Fn(&Texel, u64) -> [f32; 3] + Sync,
 ) -> Vec<[f32; 3]> {
     let s = sparsity.stride.max(1);
+    let tolerance = sparsity.tolerance_for(samples);
     let list = &texels.texels;
     if s == 1 {
         return list
@@ -115,7 +130,7 @@ pub fn per_texel_sparse(
                     .iter()
                     .fold((f32::MAX, f32::MIN), |(a, b), &l| (a.min(l), b.max(l)));
                 let mean = lum.iter().sum::<f32>() / lum.len() as f32;
-                if hi - lo <= sparsity.tolerance * mean {
+                if hi - lo <= tolerance * mean {
                     let wsum: f32 = used.iter().map(|u| u.0).sum();
                     return [0, 1, 2]
                         .map(|c| used.iter().map(|u| u.0 * u.1[c]).sum::<f32>() / wsum);

@@ -54,6 +54,13 @@ pub struct LightingArgs {
     /// Sparse grid stride of the bounce layer, texels (1: every texel).
     #[arg(long = "bounce-stride", default_value_t = 4)]
     pub bounce_stride: usize,
+    /// Monte Carlo allowance of the sparse sky pass: relative standard errors (1/√samples
+    /// each) added to its interpolation tolerance (0: refine on noise too; `bake::Sparsity`).
+    #[arg(long = "sky-noise", default_value_t = 2.0)]
+    pub sky_noise: f32,
+    /// Monte Carlo allowance of the sparse bounce pass (as `--sky-noise`).
+    #[arg(long = "bounce-noise", default_value_t = 0.0)]
+    pub bounce_noise: f32,
     /// Width of the sky panorama the sky light is sampled from.
     #[arg(long = "sky-width", default_value_t = 512)]
     pub sky_width: usize,
@@ -91,10 +98,12 @@ impl LightingArgs {
             bounces: self.bounces,
             sky_sparsity: Sparsity {
                 stride: self.sky_stride,
+                noise: self.sky_noise,
                 ..d.sky_sparsity
             },
             bounce_sparsity: Sparsity {
                 stride: self.bounce_stride,
+                noise: self.bounce_noise,
                 ..d.bounce_sparsity
             },
             ..d
