@@ -140,3 +140,27 @@ pub fn per_texel_sparse(
         })
         .collect()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn noise_allowance_widens_the_tolerance_by_standard_errors() {
+        let plain = Sparsity {
+            stride: 4,
+            tolerance: 0.1,
+            noise: 0.0,
+        };
+        assert_eq!(plain.tolerance_for(256), 0.1);
+        // The sky default: 2 standard errors of a 256-ray estimate on top of 0.1.
+        let sky = Sparsity {
+            noise: 2.0,
+            ..plain
+        };
+        assert!((sky.tolerance_for(256) - 0.225).abs() < 1e-6);
+        // More rays, less noise to allow for; no rays is guarded, not a division by zero.
+        assert!(sky.tolerance_for(1024) < sky.tolerance_for(256));
+        assert!(sky.tolerance_for(0).is_finite());
+    }
+}
