@@ -53,7 +53,12 @@ fn prt(c: &mut Criterion) {
     let rays = 512;
     g.throughput(Throughput::Elements((subset.len() * rays) as u64));
     let basis = ShBasis::new(3).unwrap();
-    for kind in [AccelKind::Bvh, AccelKind::BvhSingle, AccelKind::Grid] {
+    for kind in [
+        AccelKind::Bvh,
+        AccelKind::BvhPackets,
+        AccelKind::BvhSingle,
+        AccelKind::Grid,
+    ] {
         let caster = build(kind, tris.clone()).unwrap();
         g.bench_function(
             format!("dsr-512-rays-every-64th-vertex/{}", caster.name()),

@@ -1,10 +1,10 @@
-//! The BVH (single rays and 8-ray packets) and the uniform grid against brute force over every
+//! The BVH (single rays, 8-ray packets, ray streams) and the uniform grid against brute force over every
 //! triangle, on the stepped-tier mesh: the same occlusion answer for every ray, the same
 //! closest hit.
 #![allow(clippy::needless_range_loop)]
 
 use glam::Vec3;
-use velum::accel::{Bvh, Grid, RayCaster, RayFilter, Triangle, triangles_of};
+use velum::accel::{Bvh, Grid, RayCaster, RayFilter, Traversal, Triangle, triangles_of};
 use velum::prt::offset::{OffsetMode, ray_origins};
 use velum::scene::generate::{TierOptions, stepped_tiers};
 
@@ -100,6 +100,58 @@ fn bvh_grid_and_brute_force_agree_ray_for_ray() {
 }
 
 #[test]
+fn ray_streams_agree_with_brute_force_across_passes_and_partial_packets() {
+    // A vertex's whole ray set in one traversal (the default occlusion path): 600 rays are one
+    // full 512-ray pass plus a second of 88 (11 packets), and 13 rays end in a partial packet.
+    // AVX2 and portable streams, one-packet-at-a-time and single rays, against brute force.
+    let mesh = stepped_tiers(&TierOptions {
+        tiers: 5,
+        segments: 32,
+        ..Default::default()
+    })
+    .unwrap();
+    let tris = triangles_of(&mesh.positions, &mesh.triangles).unwrap();
+    let kernels = [
+        ("stream avx2", Bvh::build(tris.clone()).unwrap()),
+        (
+            "stream portable",
+            Bvh::build(tris.clone()).unwrap().with_simd(false),
+        ),
+        (
+            "packets",
+            Bvh::build(tris.clone())
+                .unwrap()
+                .with_traversal(Traversal::Packets),
+        ),
+        (
+            "single",
+            Bvh::build(tris.clone()).unwrap().with_packets(false),
+        ),
+    ];
+    let origins = ray_origins(&mesh, OffsetMode::CornerAware);
+    let (mut occluded, mut n) = (0usize, 0usize);
+    for v in (0..mesh.positions.len()).step_by(23) {
+        for count in [600usize, 13] {
+            let mut dirs = vec![Vec3::ZERO; count];
+            velum::prt::sampling::cosine_directions(mesh.normals[v], 5, v as u64, &mut dirs);
+            let truth: Vec<bool> = dirs
+                .iter()
+                .map(|&d| brute_occluded(&tris, origins[v], d))
+                .collect();
+            for (name, bvh) in &kernels {
+                // Stale `true`s must be cleared by the caster, not left from the last call.
+                let mut got = vec![true; count];
+                bvh.occluded_from(origins[v], &dirs, f32::INFINITY, &mut got);
+                assert_eq!(got, truth, "{name} v={v} count={count}");
+            }
+            occluded += truth.iter().filter(|&&t| t).count();
+            n += count;
+        }
+    }
+    assert!(occluded > n / 10 && occluded < n * 9 / 10, "{occluded}/{n}");
+}
+
+#[test]
 fn empty_and_non_finite_inputs_are_refused() {
     assert!(Bvh::build(Vec::new()).is_err());
     assert!(Grid::build(Vec::new(), 4.0).is_err());
@@ -124,9 +176,12 @@ fn filtered_queries_agree_with_brute_force() {
     .unwrap();
     let tris = triangles_of(&mesh.positions, &mesh.triangles).unwrap();
     let bvh = Bvh::build(tris.clone()).unwrap();
+    let packets = Bvh::build(tris.clone())
+        .unwrap()
+        .with_traversal(Traversal::Packets);
     let single = Bvh::build(tris.clone()).unwrap().with_packets(false);
     let grid = Grid::build(tris.clone(), 4.0).unwrap();
-    let mut disagreements = [0usize; 3];
+    let mut disagreements = [0usize; 4];
     let mut changed = 0;
     let mut n = 0;
     for v in (0..mesh.positions.len()).step_by(5) {
@@ -151,7 +206,10 @@ fn filtered_queries_agree_with_brute_force() {
                 if d.dot(mesh.normals[v]) < 0.0 { -d } else { d }
             })
             .collect();
-        for (c, caster) in [&bvh as &dyn RayCaster, &single, &grid].iter().enumerate() {
+        for (c, caster) in [&bvh as &dyn RayCaster, &packets, &single, &grid]
+            .iter()
+            .enumerate()
+        {
             let mut got = vec![false; dirs.len()];
             caster.occluded_from_filtered(o, &dirs, f32::INFINITY, &filter, &mut got);
             for (k, &d) in dirs.iter().enumerate() {
@@ -167,7 +225,11 @@ fn filtered_queries_agree_with_brute_force() {
             }
         }
     }
-    assert_eq!(disagreements, [0, 0, 0], "bvh packets, bvh single, grid");
+    assert_eq!(
+        disagreements,
+        [0, 0, 0, 0],
+        "bvh stream, bvh packets, bvh single, grid"
+    );
     // The filter must matter on this scene, or the test proves nothing.
     assert!(changed > n / 50, "{changed}/{n}");
 }

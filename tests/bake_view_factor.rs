@@ -127,22 +127,32 @@ fn ground_before_a_long_wall_has_the_strip_view_factor() {
     );
     mesh.finish("wall").unwrap();
     let scene = BakeScene::new(&mesh, density(3.0)).unwrap();
-    let maps = bake(&scene, &uniform(), &sky_only(256)).unwrap();
-    let mut n = 0;
-    for t in &scene.texels.texels {
-        let d = t.position.x;
-        if !(0.05..5.0).contains(&d) || t.position.z.abs() > 5.0 {
-            continue;
+    // The integrator at every texel (stride 1) within 0.03 of the strip formula (256 stratified
+    // rays: about 0.008 standard error); the default sparse pass, which interpolates where its
+    // corners agree within its tolerance plus 2 standard errors, within 0.06 (measured over six
+    // seeds: worst 0.039–0.047 next to the wall, where the view factor bends fastest; dense
+    // 0.020–0.029).
+    let mut dense = sky_only(256);
+    dense.sky_sparsity.stride = 1;
+    for (options, bound) in [(dense, 0.03), (sky_only(256), 0.06)] {
+        let maps = bake(&scene, &uniform(), &options).unwrap();
+        let mut n = 0;
+        for t in &scene.texels.texels {
+            let d = t.position.x;
+            if !(0.05..5.0).contains(&d) || t.position.z.abs() > 5.0 {
+                continue;
+            }
+            let got = luminance(maps.sky[t.pixel as usize]) / (PI * L);
+            let want = 0.5 * (1.0 + d / (d * d + wall_h * wall_h).sqrt());
+            assert!(
+                (got - want).abs() < bound,
+                "stride {}: texel {d:.2} m from the wall sees {got}, analytic {want}",
+                options.sky_sparsity.stride
+            );
+            n += 1;
         }
-        let got = luminance(maps.sky[t.pixel as usize]) / (PI * L);
-        let want = 0.5 * (1.0 + d / (d * d + wall_h * wall_h).sqrt());
-        assert!(
-            (got - want).abs() < 0.03,
-            "texel {d:.2} m from the wall sees {got}, analytic {want}"
-        );
-        n += 1;
+        assert!(n > 400, "{n}");
     }
-    assert!(n > 400, "{n}");
 }
 
 fn dark_inside(mesh: &Mesh, inside: impl Fn(Vec3) -> bool) {

@@ -2,8 +2,9 @@
 //! separate), collapsed from the binary tree by opening the largest child until four remain.
 //! Nodes keep their children's boxes as structure-of-arrays so the four slab tests run as one
 //! loop the compiler vectorises. Occlusion stops at the first hit; the rays of one vertex go
-//! through together as 8-ray packets that share the origin ([`super::packet`]), each ray
-//! leaving the packet once occluded; closest hits likewise ([`super::packet_hit`]).
+//! through together as one stream of 8-ray packets that share the origin ([`super::stream`],
+//! or a packet at a time, [`super::packet`]), each ray leaving once occluded; closest hits go
+//! as 8-ray packets ([`super::packet_hit`]).
 //! Boxes are tested conservatively (far distance scaled by 1 + 2γ₃, Ize 2013), so the BVH tests
 //! every triangle whose box the ray crosses, as the grid does.
 
@@ -11,6 +12,7 @@ use glam::Vec3;
 
 use super::packet::{WIDTH, occluded_packet};
 use super::packet_hit::closest_packet;
+use super::stream::occluded_stream;
 use super::{AccelError, Hit, RayCaster, RayFilter, Triangle};
 
 pub(super) const EMPTY: u32 = u32::MAX;
@@ -31,11 +33,23 @@ pub(super) struct Node4 {
     pub(super) child: [u32; 4],
 }
 
+/// How the rays of one origin go through the tree.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Traversal {
+    /// One ray at a time.
+    Single,
+    /// 8-ray packets, one packet at a time (closest hits always go this way).
+    Packets,
+    /// Occlusion: all the rays of the origin (up to 512 per pass) in one traversal
+    /// ([`super::stream`]); closest hits as `Packets`. The default.
+    Stream,
+}
+
 /// A 4-wide bounding volume hierarchy over triangles.
 #[derive(Debug, Clone)]
 pub struct Bvh {
-    /// Trace a vertex's rays as 8-ray packets (default) or one by one.
-    packets: bool,
+    /// How a shared origin's rays are traced.
+    traversal: Traversal,
     /// The CPU has AVX2 (8-wide packet kernel).
     pub(super) avx2: bool,
     pub(super) nodes: Vec<Node4>,
@@ -218,7 +232,7 @@ impl Bvh {
         .build(&mut idx, 0);
         let tris = idx.iter().map(|&i| triangles[i as usize]).collect();
         let mut bvh = Bvh {
-            packets: true,
+            traversal: Traversal::Stream,
             avx2: has_avx2(),
             nodes: Vec::new(),
             tris,
@@ -296,9 +310,18 @@ impl Bvh {
         index
     }
 
-    /// Turns 8-ray packets off (one ray at a time) or on, for comparison.
-    pub fn with_packets(mut self, packets: bool) -> Bvh {
-        self.packets = packets;
+    /// Turns packets off (one ray at a time) or back on (the default stream), for comparison.
+    pub fn with_packets(self, packets: bool) -> Bvh {
+        self.with_traversal(if packets {
+            Traversal::Stream
+        } else {
+            Traversal::Single
+        })
+    }
+
+    /// Chooses how a shared origin's rays are traced, for comparison.
+    pub fn with_traversal(mut self, traversal: Traversal) -> Bvh {
+        self.traversal = traversal;
         self
     }
 
@@ -449,7 +472,7 @@ impl RayCaster for Bvh {
         t_max: f32,
         out: &mut [Option<Hit>],
     ) {
-        if !self.packets {
+        if self.traversal == Traversal::Single {
             for (o, d) in out.iter_mut().zip(directions) {
                 *o = self.closest_hit(origin, *d, t_max);
             }
@@ -472,23 +495,30 @@ impl RayCaster for Bvh {
         filter: &RayFilter,
         out: &mut [bool],
     ) {
-        if !self.packets {
-            for (o, d) in out.iter_mut().zip(directions) {
-                *o = self.occluded_single(origin, *d, t_max, filter);
+        match self.traversal {
+            Traversal::Single => {
+                for (o, d) in out.iter_mut().zip(directions) {
+                    *o = self.occluded_single(origin, *d, t_max, filter);
+                }
             }
-            return;
-        }
-        for (dirs, o) in directions.chunks(WIDTH).zip(out.chunks_mut(WIDTH)) {
-            o.fill(false);
-            occluded_packet(self, origin, dirs, t_max, filter, o);
+            Traversal::Packets => {
+                for (dirs, o) in directions.chunks(WIDTH).zip(out.chunks_mut(WIDTH)) {
+                    o.fill(false);
+                    occluded_packet(self, origin, dirs, t_max, filter, o);
+                }
+            }
+            Traversal::Stream => {
+                out.fill(false);
+                occluded_stream(self, origin, directions, t_max, filter, out);
+            }
         }
     }
 
     fn name(&self) -> &'static str {
-        if self.packets {
-            "bvh4-packets"
-        } else {
-            "bvh4-single"
+        match self.traversal {
+            Traversal::Single => "bvh4-single",
+            Traversal::Packets => "bvh4-packets",
+            Traversal::Stream => "bvh4-stream",
         }
     }
 }

@@ -1,6 +1,7 @@
 //! Ray casting over a triangle soup: one trait ([`RayCaster`]), two structures — a wide BVH
 //! (binned SAH, 4-wide nodes with slab tests over the 4 children at once, occlusion with early
-//! exit, 8-ray packets for the rays of one vertex, for occlusion and for closest hits; the default) and the paper's uniform grid
+//! exit, the rays of one vertex as one stream of 8-ray packets for occlusion and as 8-ray packets
+//! for closest hits; the default) and the paper's uniform grid
 //! (Amanatides–Woo traversal; kept for comparison). Both run the same Möller–Trumbore test
 //! ([`triangle`]) on the same precomputed triangles, so they agree on visibility ray for ray.
 //! Knows triangles and rays only: no meshes' roles, no SH, no sampling.
@@ -9,9 +10,10 @@ pub mod bvh;
 pub mod grid;
 pub mod packet;
 pub mod packet_hit;
+pub mod stream;
 pub mod triangle;
 
-pub use bvh::Bvh;
+pub use bvh::{Bvh, Traversal};
 pub use grid::Grid;
 pub use triangle::Triangle;
 
@@ -108,9 +110,11 @@ pub trait RayCaster: Send + Sync {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum AccelKind {
-    /// Wide BVH, a vertex's rays as 8-ray packets (default).
+    /// Wide BVH, a vertex's rays as one stream of 8-ray packets (default).
     #[default]
     Bvh,
+    /// The same BVH, one 8-ray packet at a time (for comparison).
+    BvhPackets,
     /// The same BVH, one ray at a time (for comparison).
     BvhSingle,
     /// Uniform grid (the paper's).
@@ -150,6 +154,9 @@ pub fn triangles_of(positions: &[Vec3], indices: &[[u32; 3]]) -> Result<Vec<Tria
 pub fn build(kind: AccelKind, triangles: Vec<Triangle>) -> Result<Box<dyn RayCaster>, AccelError> {
     Ok(match kind {
         AccelKind::Bvh => Box::new(Bvh::build(triangles)?),
+        AccelKind::BvhPackets => {
+            Box::new(Bvh::build(triangles)?.with_traversal(Traversal::Packets))
+        }
         AccelKind::BvhSingle => Box::new(Bvh::build(triangles)?.with_packets(false)),
         AccelKind::Grid => Box::new(Grid::build(triangles, 4.0)?),
     })

@@ -30,6 +30,16 @@ pub(super) struct Packet {
 }
 
 impl Packet {
+    /// A packet with no rays (every lane the +x axis), a placeholder.
+    pub(super) const EMPTY: Packet = Packet {
+        dx: [1.0; WIDTH],
+        dy: [0.0; WIDTH],
+        dz: [0.0; WIDTH],
+        ix: [1.0; WIDTH],
+        iy: [f32::MAX; WIDTH],
+        iz: [f32::MAX; WIDTH],
+    };
+
     /// Up to [`WIDTH`] directions; unused lanes repeat ray 0 (finite arithmetic, never active).
     pub(super) fn new(dirs: &[Vec3]) -> Packet {
         let n = dirs.len().min(WIDTH);
@@ -153,8 +163,8 @@ fn occluded_packet_body<L: Lanes>(
                         break;
                     }
                     // SAFETY: as for `load`.
-                    let tri = &bvh.tris[k];
-                    let got = unsafe { lanes.triangle(tri, o, filter.t_min, t_max) } & live;
+                    let frame = TriangleFrame::new(&bvh.tris[k], o);
+                    let got = unsafe { lanes.triangle(&frame, filter.t_min, t_max) } & live;
                     active &= !got;
                 }
                 if active == 0 {
@@ -192,7 +202,7 @@ pub(super) fn sort_desc(kids: &mut [(f32, u32, u32)]) {
 /// `1/x`, with ±f32::MAX for ±0 (and subnormals) so that `0 × (1/x)` stays 0 in the slab
 /// test, never NaN (the AVX2 min/max do not skip NaN the way `f32::min` does).
 #[inline(always)]
-fn finite_recip(x: f32) -> f32 {
+pub(super) fn finite_recip(x: f32) -> f32 {
     let r = 1.0 / x;
     if r.is_infinite() {
         f32::MAX.copysign(r)
@@ -201,8 +211,34 @@ fn finite_recip(x: f32) -> f32 {
     }
 }
 
+/// A triangle seen from one ray origin: its edges and the terms of Möller–Trumbore that depend
+/// on the origin only (`s = o − v0`, `q = s × e1`, `e2 · q`), computed once for every ray from
+/// that origin.
+pub(super) struct TriangleFrame {
+    e1: Vec3,
+    e2: Vec3,
+    s: Vec3,
+    q: Vec3,
+    tq: f32,
+}
+
+impl TriangleFrame {
+    #[inline(always)]
+    pub(super) fn new(tri: &Triangle, o: Vec3) -> TriangleFrame {
+        let s = o - tri.v0;
+        let q = s.cross(tri.e1);
+        TriangleFrame {
+            e1: tri.e1,
+            e2: tri.e2,
+            s,
+            q,
+            tq: tri.e2.dot(q),
+        }
+    }
+}
+
 /// The 8 rays in vector registers: the two tests the traversal needs.
-trait Lanes: Sized {
+pub(super) trait Lanes: Sized {
     /// # Safety
     /// The CPU must support the instructions of the implementation.
     unsafe fn load(p: &Packet) -> Self;
@@ -211,11 +247,11 @@ trait Lanes: Sized {
     unsafe fn slab(&self, b: &[f32; 6], t_max: f32) -> u32;
     /// # Safety
     /// As for `load`.
-    unsafe fn triangle(&self, tri: &Triangle, o: Vec3, t_min: f32, t_max: f32) -> u32;
+    unsafe fn triangle(&self, frame: &TriangleFrame, t_min: f32, t_max: f32) -> u32;
 }
 
 /// Plain arrays; the compiler vectorises the 8-lane loops.
-struct Portable(Packet);
+pub(super) struct Portable(Packet);
 
 impl Lanes for Portable {
     #[inline(always)]
@@ -234,8 +270,8 @@ impl Lanes for Portable {
         slab_mask(&self.0, b, t_max)
     }
     #[inline(always)]
-    unsafe fn triangle(&self, tri: &Triangle, o: Vec3, t_min: f32, t_max: f32) -> u32 {
-        triangle_mask(tri, o, &self.0, t_min, t_max)
+    unsafe fn triangle(&self, frame: &TriangleFrame, t_min: f32, t_max: f32) -> u32 {
+        triangle_mask(frame, &self.0, t_min, t_max)
     }
 }
 
@@ -258,11 +294,8 @@ fn slab_mask(p: &Packet, b: &[f32; 6], t_max: f32) -> u32 {
 /// Bit mask of the rays that hit `tri` with `t_min < t < t_max`: Möller–Trumbore in the
 /// operation order of [`Triangle::intersect_range`].
 #[inline(always)]
-fn triangle_mask(tri: &Triangle, o: Vec3, p: &Packet, t_min: f32, t_max: f32) -> u32 {
-    let (e1, e2) = (tri.e1, tri.e2);
-    let s = o - tri.v0;
-    let q = s.cross(e1);
-    let tq = e2.dot(q);
+fn triangle_mask(f: &TriangleFrame, p: &Packet, t_min: f32, t_max: f32) -> u32 {
+    let (e1, e2, s, q, tq) = (f.e1, f.e2, f.s, f.q, f.tq);
     let mut bits = 0u32;
     for r in 0..WIDTH {
         let (dx, dy, dz) = (p.dx[r], p.dy[r], p.dz[r]);
@@ -288,16 +321,14 @@ fn triangle_mask(tri: &Triangle, o: Vec3, p: &Packet, t_min: f32, t_max: f32) ->
 }
 
 #[cfg(target_arch = "x86_64")]
-mod avx2 {
+pub(super) mod avx2 {
     //! The two tests in AVX intrinsics (the same IEEE operations in the same order as the
     //! portable code and [`Triangle::intersect_range`]).
     use std::arch::x86_64::*;
 
-    use glam::Vec3;
+    use super::{Lanes, Packet, ROBUST, TriangleFrame};
 
-    use super::{Lanes, Packet, ROBUST, Triangle};
-
-    pub(super) struct Avx2 {
+    pub(in crate::accel) struct Avx2 {
         dx: __m256,
         dy: __m256,
         dz: __m256,
@@ -350,11 +381,8 @@ mod avx2 {
         }
 
         #[inline(always)]
-        unsafe fn triangle(&self, tri: &Triangle, o: Vec3, t_min: f32, t_max: f32) -> u32 {
-            let (e1, e2) = (tri.e1, tri.e2);
-            let s = o - tri.v0;
-            let q = s.cross(e1);
-            let tq = e2.dot(q);
+        unsafe fn triangle(&self, f: &TriangleFrame, t_min: f32, t_max: f32) -> u32 {
+            let (e1, e2, s, q, tq) = (f.e1, f.e2, f.s, f.q, f.tq);
             // SAFETY: the caller guarantees AVX.
             unsafe {
                 let b = _mm256_set1_ps;

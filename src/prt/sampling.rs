@@ -58,9 +58,22 @@ fn round_half_away(y: f32) -> f32 {
     ((y + 0.499_999_97f32.copysign(y)) as i32) as f32
 }
 
+/// A 32-bit integer hash with full avalanche (Wellons's "lowbias32", 2018): two multiplies,
+/// so the sample loop needs no 64-bit arithmetic.
+#[inline(always)]
+pub fn hash32(mut x: u32) -> u32 {
+    x ^= x >> 16;
+    x = x.wrapping_mul(0x7FEB_352D);
+    x ^= x >> 15;
+    x = x.wrapping_mul(0x846C_A68B);
+    x ^ (x >> 16)
+}
+
 /// `(sin 2πx, cos 2πx)` for `x` in turns, inlined (no library call, so the sample loop stays
 /// in registers): reduced to the nearest quarter turn, then Taylor polynomials on
 /// [−π/4, π/4] (degree 9 and 10; error below 3e-7 absolute, tested against the f64 library).
+/// The quarter-turn rotation is done by selects and sign flips, not a branch on the quadrant
+/// (the quadrant of a random angle is what a branch predictor cannot guess).
 #[inline(always)]
 pub fn sin_cos_turns(x: f32) -> (f32, f32) {
     let q = round_half_away(4.0 * x);
@@ -71,109 +84,150 @@ pub fn sin_cos_turns(x: f32) -> (f32, f32) {
     let c = 1.0
         + r2 * (-0.5
             + r2 * (1.0 / 24.0 + r2 * (-1.0 / 720.0 + r2 * (1.0 / 40_320.0 - r2 / 3_628_800.0))));
-    // Rotate by q quarter turns.
-    match (q as i32).rem_euclid(4) {
-        0 => (s, c),
-        1 => (c, -s),
-        2 => (-s, -c),
-        _ => (-c, s),
+    let quadrant = (q as i32) as u32;
+    // Odd quadrants swap sine and cosine; quadrants 2 and 3 negate the sine, 1 and 2 the cosine.
+    let odd = quadrant & 1 != 0;
+    let (s1, c1) = if odd { (c, s) } else { (s, c) };
+    let flip_s = ((quadrant >> 1) & 1) << 31;
+    let flip_c = ((quadrant ^ (quadrant >> 1)) & 1) << 31;
+    (
+        f32::from_bits(s1.to_bits() ^ flip_s),
+        f32::from_bits(c1.to_bits() ^ flip_c),
+    )
+}
+
+/// Fills `out` with the `out.len()` cosine-weighted directions of vertex `vertex` about `n`:
+/// sample k lies in its own stratum of the unit square (2 × 4 tiles of strata for consecutive
+/// groups of 8, so an 8-ray packet is a narrow bundle), jittered by [`hash32`] of a per-vertex key
+/// and k, mapped by Malley's method (uniform on the disc, projected up). The loop has no branch
+/// and no division, so it vectorises.
+pub fn cosine_directions(n: Vec3, seed: u64, vertex: u64, out: &mut [Vec3]) {
+    let count = out.len();
+    if count == 0 {
+        return;
+    }
+    let (t, b) = onb(n);
+    let key = mix(seed ^ mix(vertex.wrapping_mul(0x9E37_79B9_7F4A_7C15)));
+    let (key_r, key_c) = (key as u32, (key >> 32) as u32);
+    const UNIT: f32 = 1.0 / (1u32 << 24) as f32;
+    STRATA.with(|cache| {
+        let mut cache = cache.borrow_mut();
+        if cache.count != count {
+            *cache = StrataTable::new(count);
+        }
+        let (inv_rows, inv_cols) = (cache.inv_rows, cache.inv_cols);
+        for (k, (d, cell)) in out.iter_mut().zip(&cache.cells).enumerate() {
+            let kk = k as u32;
+            let jr = (hash32(key_r ^ kk.wrapping_mul(0x9E37_79B9)) >> 8) as f32 * UNIT;
+            let jc = (hash32(key_c ^ kk.wrapping_mul(0x85EB_CA6B)) >> 8) as f32 * UNIT;
+            let u1 = ((cell[0] + jr) * inv_rows).min(1.0);
+            let u2 = (cell[1] + jc) * inv_cols;
+            let r = u1.sqrt();
+            let (s, c) = sin_cos_turns(u2);
+            let z = (1.0 - u1).sqrt();
+            *d = t * (r * c) + b * (r * s) + n * z;
+        }
+    });
+}
+
+/// The stratum (row, column) of each sample for one sample count, in 2 × 4 tiles when the grid
+/// allows, computed once per count and thread.
+struct StrataTable {
+    count: usize,
+    inv_rows: f32,
+    inv_cols: f32,
+    cells: Vec<[f32; 2]>,
+}
+
+impl StrataTable {
+    fn new(count: usize) -> StrataTable {
+        let (rows, cols) = strata(count);
+        let tiled = rows % 2 == 0 && cols % 4 == 0;
+        let cells = (0..count)
+            .map(|k| {
+                let (row, col) = if tiled {
+                    let (tile, w) = (k / 8, k % 8);
+                    (
+                        (tile / (cols / 4)) * 2 + w / 4,
+                        (tile % (cols / 4)) * 4 + w % 4,
+                    )
+                } else {
+                    (k / cols, k % cols)
+                };
+                [row as f32, col as f32]
+            })
+            .collect();
+        StrataTable {
+            count,
+            inv_rows: 1.0 / rows as f32,
+            inv_cols: 1.0 / cols as f32,
+            cells,
+        }
     }
 }
 
-/// Fills `out` with the `out.len()` cosine-weighted directions of vertex `vertex` about `n`.
-pub fn cosine_directions(n: Vec3, seed: u64, vertex: u64, out: &mut [Vec3]) {
-    let (rows, cols) = strata(out.len());
-    let (t, b) = onb(n);
-    let tiled = rows % 2 == 0 && cols % 4 == 0;
-    // The stratum of sample k, stepped without integer division (the hot loop of every bake).
-    let tiles_per_row = (cols / 4).max(1);
-    let (mut tile_row, mut tile_col) = (0usize, 0usize);
-    let (mut plain_row, mut plain_col) = (0usize, 0usize);
-    for (k, d) in out.iter_mut().enumerate() {
-        let (jr, jc) = jitter(seed, vertex, k as u64);
-        // Consecutive groups of 8 samples cover 2 × 4 neighbouring strata, so an 8-ray packet
-        // is a narrow bundle (the same set of strata either way).
-        let (row, col) = if tiled {
-            let w = k & 7;
-            if w == 0 && k > 0 {
-                tile_col += 1;
-                if tile_col == tiles_per_row {
-                    tile_col = 0;
-                    tile_row += 1;
-                }
-            }
-            (tile_row * 2 + (w >> 2), tile_col * 4 + (w & 3))
-        } else {
-            let rc = (plain_row, plain_col);
-            plain_col += 1;
-            if plain_col == cols {
-                plain_col = 0;
-                plain_row += 1;
-            }
-            rc
-        };
-        let u1 = (row as f32 + jr) / rows as f32;
-        let u2 = (col as f32 + jc) / cols as f32;
-        let r = u1.sqrt();
-        let (s, c) = sin_cos_turns(u2);
-        let z = (1.0 - u1).max(0.0).sqrt();
-        *d = (t * (r * c) + b * (r * s) + n * z).normalize_or(n);
-    }
+thread_local! {
+    static STRATA: std::cell::RefCell<StrataTable> = const {
+        std::cell::RefCell::new(StrataTable {
+            count: 0,
+            inv_rows: 1.0,
+            inv_cols: 1.0,
+            cells: Vec::new(),
+        })
+    };
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    /// The stratum order and quarter-turn rounding as first written (divisions, `f32::round`).
-    fn reference_directions(n: Vec3, seed: u64, vertex: u64, out: &mut [Vec3]) {
-        let (rows, cols) = strata(out.len());
+    #[test]
+    fn each_sample_lies_in_its_own_stratum_in_tiles_of_eight() {
+        // Invert Malley's map (u1 = sin²θ, u2 = φ / 2π in the normal's frame) and check that the
+        // samples cover every stratum once, and that samples 8j..8j+8 form a 2 × 4 block.
+        let n = Vec3::new(-0.3, 0.8, 0.52).normalize();
         let (t, b) = onb(n);
-        let tiled = rows % 2 == 0 && cols % 4 == 0;
-        for (k, d) in out.iter_mut().enumerate() {
-            let (jr, jc) = jitter(seed, vertex, k as u64);
-            let (row, col) = if tiled {
-                let (t, w) = (k / 8, k % 8);
-                ((t / (cols / 4)) * 2 + w / 4, (t % (cols / 4)) * 4 + w % 4)
-            } else {
-                (k / cols, k % cols)
-            };
-            let u1 = (row as f32 + jr) / rows as f32;
-            let u2 = (col as f32 + jc) / cols as f32;
-            let r = u1.sqrt();
-            let x = u2;
-            let q = (4.0 * x).round();
-            let rr = std::f32::consts::TAU * (x - 0.25 * q);
-            let r2 = rr * rr;
-            let s = rr
-                * (1.0
-                    + r2 * (-1.0 / 6.0
-                        + r2 * (1.0 / 120.0 + r2 * (-1.0 / 5040.0 + r2 / 362_880.0))));
-            let c = 1.0
-                + r2 * (-0.5
-                    + r2 * (1.0 / 24.0
-                        + r2 * (-1.0 / 720.0 + r2 * (1.0 / 40_320.0 - r2 / 3_628_800.0))));
-            let (s, c) = match (q as i32).rem_euclid(4) {
-                0 => (s, c),
-                1 => (c, -s),
-                2 => (-s, -c),
-                _ => (-c, s),
-            };
-            let z = (1.0 - u1).max(0.0).sqrt();
-            *d = (t * (r * c) + b * (r * s) + n * z).normalize_or(n);
+        for count in [8usize, 24, 64, 512, 1000] {
+            let (rows, cols) = strata(count);
+            let mut d = vec![Vec3::ZERO; count];
+            cosine_directions(n, 9, 17, &mut d);
+            let mut seen = vec![false; count];
+            let mut cells = Vec::new();
+            for v in &d {
+                let (x, y, z) = (v.dot(t), v.dot(b), v.dot(n));
+                let u1 = (x * x + y * y).min(1.0 - 1e-7);
+                assert!(z >= 0.0);
+                let u2 = y.atan2(x).rem_euclid(std::f32::consts::TAU) / std::f32::consts::TAU;
+                let (row, col) = (
+                    (u1 * rows as f32) as usize,
+                    (u2 * cols as f32) as usize % cols,
+                );
+                seen[row * cols + col] = true;
+                cells.push((row, col));
+            }
+            // Jitter right at a stratum edge may round into the neighbour: allow a few.
+            let missing = seen.iter().filter(|s| !**s).count();
+            assert!(missing <= count / 100, "{count}: {missing} strata empty");
+            if rows % 2 == 0 && cols % 4 == 0 {
+                for tile in cells.chunks(8) {
+                    let r0 = tile.iter().map(|c| c.0).min().unwrap();
+                    let r1 = tile.iter().map(|c| c.0).max().unwrap();
+                    assert!(r1 - r0 <= 2, "{count}: tile rows {r0}..{r1}");
+                }
+            }
         }
     }
 
     #[test]
-    fn directions_are_bit_identical_to_the_first_version() {
-        let n = Vec3::new(-0.3, 0.8, 0.52).normalize();
-        for count in [1usize, 7, 8, 24, 64, 256, 512, 1000] {
-            for vertex in 0..50u64 {
-                let (mut a, mut b) = (vec![Vec3::ZERO; count], vec![Vec3::ZERO; count]);
-                cosine_directions(n, 9, vertex, &mut a);
-                reference_directions(n, 9, vertex, &mut b);
-                assert_eq!(a, b, "count {count} vertex {vertex}");
-            }
+    fn branchless_sin_cos_matches_the_library() {
+        for k in -8192..=8192 {
+            let x = k as f32 / 4096.0;
+            let (s, c) = sin_cos_turns(x);
+            let (ws, wc) = (f64::from(x) * std::f64::consts::TAU).sin_cos();
+            assert!(
+                (f64::from(s) - ws).abs() < 3e-7 && (f64::from(c) - wc).abs() < 3e-7,
+                "{x}: {s} {c} vs {ws} {wc}"
+            );
         }
         for k in -40_000..=40_000 {
             let y = k as f32 * 1.25e-4;

@@ -1,0 +1,227 @@
+//! Occlusion of a whole set of rays that share one origin (a vertex's 512 samples, a texel's sun
+//! samples) in **one** traversal of the 4-wide BVH: a ray stream (Embree's stream mode, Fuetterling
+//! et al. 2015 "Efficient Ray Tracing Kernels for Modern CPU Architectures"). The rays sit in
+//! 8-ray packets, up to [`MAX_PACKETS`] of them per pass, and each stack entry carries a lane
+//! mask per packet. A node is fetched, its four child boxes are moved to the origin and ordered
+//! once, and then every packet that reached it runs the same branch-free 8-wide slab tests;
+//! a leaf triangle's origin-only Möller–Trumbore terms are computed once for all the packets.
+//!
+//! Because the rays share the origin, the nearest-box-first order of [`super::packet`] (point
+//! to box distance from the origin) is the same for every packet, so each packet visits exactly
+//! the nodes and triangles it would visit alone, and the answers are those of the packet, single
+//! ray and grid kernels bit for bit (the same tests, see [`super::packet`]). What the stream
+//! saves is the per-node work that a packet traversal repeats for every packet: the node fetch,
+//! the box-to-origin shift, the child ordering and the stack traffic.
+
+use glam::Vec3;
+
+use super::RayFilter;
+use super::bvh::{Bvh, EMPTY, LEAF};
+use super::packet::{Lanes, Packet, Portable, TriangleFrame, WIDTH, sort_desc};
+
+/// Packets per pass: 64 × 8 = 512 rays, one lane mask byte per packet in a stack entry.
+pub const MAX_PACKETS: usize = 64;
+
+/// Rays per pass.
+pub const MAX_RAYS: usize = MAX_PACKETS * WIDTH;
+
+/// A node still to visit and, per packet, the lanes whose rays cross its box.
+#[derive(Clone, Copy)]
+struct Entry {
+    node: u32,
+    /// Bit p set: packet p has lanes in `mask[p]`.
+    present: u64,
+    mask: [u8; MAX_PACKETS],
+}
+
+/// Occlusion of `dirs` from `o` (any count): sets `out[k]` for each occluded ray, leaves the
+/// others as they are.
+pub(super) fn occluded_stream(
+    bvh: &Bvh,
+    o: Vec3,
+    dirs: &[Vec3],
+    t_max: f32,
+    filter: &RayFilter,
+    out: &mut [bool],
+) {
+    for (d, r) in dirs.chunks(MAX_RAYS).zip(out.chunks_mut(MAX_RAYS)) {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if bvh.avx2 {
+                // SAFETY: `bvh.avx2` is set only when the running CPU reports AVX2.
+                unsafe { stream_avx2(bvh, o, d, t_max, filter, r) };
+                continue;
+            }
+        }
+        stream_body::<Portable>(bvh, o, d, t_max, filter, r);
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn stream_avx2(
+    bvh: &Bvh,
+    o: Vec3,
+    dirs: &[Vec3],
+    t_max: f32,
+    filter: &RayFilter,
+    out: &mut [bool],
+) {
+    stream_body::<super::packet::avx2::Avx2>(bvh, o, dirs, t_max, filter, out)
+}
+
+/// Iterates the set bits of a packet mask.
+#[inline(always)]
+fn bits(mut m: u64) -> impl Iterator<Item = usize> {
+    std::iter::from_fn(move || {
+        if m == 0 {
+            return None;
+        }
+        let p = m.trailing_zeros() as usize;
+        m &= m - 1;
+        Some(p)
+    })
+}
+
+#[inline(always)]
+fn stream_body<L: Lanes>(
+    bvh: &Bvh,
+    o: Vec3,
+    dirs: &[Vec3],
+    t_max: f32,
+    filter: &RayFilter,
+    out: &mut [bool],
+) {
+    let count = dirs.len().min(MAX_RAYS);
+    if count == 0 {
+        return;
+    }
+    let packets_n = count.div_ceil(WIDTH);
+    let mut packets = [Packet::EMPTY; MAX_PACKETS];
+    // Lanes of each packet whose ray is not yet occluded.
+    let mut active = [0u8; MAX_PACKETS];
+    for (p, chunk) in dirs[..count].chunks(WIDTH).enumerate() {
+        packets[p] = Packet::new(chunk);
+        active[p] = ((1u32 << chunk.len()) - 1) as u8;
+    }
+    let mut live: u64 = if packets_n == 64 {
+        u64::MAX
+    } else {
+        (1u64 << packets_n) - 1
+    };
+    let mut stack: Vec<Entry> = Vec::with_capacity(48);
+    stack.push(Entry {
+        node: 0,
+        present: live,
+        mask: active,
+    });
+    while let Some(mut e) = stack.pop() {
+        // Drop the lanes occluded since the entry was pushed.
+        let mut present = 0u64;
+        for p in bits(e.present & live) {
+            e.mask[p] &= active[p];
+            present |= u64::from(e.mask[p] != 0) << p;
+        }
+        if present == 0 {
+            continue;
+        }
+        let nd = &bvh.nodes[e.node as usize];
+        let mut kids = [(0.0f32, 0u32, 0u32); 4];
+        let mut kid_present = [0u64; 4];
+        let mut kid_mask = [[0u8; MAX_PACKETS]; 4];
+        let mut n_kids = 0;
+        for lane in 0..4 {
+            let code = nd.child[lane];
+            if code == EMPTY {
+                continue;
+            }
+            let (x0, x1) = (nd.min[0][lane] - o.x, nd.max[0][lane] - o.x);
+            let (y0, y1) = (nd.min[1][lane] - o.y, nd.max[1][lane] - o.y);
+            let (z0, z1) = (nd.min[2][lane] - o.z, nd.max[2][lane] - o.z);
+            let b = [x0, x1, y0, y1, z0, z1];
+            let slot = &mut kid_mask[n_kids];
+            let any = if x0 <= 0.0 && x1 >= 0.0 && y0 <= 0.0 && y1 >= 0.0 && z0 <= 0.0 && z1 >= 0.0
+            {
+                // The origin is inside the box: every ray starts in it (what the slab test
+                // would say, since its entry distance is clamped to 0).
+                for p in bits(present) {
+                    slot[p] = e.mask[p];
+                }
+                present
+            } else {
+                let mut any = 0u64;
+                for p in bits(present) {
+                    // SAFETY: `occluded_stream` instantiates `Avx2` only on CPUs with AVX2.
+                    let hit = unsafe { L::load(&packets[p]).slab(&b, t_max) } as u8 & e.mask[p];
+                    slot[p] = hit;
+                    any |= u64::from(hit != 0) << p;
+                }
+                any
+            };
+            if any == 0 {
+                continue;
+            }
+            let gx = x0.max(-x1).max(0.0);
+            let gy = y0.max(-y1).max(0.0);
+            let gz = z0.max(-z1).max(0.0);
+            kid_present[n_kids] = any;
+            kids[n_kids] = (gx * gx + gy * gy + gz * gz, code, n_kids as u32);
+            n_kids += 1;
+        }
+        // Push the farthest first so the nearest is popped first; leaves are tested at once.
+        sort_desc(&mut kids[..n_kids]);
+        for &(_, code, slot) in &kids[..n_kids] {
+            let slot = slot as usize;
+            if code & LEAF != 0 {
+                let start = ((code & !LEAF) >> 4) as usize;
+                let end = start + (code & 15) as usize;
+                let mut reach = kid_present[slot] & live;
+                for k in start..end {
+                    if reach == 0 {
+                        break;
+                    }
+                    if !filter.exclude.is_empty() && filter.exclude.contains(&bvh.ids[k]) {
+                        continue;
+                    }
+                    let frame = TriangleFrame::new(&bvh.tris[k], o);
+                    for p in bits(reach) {
+                        let lanes = kid_mask[slot][p] & active[p];
+                        if lanes == 0 {
+                            reach &= !(1u64 << p);
+                            continue;
+                        }
+                        // SAFETY: as above.
+                        let got =
+                            unsafe { L::load(&packets[p]).triangle(&frame, filter.t_min, t_max) }
+                                as u8
+                                & lanes;
+                        active[p] &= !got;
+                        if active[p] == 0 {
+                            live &= !(1u64 << p);
+                        }
+                    }
+                }
+                if live == 0 {
+                    break;
+                }
+            } else {
+                stack.push(Entry {
+                    node: code,
+                    present: kid_present[slot],
+                    mask: kid_mask[slot],
+                });
+            }
+        }
+        if live == 0 {
+            break;
+        }
+    }
+    for (p, chunk) in out[..count].chunks_mut(WIDTH).enumerate() {
+        let occluded = !active[p];
+        for (r, o) in chunk.iter_mut().enumerate() {
+            if occluded >> r & 1 != 0 {
+                *o = true;
+            }
+        }
+    }
+}
