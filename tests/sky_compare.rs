@@ -79,10 +79,11 @@ fn every_model_is_within_its_stated_error_of_the_reference() {
     assert!(noise.rel_rmse_luminance < 0.10, "{noise:?}");
     // Stated bounds: relRMSE of luminance, |horizontal illuminance error|, mean Δu′v′ (measured
     // values in BENCHMARKS.md, "Sky models against the reference"; bounds above them with margin
-    // for the reference's noise).
+    // for the reference's noise). Physical, OPAC continental-average aerosol (2026-12-13):
+    // LUT relRMSE 11.6 %, E −3.6 %, Δu′v′ 0.0105; quality 11.6 %, −3.3 %, 0.0106.
     let bounds = [
-        ("physical (LUT)", 0.20, 0.05, 0.025),
-        ("physical (quality)", 0.20, 0.05, 0.025),
+        ("physical (LUT)", 0.16, 0.05, 0.02),
+        ("physical (quality)", 0.16, 0.05, 0.02),
         ("hosek", 0.80, 0.30, 0.03),
         ("hosek-spectral", 0.80, 0.30, 0.03),
         ("preetham", 0.85, 0.30, 0.03),
@@ -132,6 +133,78 @@ fn per_model_error_table() {
                 100.0 * s.horizontal_illuminance_rel_error,
                 s.mean_delta_uv,
                 s.p95_delta_uv
+            );
+        }
+    }
+}
+
+#[test]
+#[ignore = "minutes: the physical-vs-reference matrix of BENCHMARKS.md (issue 3)"]
+fn physical_vs_reference_matrix() {
+    // The 6-point matrix of BENCHMARKS.md ("δ-Eddington-scaled aerosol …"): sun 30° / 60°,
+    // turbidity 2 / 3 / 5, observer 40 m, albedo 0.2, 1.0163 AU. Five directions marched by the
+    // physical model (quality, 40 steps) against the reference at 200,000 paths each (seed 5,
+    // streams 17…), then whole-sky scores of the LUT mode on 32 × 16 panoramas against a
+    // 3000-path reference (seed 11). Run with
+    // `cargo test --profile bench --test sky_compare -- --ignored --nocapture matrix`.
+    use glam::Vec3A;
+    use velum::sky::physical::PhysicalSky;
+    // (label, elevation, azimuth from the sun), degrees.
+    let directions = [
+        ("zenith", 90.0f32, 0.0f32),
+        ("el 45°, az 90°", 45.0, 90.0),
+        ("el 45°, anti-sun", 45.0, 180.0),
+        ("el 5°, az 90°", 5.0, 90.0),
+        ("el 10°, az 25°", 10.0, 25.0),
+    ];
+    println!(
+        "| sun, T | {} | relRMSE Y | relRMSE h < 10° | E_sky |",
+        directions.map(|d| d.0).join(" | ")
+    );
+    for elevation in [30.0, 60.0] {
+        for turbidity in [2.0, 3.0, 5.0] {
+            let c = SkyConditions {
+                sun_direction: velum::sun::world_direction(elevation, 180.0).as_vec3(),
+                sun_elevation_deg: elevation,
+                sun_azimuth_deg: 180.0,
+                turbidity,
+                ground_albedo: 0.2,
+                altitude_m: 40.0,
+                earth_sun_distance_au: 1.0163,
+                ..SkyConditions::default()
+            };
+            let physical = PhysicalSky::new(&c, PhysicalQuality::Quality).unwrap();
+            let tracer = ReferenceSky::new(
+                &c,
+                ReferenceSettings {
+                    paths: 200_000,
+                    max_events: 64,
+                    seed: 5,
+                },
+            );
+            let atm = physical.tables().atmosphere.clone();
+            let cells: Vec<String> = directions
+                .iter()
+                .enumerate()
+                .map(|(i, &(_, el, az))| {
+                    let (el, az) = (el.to_radians(), az.to_radians());
+                    // Local frame: y up, the sun along +x.
+                    let d = Vec3A::new(el.cos() * az.cos(), el.sin(), el.cos() * az.sin());
+                    let ours = atm.to_xyz(&physical.march(d, 40))[1];
+                    let truth = atm.to_xyz(&tracer.radiance(d, 17 + i as u64))[1];
+                    format!("{:+.1} %", 100.0 * (ours / truth - 1.0))
+                })
+                .collect();
+            let truth = reference(&c, 32, 3000);
+            let lut = build_model("physical", &c, PhysicalQuality::Lut).unwrap();
+            let p = render_sky(lut.as_ref(), 32).unwrap();
+            let s = score(&p, &truth, c.sun_direction).unwrap();
+            println!(
+                "| {elevation}°, {turbidity} | {} | {:.1} % | {:.1} % | {:+.1} % |",
+                cells.join(" | "),
+                100.0 * s.rel_rmse_luminance,
+                100.0 * s.rel_rmse_horizon,
+                100.0 * s.horizontal_illuminance_rel_error
             );
         }
     }

@@ -38,11 +38,15 @@ fn aspendos_june_noon_clear_sky_is_in_the_published_ranges() {
         "diffuse {diffuse:.0} lx, direct {direct:.0} lx, global {global:.0} lx, disc {disc:.3e} cd/m²"
     );
     // The ranges (notes/sky.md: Ineichen clear-sky GHI 963 W/m² ≈ 100 klx there) are
-    // 90–115 klx. Measured: direct 91.3 klx (its spectrum checked against ASTM G173 below),
-    // diffuse 24.6 klx (the reference path tracer agrees within 4 %, tests/sky_compare.rs), global
-    // 115.9 klx: the diffuse sits at the top of its range for τ₅₅₀ = 0.195 with the aerosol's
-    // g = 0.8 and ω₀ = 0.9. The bound guards that figure until the diffuse is settled.
-    assert!((90_000.0..=117_000.0).contains(&global), "global {global}");
+    // 90–115 klx. Measured with OPAC's continental-average aerosol (ω₀ 0.925, ⟨cos θ⟩ 0.703;
+    // src/sky/atmosphere.rs): direct 91.3 klx (its spectrum checked against ASTM G173 below),
+    // diffuse 24.1 klx (was 24.6 with Hillaire's ω₀ 0.9 and Cornette–Shanks parameter 0.8; the
+    // reference path tracer agrees within 4 %, tests/sky_compare.rs), global 115.45 klx. The
+    // diffuse is set by the aerosol's scattering optical depth, 0.925 × τ₅₅₀ = 0.18 at T = 3: by
+    // single scattering alone ≈ 0.15 of the 126 klx reaching the top of the atmosphere goes
+    // forward and down. Ground albedo adds ≈ 1.7 klx per 0.1. The bound is the measurement
+    // with 0.5 klx to spare, not the 115 klx.
+    assert!((90_000.0..=116_000.0).contains(&global), "global {global}");
     assert!((8_000.0..=25_000.0).contains(&diffuse), "diffuse {diffuse}");
     assert!((1.4e9..=1.8e9).contains(&disc), "disc {disc}");
 }
@@ -261,10 +265,13 @@ fn multiple_scattering_lut_is_close_to_the_reference_all_orders() {
         eprintln!("{dir}: physical {ours:.1} reference {truth:.1} cd/m²");
     }
     // Hillaire's isotropic multiple-scattering term on the δ-Eddington-scaled aerosol, at
-    // turbidity 3 (τ₅₅₀ = 0.195): measured +11.6 % overhead, +8.7 % at 45° away from the sun,
-    // −6.3 % at 11.5° across (BENCHMARKS.md; before the δ-scaling +19 %, +20 %, +4 %).
-    assert!(zenith.abs() < 0.15, "zenith relative difference {zenith}");
-    assert!(worst < 0.15, "worst relative difference {worst}");
+    // turbidity 3 (τ₅₅₀ = 0.195) with OPAC's continental-average aerosol: measured
+    // 2235.0 / 2087.5 cd/m² = +7.1 % overhead, +0.3 % at 45° away from the sun, −10.2 % at
+    // 11.5° across (BENCHMARKS.md; with Hillaire's ω₀ 0.9, Cornette–Shanks 0.8: +11.6 %, +8.7 %,
+    // −6.3 %; before the δ-scaling +19 %, +20 %, +4 %). Bounds: the measurement plus ≈ 3 points
+    // (the reference's noise at 100,000 paths is ≈ 0.5 %).
+    assert!(zenith.abs() < 0.10, "zenith relative difference {zenith}");
+    assert!(worst < 0.13, "worst relative difference {worst}");
 }
 
 #[test]

@@ -5,8 +5,20 @@
 //!   1999 (eq. 30, sea-level pressure 1013.25 hPa), exponential density with scale height 8 km,
 //!   phase `3/(16π)(1 + cos²θ)`.
 //! - **Mie** (aerosols): optical depth at 550 nm `τ₅₅₀` with Ångström exponent α
-//!   (`τ(λ) = τ₅₅₀ (λ/550 nm)^−α`), exponential density with scale height 1.2 km, single-scattering
-//!   albedo 0.9, Cornette–Shanks phase with g = 0.8 (Hillaire 2020's values). **Turbidity → AOD
+//!   (`τ(λ) = τ₅₅₀ (λ/550 nm)^−α`, default α = 1.3), exponential density with scale height 1.2 km
+//!   (Elterman's profile, as in Nishita 1993, Bruneton 2008 and Hillaire 2020; at high sun the
+//!   diffuse light hardly depends on it). **Optical properties**: those of OPAC's "continental
+//!   average" aerosol at 550 nm and 80 % relative humidity (Hess, Koepke & Schult 1998, "Optical
+//!   Properties of Aerosols and Clouds: the software package OPAC", BAMS 79, Table 4):
+//!   single-scattering albedo ω₀ = 0.925 and asymmetry parameter ⟨cos θ⟩ = 0.703 (the same table
+//!   gives 0.972 / 0.709 for continental clean and 0.892 / 0.698 for continental polluted; OPAC
+//!   3.1 run for the latter prints ω₀ 0.8925, g 0.6977 at 0.55 µm), inside the range AERONET
+//!   retrieves for mixed continental aerosol around the eastern Mediterranean (ω₀ ≈ 0.90–0.95,
+//!   g ≈ 0.65–0.72, α ≈ 1.3). (Hillaire 2020's art-directed ω₀ = 0.9 with a Cornette–Shanks
+//!   parameter 0.8, used here before, is a mean cosine of 0.844: far more forward than any of
+//!   these.) The phase is Cornette–Shanks 1992, whose *parameter* g is not its asymmetry: its
+//!   mean cosine is `3g(4 + g²) / (5(2 + g²))`, so [`MIE_G`] = 0.6403 is the parameter whose mean
+//!   cosine is [`MIE_ASYMMETRY`] (tests check both by quadrature). **Turbidity → AOD
 //!   mapping**: `--turbidity` is the turbidity of Preetham 1999 and Hosek–Wilkie 2012, the ratio
 //!   of the optical thickness of the hazy atmosphere (molecules and aerosol) to that of the
 //!   molecules alone, `T = (τ_R + τ_A)/τ_R`, taken at 550 nm (the luminous band):
@@ -62,10 +74,17 @@ pub const TOP_RADIUS_M: f64 = 6_460_000.0;
 pub const RAYLEIGH_SCALE_HEIGHT_M: f64 = 8_000.0;
 /// Aerosol scale height, m.
 pub const MIE_SCALE_HEIGHT_M: f64 = 1_200.0;
-/// Aerosol single-scattering albedo.
-pub const MIE_SINGLE_SCATTERING_ALBEDO: f64 = 0.9;
-/// Aerosol asymmetry parameter.
-pub const MIE_G: f64 = 0.8;
+/// Aerosol single-scattering albedo at 550 nm (OPAC continental average, 80 % RH; module doc).
+pub const MIE_SINGLE_SCATTERING_ALBEDO: f64 = 0.925;
+/// Aerosol asymmetry parameter ⟨cos θ⟩ at 550 nm (OPAC continental average, 80 % RH; module doc).
+pub const MIE_ASYMMETRY: f64 = 0.703;
+/// Cornette–Shanks parameter g of the aerosol phase: the root of
+/// `3g(4 + g²) / (5(2 + g²)) = MIE_ASYMMETRY` (its mean cosine is not g).
+pub const MIE_G: f64 = 0.640_296;
+/// Second Legendre moment ⟨P₂(cos θ)⟩ of that phase function: the forward-peak fraction f of
+/// its δ-Eddington scaling (Joseph, Wiscombe & Weinman 1976 take f = g², the second moment of
+/// Henyey–Greenstein; for another phase the second moment itself, Wiscombe 1977's δ-M with M = 2).
+pub const MIE_SECOND_MOMENT: f64 = 0.507_696;
 /// Molecules per m² in one Dobson unit.
 pub const DOBSON_UNIT_M2: f64 = 2.687e20;
 
@@ -311,6 +330,50 @@ mod tests {
                 .sum();
             assert!((total - 1.0).abs() < 2e-3, "{total}");
         }
+    }
+
+    /// ∫ phase(μ) P(μ) dΩ by the midpoint rule in μ.
+    fn phase_moment(phase: fn(f32) -> f32, weight: fn(f64) -> f64) -> f64 {
+        let n = 200_000;
+        (0..n)
+            .map(|i| {
+                let mu = -1.0 + 2.0 * (i as f64 + 0.5) / n as f64;
+                f64::from(phase(mu as f32)) * weight(mu) * 2.0 * std::f64::consts::PI * 2.0
+                    / n as f64
+            })
+            .sum()
+    }
+
+    #[test]
+    fn aerosol_phase_has_the_published_asymmetry_parameter() {
+        // Cornette & Shanks 1992's closed form of the mean cosine, against the quadrature.
+        for g in [0.3f64, 0.64, 0.8] {
+            let closed = 3.0 * g * (4.0 + g * g) / (5.0 * (2.0 + g * g));
+            let k = 3.0 / (8.0 * std::f64::consts::PI) * (1.0 - g * g) / (2.0 + g * g);
+            let n = 400_000;
+            let quad: f64 = (0..n)
+                .map(|i| {
+                    let mu = -1.0 + 2.0 * (i as f64 + 0.5) / n as f64;
+                    k * (1.0 + mu * mu) / (1.0 + g * g - 2.0 * g * mu).powf(1.5)
+                        * mu
+                        * 2.0
+                        * std::f64::consts::PI
+                        * 2.0
+                        / n as f64
+                })
+                .sum();
+            assert!((quad - closed).abs() < 1e-5, "g {g}: {quad} vs {closed}");
+        }
+        // The phase the sky uses: mean cosine = OPAC's asymmetry parameter 0.703, and the
+        // δ-Eddington fraction is its second moment.
+        let mean_cosine = phase_moment(mie_phase, |mu| mu);
+        assert!((mean_cosine - MIE_ASYMMETRY).abs() < 1e-3, "{mean_cosine}");
+        let second = phase_moment(mie_phase, |mu| 1.5 * mu * mu - 0.5);
+        assert!((second - MIE_SECOND_MOMENT).abs() < 1e-3, "{second}");
+        // Rayleigh: mean cosine 0, second moment 1/10 (the (1 + μ²) law).
+        assert!(phase_moment(rayleigh_phase, |mu| mu).abs() < 1e-6);
+        let r2 = phase_moment(rayleigh_phase, |mu| 1.5 * mu * mu - 0.5);
+        assert!((r2 - 0.1).abs() < 1e-4, "{r2}");
     }
 
     #[test]

@@ -14,11 +14,11 @@
 //! 2. **Multiple scattering** `Ψ(r, μₛ)`, 32 × 32: second-order light at each point from 64
 //!    directions × 20 steps with isotropic phase (ground bounce included), and all higher
 //!    orders as the geometric series `1/(1 − f_ms)`, per unit extraterrestrial solar
-//!    irradiance; built in the δ-Eddington-scaled medium (the aerosol's forward peak f = g²
-//!    counted as unscattered, with its own transmittance table, which also lights the sky's
-//!    single scattering in the full march; the sun's disc keeps the true transmittance), so the
-//!    isotropic term carries only the diffuse part of the strongly forward aerosol light
-//!    (BENCHMARKS.md, issue 3). Depends on the atmosphere only.
+//!    irradiance; built in the δ-Eddington-scaled medium (the aerosol's forward peak f, its
+//!    phase function's second moment, counted as unscattered, with its own transmittance
+//!    table, which also lights the sky's single scattering in the full march; the sun's disc
+//!    keeps the true transmittance), so the isotropic term carries only the diffuse part of
+//!    the forward aerosol light (BENCHMARKS.md, issue 3). Depends on the atmosphere only.
 //! 3. **Sky view**, 192 × 108 over (azimuth from the sun 0…π, elevation 0…90° with a quadratic
 //!    spacing that crowds texels at the horizon): the single-scattering ray march (30 steps,
 //!    quadratic spacing) plus `Ψ·σₛ`, converted to RGB. Depends on the sun.
@@ -44,7 +44,8 @@ use glam::{Vec3, Vec3A};
 use rayon::prelude::*;
 
 use super::atmosphere::{
-    Atmosphere, Bands, GROUND_RADIUS_M, MIE_G, NL, TOP_RADIUS_M, mie_phase, rayleigh_phase,
+    Atmosphere, Bands, GROUND_RADIUS_M, MIE_SECOND_MOMENT, NL, TOP_RADIUS_M, mie_phase,
+    rayleigh_phase,
 };
 use super::fastmath::exp;
 use super::{SkyConditions, SkyError, SkyModel, SunLight};
@@ -113,12 +114,13 @@ pub struct AtmosphereTables {
     multiple_scattering: Vec<Bands>,
 }
 
-/// The medium with the aerosol's forward peak f = g² treated as unscattered (δ-Eddington,
-/// Joseph, Wiscombe & Weinman 1976): σ_s' = (1 − f) σ_s, σ_t' = σ_t − f σ_s; the remaining
-/// scattering is what Hillaire's isotropic multiple-scattering term can carry.
+/// The medium with the aerosol's forward peak f treated as unscattered (δ-Eddington, Joseph,
+/// Wiscombe & Weinman 1976): σ_s' = (1 − f) σ_s, σ_t' = σ_t − f σ_s; the remaining scattering is
+/// what Hillaire's isotropic multiple-scattering term can carry. f is the phase function's
+/// second Legendre moment ([`MIE_SECOND_MOMENT`]; g² for Henyey–Greenstein).
 fn delta_scaled(atmosphere: &Atmosphere) -> Atmosphere {
     let mut scaled = atmosphere.clone();
-    let f = (MIE_G * MIE_G) as f32;
+    let f = MIE_SECOND_MOMENT as f32;
     for k in 0..NL {
         scaled.mie_extinction[k] -= f * scaled.mie_scattering[k];
         scaled.mie_scattering[k] *= 1.0 - f;
