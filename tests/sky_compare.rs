@@ -141,8 +141,8 @@ fn per_model_error_table() {
 #[test]
 #[ignore = "minutes: the physical-vs-reference matrix of BENCHMARKS.md (issue 3)"]
 fn physical_vs_reference_matrix() {
-    // The 6-point matrix of BENCHMARKS.md ("δ-Eddington-scaled aerosol …"): sun 30° / 60°,
-    // turbidity 2 / 3 / 5, observer 40 m, albedo 0.2, 1.0163 AU. Five directions marched by the
+    // The matrix of BENCHMARKS.md ("δ-Eddington-scaled aerosol …", "Aerosol optics from
+    // OPAC …"): sun 30° / 60°, turbidity 2 / 3 / 5 / 8, observer 40 m, albedo 0.2, 1.0163 AU. Five directions marched by the
     // physical model (quality, 40 steps) against the reference at 200,000 paths each (seed 5,
     // streams 17…), then whole-sky scores of the LUT mode on 32 × 16 panoramas against a
     // 3000-path reference (seed 11). Run with
@@ -162,7 +162,7 @@ fn physical_vs_reference_matrix() {
         directions.map(|d| d.0).join(" | ")
     );
     for elevation in [30.0, 60.0] {
-        for turbidity in [2.0, 3.0, 5.0] {
+        for turbidity in [2.0, 3.0, 5.0, 8.0] {
             let c = SkyConditions {
                 sun_direction: velum::sun::world_direction(elevation, 180.0).as_vec3(),
                 sun_elevation_deg: elevation,
