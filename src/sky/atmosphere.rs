@@ -4,21 +4,22 @@
 //! - **Rayleigh** (air molecules): optical depth of the whole atmosphere from Bodhaine et al.
 //!   1999 (eq. 30, sea-level pressure 1013.25 hPa), exponential density with scale height 8 km,
 //!   phase `3/(16π)(1 + cos²θ)`.
-//! - **Mie** (aerosols): optical depth at 550 nm `τ₅₅₀` with Ångström exponent α
-//!   (`τ(λ) = τ₅₅₀ (λ/550 nm)^−α`, default α = 1.3), exponential density with scale height 1.2 km
-//!   (Elterman's profile, as in Nishita 1993, Bruneton 2008 and Hillaire 2020; at high sun the
-//!   diffuse light hardly depends on it). **Optical properties**: those of OPAC's "continental
-//!   average" aerosol at 550 nm and 80 % relative humidity (Hess, Koepke & Schult 1998, "Optical
-//!   Properties of Aerosols and Clouds: the software package OPAC", BAMS 79, Table 4):
-//!   single-scattering albedo ω₀ = 0.925 and asymmetry parameter ⟨cos θ⟩ = 0.703 (the same table
-//!   gives 0.972 / 0.709 for continental clean and 0.892 / 0.698 for continental polluted; OPAC
-//!   3.1 run for the latter prints ω₀ 0.8925, g 0.6977 at 0.55 µm), inside the range AERONET
-//!   retrieves for mixed continental aerosol around the eastern Mediterranean (ω₀ ≈ 0.90–0.95,
-//!   g ≈ 0.65–0.72, α ≈ 1.3). (Hillaire 2020's art-directed ω₀ = 0.9 with a Cornette–Shanks
-//!   parameter 0.8, used here before, is a mean cosine of 0.844: far more forward than any of
-//!   these.) The phase is Cornette–Shanks 1992, whose *parameter* g is not its asymmetry: its
-//!   mean cosine is `3g(4 + g²) / (5(2 + g²))`, so [`MIE_G`] = 0.6403 is the parameter whose mean
-//!   cosine is [`MIE_ASYMMETRY`] (tests check both by quadrature). **Turbidity → AOD
+//! - **Mie** (aerosols): optical depth at 550 nm `τ₅₅₀` with Ångström exponent α (`τ(λ) = τ₅₅₀
+//!   (λ/550 nm)^−α`, default α = 1.3), exponential density with scale height 1.2 km (the value
+//!   of Nishita 1993, Bruneton 2008 and Hillaire 2020; at high sun the diffuse light hardly
+//!   depends on it: 2 km gives +2 %, BENCHMARKS.md). **Optical properties**: those of OPAC's
+//!   "continental average" aerosol at 550 nm and 80 % relative humidity (Hess, Koepke & Schult
+//!   1998, "Optical Properties of Aerosols and Clouds: the software package OPAC", BAMS 79,
+//!   Table 4): single-scattering albedo ω₀ = 0.925 and asymmetry parameter ⟨cos θ⟩ = 0.703 (the
+//!   same table gives 0.892 / 0.698 for continental polluted, as an OPAC 3.1 run prints at 0.55
+//!   µm: ω₀ 0.8925, g 0.6977), inside the range of AERONET retrievals for mixed continental
+//!   aerosol around the eastern Mediterranean quoted in issue 3 (ω₀ ≈ 0.90–0.95, g ≈ 0.65–0.72,
+//!   α ≈ 1.3; no single site's climatology checked here). (Hillaire 2020's art-directed ω₀ =
+//!   0.9 with a Cornette–Shanks parameter 0.8, used here before, is a mean cosine of 0.844: far
+//!   more forward than any of these.) The phase is Cornette–Shanks 1992, whose *parameter* g is
+//!   not its asymmetry: its mean cosine is `3g(4 + g²) / (5(2 + g²))`, so [`MIE_G`] = 0.6403 is
+//!   the parameter whose mean cosine is [`MIE_ASYMMETRY`] (tests check both by quadrature).
+//!   **Turbidity → AOD
 //!   mapping**: `--turbidity` is the turbidity of Preetham 1999 and Hosek–Wilkie 2012, the ratio
 //!   of the optical thickness of the hazy atmosphere (molecules and aerosol) to that of the
 //!   molecules alone, `T = (τ_R + τ_A)/τ_R`, taken at 550 nm (the luminous band):
