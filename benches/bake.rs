@@ -1,7 +1,8 @@
 //! Lightmap baker on a small cavea (stepped tiers, 8 tiers × 96 segments, 3 texels/m) under a
 //! summer-afternoon-like sun and a uniform sky: the sun layer (64 samples, rim-and-centre probe),
 //! the sky layer (256 samples) sparse (the default) and dense, one bounce gather (256 samples)
-//! sparse and dense. The theatre figures are in BENCHMARKS.md from `velum bake`.
+//! on the coarse bounce layout (the default: a quarter of the texel density) and at full
+//! resolution, sparse and dense. The theatre figures are in BENCHMARKS.md from `velum bake`.
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use glam::Vec3;
@@ -62,12 +63,23 @@ fn baker(c: &mut Criterion) {
     });
     let direct = bake(&scene, &light, &o).unwrap().total();
     let one = BakeOptions { bounces: 1, ..o };
-    g.bench_function("bounce-256-sparse", |b| {
+    g.bench_function("bounce-256-coarse", |b| {
         b.iter(|| bake_bounces(black_box(&scene), &direct, Some(&light), &one))
+    });
+    let one_full = BakeOptions {
+        bounce_resolution: 1.0,
+        bounce_sparsity: Sparsity {
+            stride: 4,
+            ..o.bounce_sparsity
+        },
+        ..one
+    };
+    g.bench_function("bounce-256-sparse", |b| {
+        b.iter(|| bake_bounces(black_box(&scene), &direct, Some(&light), &one_full))
     });
     let one_dense = BakeOptions {
         bounce_sparsity: dense,
-        ..one
+        ..one_full
     };
     g.bench_function("bounce-256-dense", |b| {
         b.iter(|| bake_bounces(black_box(&scene), &direct, Some(&light), &one_dense))

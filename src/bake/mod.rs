@@ -8,6 +8,7 @@
 
 pub mod atlas;
 pub mod bounce;
+pub mod bounce_grid;
 pub mod control;
 pub mod dilate;
 pub mod glb;
@@ -17,6 +18,7 @@ pub mod output;
 pub mod sparse;
 pub mod texels;
 
+use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
 use glam::Vec3;
@@ -25,6 +27,7 @@ use rayon::prelude::*;
 use control::Tracker;
 
 pub use atlas::{Atlas, AtlasError, AtlasOptions};
+pub use bounce_grid::{BounceLayout, SceneGeometry, TexelLayout};
 pub use control::BakeControl;
 pub use irradiance::SkyLight;
 pub use lightmap_mesh::{LightmapMesh, lightmap_mesh};
@@ -69,8 +72,12 @@ pub struct BakeOptions {
     pub seed: u64,
     /// Sparse evaluation of the sky layer ([`sparse`]; stride 1: every texel).
     pub sky_sparsity: Sparsity,
-    /// Sparse evaluation of each bounce iteration.
+    /// Sparse evaluation of each bounce iteration (on the bounce layout).
     pub bounce_sparsity: Sparsity,
+    /// Texel density the bounce layer is gathered at, as a fraction of the lightmap's
+    /// ([`bounce_grid`]; 1: at every lightmap texel; 0.25: a quarter of the density, 1/16 of the
+    /// gathers, transferred to the lightmap bilinearly within each chart).
+    pub bounce_resolution: f32,
 }
 
 impl Default for BakeOptions {
@@ -87,13 +94,17 @@ impl Default for BakeOptions {
                 tolerance: 0.1,
                 noise: 2.0,
             },
+            // Every texel of the coarse bounce layout: its charts are too small for the sparse
+            // grid, which there costs more error than it saves (BENCHMARKS, 2026-12-13; at
+            // full resolution, stride 4 was the default).
             bounce_sparsity: Sparsity {
-                stride: 4,
+                stride: 1,
                 tolerance: 0.25,
                 // Measured (BENCHMARKS, 2026-12-13): an allowance here costs the bounce layer
                 // more error than the sky, whose interpolation error stays below its noise.
                 noise: 0.0,
             },
+            bounce_resolution: 0.25,
         }
     }
 }
@@ -114,6 +125,10 @@ pub struct BakeScene {
     pub triangle_role: Vec<Role>,
     /// Chart per triangle (`u32::MAX` outside the atlas).
     pub chart_of_triangle: Vec<u32>,
+    /// What the atlas and texels were made from (for the coarser bounce layouts).
+    pub geometry: SceneGeometry,
+    /// Bounce layouts made so far, by density fraction (built on first use, then reused).
+    bounce_layouts: Mutex<Vec<(f32, Arc<BounceLayout>)>>,
 }
 
 impl BakeScene {
@@ -147,8 +162,17 @@ impl BakeScene {
         let texels =
             texels::rasterise(&atlas, &mesh.positions, &mesh.normals, &mesh.triangles, eps);
         let chart_of_triangle = lightmap_mesh::chart_of_triangle(&atlas, mesh.triangles.len());
+        let geometry = SceneGeometry {
+            positions: mesh.positions.clone(),
+            normals: mesh.normals.clone(),
+            triangles: mesh.triangles.clone(),
+            receiver,
+            epsilon_m: eps,
+        };
         Ok(BakeScene {
             chart_of_triangle,
+            geometry,
+            bounce_layouts: Mutex::new(Vec::new()),
             caster,
             atlas,
             texels,
@@ -156,6 +180,36 @@ impl BakeScene {
             triangle_albedo,
             triangle_role,
         })
+    }
+
+    /// The layout the bounce layer is gathered on at `resolution` (a fraction of the atlas's
+    /// texel density; [`bounce_grid`]): `None` at 1 or above (the lightmap's own texels).
+    /// Made on first use and kept.
+    pub fn bounce_layout(&self, resolution: f32) -> Result<Option<Arc<BounceLayout>>, BakeError> {
+        if !(resolution > 0.0 && resolution.is_finite()) {
+            return Err(BakeError::Options(format!(
+                "bounce resolution {resolution}: expected a fraction in (0, 1] of the texel density"
+            )));
+        }
+        if resolution >= 1.0 {
+            return Ok(None);
+        }
+        let mut cache = self
+            .bounce_layouts
+            .lock()
+            .unwrap_or_else(|e| e.into_inner());
+        if let Some((_, l)) = cache.iter().find(|(r, _)| *r == resolution) {
+            return Ok(Some(l.clone()));
+        }
+        let options = AtlasOptions {
+            texels_per_m: self.atlas.options.texels_per_m * resolution,
+            ..self.atlas.options
+        };
+        let layout = TexelLayout::new(&self.geometry, options)?;
+        let footprints = layout.footprints(&self.geometry, &self.texels);
+        let layout = Arc::new(BounceLayout { layout, footprints });
+        cache.push((resolution, layout.clone()));
+        Ok(Some(layout))
     }
 
     /// Atlas pixels covered by a texel.
@@ -224,11 +278,13 @@ fn check(options: &BakeOptions) -> Result<(), BakeError> {
     Ok(())
 }
 
-/// One layer: `f` per texel (sparsely), `units` rays per texel for the tracker; the image is
-/// dilated. Also returns how many texels ran `f` (the rest were interpolated).
-/// `Err(Cancelled)` when the tracker's flag was set.
-fn per_texel(
-    scene: &BakeScene,
+/// `f` per texel of a layout (sparsely), `units` rays per texel for the tracker: the values in
+/// texel order and how many texels ran `f` (the rest were interpolated). `Err(Cancelled)` when
+/// the tracker's flag was set.
+fn per_texel_values(
+    texels: &TexelSetup,
+    atlas: &Atlas,
+    chart_of_triangle: &[u32],
     sparsity: Sparsity,
     tracker: &Tracker,
     units: u64,
@@ -238,12 +294,11 @@ fn per_texel(
         return Err(BakeError::Cancelled);
     }
     let traced = std::sync::atomic::AtomicUsize::new(0);
-    let mut image = vec![[0.0f32; 3]; scene.atlas.width * scene.atlas.height];
     let values = sparse::per_texel_sparse(
-        &scene.texels,
-        scene.atlas.width,
-        scene.atlas.height,
-        &scene.chart_of_triangle,
+        texels,
+        atlas.width,
+        atlas.height,
+        chart_of_triangle,
         sparsity,
         units as usize,
         |t, k| {
@@ -259,9 +314,14 @@ fn per_texel(
     if tracker.cancelled() {
         return Err(BakeError::Cancelled);
     }
-    tracker.layer_done(units * scene.texels.texels.len() as u64);
+    Ok((values, traced.into_inner()))
+}
+
+/// The atlas image of per-texel `values` of the scene's texels, dilated into the gutter.
+fn to_image(scene: &BakeScene, values: &[[f32; 3]]) -> Vec<[f32; 3]> {
+    let mut image = vec![[0.0f32; 3]; scene.atlas.width * scene.atlas.height];
     for (t, v) in scene.texels.texels.iter().zip(values) {
-        image[t.pixel as usize] = v;
+        image[t.pixel as usize] = *v;
     }
     let padding = scene.atlas.options.padding.max(1) + 1;
     dilate::dilate(
@@ -271,19 +331,126 @@ fn per_texel(
         scene.atlas.height,
         padding,
     );
-    Ok((image, traced.into_inner()))
+    image
 }
 
-/// Planned rays of a bake (the tracker's units): sun, sky and each bounce iteration.
-fn planned_units(scene: &BakeScene, options: &BakeOptions) -> u64 {
+/// One layer: `f` per texel (sparsely), `units` rays per texel for the tracker; the image is
+/// dilated. Also returns how many texels ran `f` (the rest were interpolated).
+/// `Err(Cancelled)` when the tracker's flag was set.
+fn per_texel(
+    scene: &BakeScene,
+    sparsity: Sparsity,
+    tracker: &Tracker,
+    units: u64,
+    f: impl Fn(&Texel, u64) -> [f32; 3] + Sync,
+) -> Result<(Vec<[f32; 3]>, usize), BakeError> {
+    let (values, traced) = per_texel_values(
+        &scene.texels,
+        &scene.atlas,
+        &scene.chart_of_triangle,
+        sparsity,
+        tracker,
+        units,
+        f,
+    )?;
+    tracker.layer_done(units * scene.texels.texels.len() as u64);
+    Ok((to_image(scene, &values), traced))
+}
+
+/// One bounce layer (atlas image) of `gather(origin, normal, samples, id)`: on the coarse
+/// texels of `coarse`, each the mean over its footprint's lightmap texels (the samples shared out
+/// among their origins), then interpolated back to every lightmap texel (a texel the coarse
+/// layout does not cover gathers itself); or on the scene's own texels when `coarse` is `None`.
+/// Also returns the texels (coarse, or lightmap) gathered for.
+fn bounce_layer(
+    scene: &BakeScene,
+    coarse: Option<&BounceLayout>,
+    sparsity: Sparsity,
+    tracker: &Tracker,
+    samples: usize,
+    gather: impl Fn(Vec3, Vec3, usize, u64) -> [f32; 3] + Sync,
+) -> Result<(Vec<[f32; 3]>, usize), BakeError> {
+    let units = samples as u64;
+    let Some(BounceLayout { layout, footprints }) = coarse else {
+        return per_texel(scene, sparsity, tracker, units, |t, k| {
+            gather(t.origin, t.normal, samples, k)
+        });
+    };
+    let fine = &scene.texels.texels;
+    let (values, traced) = per_texel_values(
+        &layout.texels,
+        &layout.atlas,
+        &layout.chart_of_triangle,
+        sparsity,
+        tracker,
+        units,
+        |t, c| {
+            let members = footprints.of(c as usize);
+            if members.is_empty() {
+                return gather(t.origin, t.normal, samples, c | (1 << 42));
+            }
+            let mut sum = [0.0f32; 3];
+            for (i, &f) in members.iter().enumerate() {
+                let n = bounce_grid::share(samples, members.len(), i);
+                if n == 0 {
+                    continue;
+                }
+                let o = &fine[f as usize];
+                let v = gather(o.origin, o.normal, n, u64::from(f));
+                for ch in 0..3 {
+                    sum[ch] += v[ch] * n as f32;
+                }
+            }
+            sum.map(|s| s / samples as f32)
+        },
+    )?;
+    let extra = std::sync::atomic::AtomicUsize::new(0);
+    let image_values: Vec<[f32; 3]> = fine
+        .par_iter()
+        .enumerate()
+        .map(|(k, t)| {
+            layout
+                .sample(&scene.geometry, t.triangle, t.position, t.normal, &values)
+                .unwrap_or_else(|| {
+                    extra.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                    gather(t.origin, t.normal, samples, k as u64 | (1 << 41))
+                })
+        })
+        .collect();
+    if tracker.cancelled() {
+        return Err(BakeError::Cancelled);
+    }
+    tracker.layer_done(units * layout.texels.texels.len() as u64);
+    Ok((to_image(scene, &image_values), traced + extra.into_inner()))
+}
+
+/// Planned rays of a bake (the tracker's units): sun, sky and each bounce iteration (on
+/// `bounce_texels` texels).
+fn planned_units(scene: &BakeScene, options: &BakeOptions, bounce_texels: usize) -> u64 {
     let bounces = if options.bounce_samples == 0 {
         0
     } else {
         options.bounces
     };
-    let per_texel =
-        options.sun_samples.max(1) + options.sky_samples.max(1) + bounces * options.bounce_samples;
-    (per_texel * scene.texels.texels.len()) as u64
+    let direct = options.sun_samples.max(1) + options.sky_samples.max(1);
+    (direct * scene.texels.texels.len() + bounces * options.bounce_samples * bounce_texels) as u64
+}
+
+/// The bounce layout of `options` (none when bounces are off or at full resolution) and the
+/// number of texels each bounce iteration gathers at.
+fn bounce_layout_of(
+    scene: &BakeScene,
+    options: &BakeOptions,
+) -> Result<(Option<Arc<BounceLayout>>, usize), BakeError> {
+    let layout = if options.bounces == 0 || options.bounce_samples == 0 {
+        None
+    } else {
+        scene.bounce_layout(options.bounce_resolution)?
+    };
+    let n = layout
+        .as_ref()
+        .map_or(scene.texels.texels.len(), |l| l.layout.texels.texels.len());
+    Ok((layout, n))
 }
 
 /// The direct-sun layer alone (what a time change re-bakes).
@@ -327,9 +494,11 @@ pub fn bake_bounces(
     light: Option<&SkyLight>,
     options: &BakeOptions,
 ) -> (Vec<[f32; 3]>, usize) {
-    let units = planned_units(scene, options);
-    let tracker = Tracker::new(BakeControl::default(), units);
-    match bounce_layers(scene, direct, light, options, &tracker) {
+    let Ok((layout, n)) = bounce_layout_of(scene, options) else {
+        return (vec![[0.0; 3]; direct.len()], 0);
+    };
+    let tracker = Tracker::new(BakeControl::default(), planned_units(scene, options, n));
+    match bounce_layers(scene, layout.as_deref(), direct, light, options, &tracker) {
         Ok((total, runs)) => (total, runs.len()),
         Err(_) => (vec![[0.0; 3]; direct.len()], 0),
     }
@@ -341,6 +510,7 @@ type IterationStats = (f64, usize);
 /// The bounce iterations: summed layer, and each iteration's wall seconds and traced texels.
 fn bounce_layers(
     scene: &BakeScene,
+    layout: Option<&BounceLayout>,
     direct: &[[f32; 3]],
     light: Option<&SkyLight>,
     options: &BakeOptions,
@@ -366,18 +536,14 @@ fn bounce_layers(
             },
         };
         let seed = options.seed.wrapping_add(it as u64 * 0x9E37);
-        let units = options.bounce_samples as u64;
-        let (next, traced) = per_texel(scene, options.bounce_sparsity, tracker, units, |t, k| {
-            bounce::gather(
-                scene,
-                t.origin,
-                t.normal,
-                &source,
-                options.bounce_samples,
-                seed,
-                k,
-            )
-        })?;
+        let (next, traced) = bounce_layer(
+            scene,
+            layout,
+            options.bounce_sparsity,
+            tracker,
+            options.bounce_samples,
+            |origin, normal, n, k| bounce::gather(scene, origin, normal, &source, n, seed, k),
+        )?;
         times.push((start.elapsed().as_secs_f64(), traced));
         let (mut added, mut sum) = (0.0f64, 0.0f64);
         for i in 0..total.len() {
@@ -413,7 +579,8 @@ pub fn bake_with(
     control: BakeControl,
 ) -> Result<Lightmaps, BakeError> {
     check(options)?;
-    let tracker = Tracker::new(control, planned_units(scene, options));
+    let (layout, bounce_texels) = bounce_layout_of(scene, options)?;
+    let tracker = Tracker::new(control, planned_units(scene, options, bounce_texels));
     let start = Instant::now();
     let sun = sun_layer(scene, light, options, &tracker)?;
     let sun_s = start.elapsed().as_secs_f64();
@@ -442,7 +609,14 @@ pub fn bake_with(
         .zip(&sky)
         .map(|(a, b)| [a[0] + b[0], a[1] + b[1], a[2] + b[2]])
         .collect();
-    let (bounce, runs) = bounce_layers(scene, &direct, Some(light), options, &tracker)?;
+    let (bounce, runs) = bounce_layers(
+        scene,
+        layout.as_deref(),
+        &direct,
+        Some(light),
+        options,
+        &tracker,
+    )?;
     tracker.finish();
     Ok(Lightmaps {
         width: scene.atlas.width,

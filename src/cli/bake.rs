@@ -51,8 +51,9 @@ pub struct LightingArgs {
     /// Sparse grid stride of the sky layer, texels (1: every texel; see `bake::sparse`).
     #[arg(long = "sky-stride", default_value_t = 2)]
     pub sky_stride: usize,
-    /// Sparse grid stride of the bounce layer, texels (1: every texel).
-    #[arg(long = "bounce-stride", default_value_t = 4)]
+    /// Sparse grid stride of the bounce layer on its layout, texels (1: every texel; 4 suits
+    /// `--bounce-resolution 1`).
+    #[arg(long = "bounce-stride", default_value_t = 1)]
     pub bounce_stride: usize,
     /// Monte Carlo allowance of the sparse sky pass: relative standard errors (1/√samples
     /// each) added to its interpolation tolerance (0: refine on noise too; `bake::Sparsity`).
@@ -61,6 +62,10 @@ pub struct LightingArgs {
     /// Monte Carlo allowance of the sparse bounce pass (as `--sky-noise`).
     #[arg(long = "bounce-noise", default_value_t = 0.0)]
     pub bounce_noise: f32,
+    /// Texel density of the bounce gather as a fraction of `--texels-per-m` (1: every lightmap
+    /// texel; 0.25: 1/16 of the gathers, interpolated within each chart; `bake::bounce_grid`).
+    #[arg(long = "bounce-resolution", default_value_t = 0.25)]
+    pub bounce_resolution: f32,
     /// Width of the sky panorama the sky light is sampled from.
     #[arg(long = "sky-width", default_value_t = 512)]
     pub sky_width: usize,
@@ -106,6 +111,7 @@ impl LightingArgs {
                 noise: self.bounce_noise,
                 ..d.bounce_sparsity
             },
+            bounce_resolution: self.bounce_resolution,
             ..d
         }
     }
@@ -214,6 +220,12 @@ pub struct IlluminanceArgs {
     /// Output CSV (default standard output).
     #[arg(short = 'o', long)]
     pub output: Option<PathBuf>,
+    /// Sky and bounce rays per texel of the source lightmap the points' bounce gathers read (at
+    /// `--texels-per-m`; each gather averages hundreds of texels, so their noise averages out).
+    /// The points' own sun, sky and gathers take `--sun-samples`, `--sky-samples` and
+    /// `--bounce-samples`.
+    #[arg(long = "source-samples", default_value_t = 64)]
+    pub source_samples: usize,
 }
 
 /// Reads `point_id,x,y,z,nx,ny,nz`.
@@ -279,9 +291,19 @@ pub fn run_illuminance(args: &IlluminanceArgs) -> Result<()> {
     let options = l.options();
     // The points gather the first order themselves, from the baked direct layers; the baked
     // bounce layer supplies orders 2 to N, so the bake runs N − 1 iterations (none for N = 1).
+    // The bake is only a source for those gathers: `--source-samples` rays per texel.
     let maps = if options.bounces > 0 {
+        let fewer = |n: usize| {
+            if n == 0 {
+                0
+            } else {
+                args.source_samples.max(1)
+            }
+        };
         let source = BakeOptions {
             bounces: options.bounces - 1,
+            sky_samples: fewer(options.sky_samples),
+            bounce_samples: fewer(options.bounce_samples),
             ..options
         };
         Some(bake(&scene, &light, &source)?)
