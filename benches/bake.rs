@@ -1,7 +1,7 @@
 //! Lightmap baker on a small cavea (stepped tiers, 8 tiers × 96 segments, 3 texels/m) under a
 //! summer-afternoon-like sun and a uniform sky: the sun layer (64 samples, rim-and-centre probe),
 //! the sky layer (256 samples) sparse (the default) and dense, one bounce gather (256 samples)
-//! on the coarse bounce layout (the default: a quarter of the texel density) and at full
+//! on the coarse bounce layout (the default: a third of the texel density) and at full
 //! resolution, sparse and dense. The theatre figures are in BENCHMARKS.md from `velum bake`.
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};

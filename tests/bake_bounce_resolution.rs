@@ -2,7 +2,8 @@
 //! against analytic truth: the light a floor receives from a uniformly lit wall standing on it is
 //! ρ·E_wall·F, F the view factor from the floor element to the wall rectangle (computed here by
 //! quadrature of cos θ₁ cos θ₂ / (π r²), nothing of the baker); and the white furnace (a closed
-//! box converges to ρ/(1−ρ) of its direct light) at every resolution.
+//! box converges to ρ/(1−ρ) of its direct light) at every resolution; a resolution of
+//! zero, below or NaN refused by name.
 
 use glam::Vec3;
 use velum::bake::{AtlasOptions, BakeOptions, BakeScene, bake_bounces};
@@ -165,4 +166,43 @@ fn white_furnace_converges_at_every_bounce_resolution() {
             );
         }
     }
+}
+
+#[test]
+fn a_bounce_resolution_that_is_not_positive_is_refused_by_name() {
+    let mesh = corner(2.0, 1);
+    let scene = BakeScene::new(&mesh, AtlasOptions::default()).unwrap();
+    let light = velum::bake::SkyLight {
+        panorama: velum::panorama::Panorama::from_fn(16, |_| [1.0; 3]).unwrap(),
+        sun: velum::sky::SunLight::dark(Vec3::Y, 1.0),
+    };
+    for bad in [0.0f32, -0.5, f32::NAN] {
+        let options = BakeOptions {
+            sun_samples: 0,
+            sky_samples: 4,
+            bounce_samples: 4,
+            bounce_resolution: bad,
+            ..BakeOptions::default()
+        };
+        match velum::bake::bake(&scene, &light, &options) {
+            Err(velum::bake::BakeError::Options(m)) => {
+                assert!(m.contains("bounce resolution"), "{m}")
+            }
+            other => panic!("{bad}: {:?}", other.map(|m| m.bounce_iterations)),
+        }
+    }
+    // Above 1 is the lightmap's own texels, not an error.
+    let options = BakeOptions {
+        sun_samples: 0,
+        sky_samples: 4,
+        bounce_samples: 4,
+        bounce_resolution: 2.0,
+        ..BakeOptions::default()
+    };
+    assert_eq!(
+        velum::bake::bake(&scene, &light, &options)
+            .unwrap()
+            .bounce_iterations,
+        1
+    );
 }

@@ -2,14 +2,16 @@
 //! at a fraction of the lightmap's texel density (charts do not depend on the density, so they
 //! are the same charts), rasterised with the same offsets; and the transfer of its values to the
 //! lightmap's texels, bilinear within a chart. Bounced light is smooth (a sum over a whole
-//! hemisphere of other surfaces), so a quarter of the density (1/16 of the gathers) resolves it
+//! hemisphere of other surfaces), so a third of the density (1/9 of the gathers) resolves it
 //! where the direct layers need every texel. Knows atlases and texels; no light.
 
 use glam::{Vec2, Vec3};
+use rayon::prelude::*;
 
 use super::atlas::{self, Atlas, AtlasError, AtlasOptions};
 use super::lightmap_mesh;
 use super::texels::{self, Texel, TexelSetup};
+use crate::accel::RayCaster;
 
 /// The geometry a layout is rasterised from (a [`super::BakeScene`] keeps it).
 #[derive(Debug, Clone)]
@@ -55,7 +57,7 @@ impl TexelLayout {
     /// The (up to four) texels of this layout around surface point `p` of triangle `t` with
     /// their bilinear weights: the four nearest pixel centres, kept where a texel of `t`'s chart
     /// facing the same way covers them. Empty where `t` is not in this atlas.
-    fn taps(&self, geometry: &SceneGeometry, t: u32, p: Vec3, normal: Vec3) -> Vec<(u32, f32)> {
+    pub fn taps(&self, geometry: &SceneGeometry, t: u32, p: Vec3, normal: Vec3) -> Vec<(u32, f32)> {
         let mut out = Vec::with_capacity(4);
         let Some(uv) = self.atlas.triangle_uv.get(t as usize).copied().flatten() else {
             return out;
@@ -107,20 +109,20 @@ impl TexelLayout {
         (wsum > 0.0).then(|| sum.map(|s| s / wsum))
     }
 
-    /// The footprint of each texel of this layout in a finer layout's `texels` (of the same
-    /// geometry): every fine texel belongs to the texel of its chart whose pixel holds it (the
-    /// heaviest bilinear tap), so a coarse texel can average over the surface it stands for
-    /// instead of sampling one point (at a chart's edge that point is on the crease, where
-    /// bounced light peaks or dips). Fine texels on no texel of this layout belong to none.
-    pub fn footprints(&self, geometry: &SceneGeometry, texels: &TexelSetup) -> Footprints {
-        let owner: Vec<u32> = texels
-            .texels
+    /// The footprint of each texel of this layout among a finer layout's texels, from their
+    /// [`FineTaps`]: every fine texel belongs to its heaviest tap (the texel whose pixel holds
+    /// it, unless a wall stands between them), so a coarse texel can average over the surface it
+    /// stands for instead of sampling one point (at a chart's edge that point is on the crease,
+    /// where bounced light peaks or dips). Fine texels with no tap belong to none.
+    pub fn footprints(&self, taps: &FineTaps) -> Footprints {
+        let owner: Vec<u32> = taps
+            .taps
             .iter()
-            .map(|f| {
-                self.taps(geometry, f.triangle, f.position, f.normal)
-                    .into_iter()
+            .map(|t| {
+                t.iter()
+                    .filter(|x| x.0 != u32::MAX)
                     .max_by(|a, b| a.1.total_cmp(&b.1))
-                    .map_or(u32::MAX, |(k, _)| k)
+                    .map_or(u32::MAX, |x| x.0)
             })
             .collect();
         let n = self.texels.texels.len();
@@ -143,6 +145,75 @@ impl TexelLayout {
         }
         Footprints { start, members }
     }
+
+    /// The taps of every texel of a finer layout (`texels`, same geometry) that it can see:
+    /// [`Self::taps`] less those whose ray origin is hidden from the fine texel's origin, so
+    /// light is never interpolated through a wall standing on a chart (the floor of a room and
+    /// the ground outside are one chart).
+    pub fn fine_taps(
+        &self,
+        geometry: &SceneGeometry,
+        caster: &dyn RayCaster,
+        texels: &TexelSetup,
+    ) -> FineTaps {
+        let taps = texels
+            .texels
+            .par_iter()
+            .map(|f| {
+                let mut out = [(u32::MAX, 0.0f32); 4];
+                let found = self.taps(geometry, f.triangle, f.position, f.normal);
+                let mut dirs = [Vec3::ZERO; 4];
+                let mut dist = [0.0f32; 4];
+                for (i, (k, _)) in found.iter().enumerate() {
+                    let d = self.texels.texels[*k as usize].origin - f.origin;
+                    dist[i] = d.length();
+                    dirs[i] = if dist[i] > 0.0 { d / dist[i] } else { f.normal };
+                }
+                let mut hidden = [false; 4];
+                for i in 0..found.len() {
+                    // One segment each (their lengths differ).
+                    let mut h = [false];
+                    caster.occluded_from(f.origin, &dirs[i..=i], dist[i], &mut h);
+                    hidden[i] = h[0];
+                }
+                let mut j = 0;
+                for (i, t) in found.iter().enumerate() {
+                    if !hidden[i] {
+                        out[j] = *t;
+                        j += 1;
+                    }
+                }
+                out
+            })
+            .collect();
+        FineTaps { taps }
+    }
+}
+
+/// The visible coarse taps of each fine texel ([`TexelLayout::fine_taps`]): texel index and
+/// bilinear weight, `u32::MAX` where unused.
+#[derive(Debug, Clone)]
+pub struct FineTaps {
+    /// Per fine texel.
+    pub taps: Vec<[(u32, f32); 4]>,
+}
+
+impl FineTaps {
+    /// The value at fine texel `k` from coarse `values`, renormalised over its taps; `None`
+    /// where it has none.
+    pub fn sample(&self, k: usize, values: &[[f32; 3]]) -> Option<[f32; 3]> {
+        let (mut sum, mut wsum) = ([0.0f32; 3], 0.0f32);
+        for &(c, w) in &self.taps[k] {
+            if c == u32::MAX {
+                continue;
+            }
+            for ch in 0..3 {
+                sum[ch] += w * values[c as usize][ch];
+            }
+            wsum += w;
+        }
+        (wsum > 0.0).then(|| sum.map(|s| s / wsum))
+    }
 }
 
 /// A coarse layout for the bounce gather and the footprints of the lightmap's texels on it.
@@ -150,6 +221,8 @@ impl TexelLayout {
 pub struct BounceLayout {
     /// The coarse texels.
     pub layout: TexelLayout,
+    /// The visible coarse taps of each lightmap texel.
+    pub taps: FineTaps,
     /// The lightmap texels each coarse texel stands for.
     pub footprints: Footprints,
 }
@@ -270,7 +343,13 @@ mod tests {
         };
         let coarse = TexelLayout::new(&g, density(2.0)).unwrap();
         let fine = TexelLayout::new(&g, density(8.0)).unwrap();
-        let fp = coarse.footprints(&g, &fine.texels);
+        let caster = crate::accel::build(
+            crate::accel::AccelKind::Bvh,
+            crate::accel::triangles_of(&g.positions, &g.triangles).unwrap(),
+        )
+        .unwrap();
+        let taps = coarse.fine_taps(&g, caster.as_ref(), &fine.texels);
+        let fp = coarse.footprints(&taps);
         assert_eq!(fp.members.len(), fine.texels.texels.len());
         let mut seen = vec![false; fine.texels.texels.len()];
         for c in 0..coarse.texels.texels.len() {

@@ -1,9 +1,11 @@
 //! Lightmaps: the UV atlas of the receivers ([`atlas`]), the texel setup ([`texels`]), direct
-//! sun and sky irradiance ([`irradiance`]), diffuse bounces by gathering ([`bounce`]),
+//! sun and sky irradiance ([`irradiance`]), diffuse bounces by gathering ([`bounce`]) on a
+//! coarser texel layout ([`bounce_grid`]),
 //! dilation ([`dilate`]), the files ([`output`]) and the `.glb` ([`glb`]) with the re-indexed
 //! mesh's lightmap UVs ([`lightmap_mesh`]); [`bake_mesh`] does it all for a library caller. Layers are irradiance (linear RGB, Y in
 //! lux): direct sun, direct sky, bounced, and their sum (DESIGN.md, lighting terms).
-//! [`BakeScene`] caches the atlas, texels and BVH, so a sun-only re-bake reuses them.
+//! [`BakeScene`] caches the atlas, texels, BVH and bounce layouts, so a sun-only re-bake
+//! reuses them.
 //! Knows meshes, rays and the sky's light; nothing of the CLI or the studio.
 
 pub mod atlas;
@@ -75,8 +77,8 @@ pub struct BakeOptions {
     /// Sparse evaluation of each bounce iteration (on the bounce layout).
     pub bounce_sparsity: Sparsity,
     /// Texel density the bounce layer is gathered at, as a fraction of the lightmap's
-    /// ([`bounce_grid`]; 1: at every lightmap texel; 0.25: a quarter of the density, 1/16 of the
-    /// gathers, transferred to the lightmap bilinearly within each chart).
+    /// ([`bounce_grid`]; 1: at every lightmap texel; 1/3, the default: a third of the density,
+    /// 1/9 of the gathers, transferred to the lightmap bilinearly within each chart).
     pub bounce_resolution: f32,
 }
 
@@ -104,7 +106,8 @@ impl Default for BakeOptions {
                 // more error than the sky, whose interpolation error stays below its noise.
                 noise: 0.0,
             },
-            bounce_resolution: 0.25,
+            // A third of the density: 1/9 of the gathers (BENCHMARKS, 2026-12-13).
+            bounce_resolution: 1.0 / 3.0,
         }
     }
 }
@@ -188,7 +191,7 @@ impl BakeScene {
     pub fn bounce_layout(&self, resolution: f32) -> Result<Option<Arc<BounceLayout>>, BakeError> {
         if !(resolution > 0.0 && resolution.is_finite()) {
             return Err(BakeError::Options(format!(
-                "bounce resolution {resolution}: expected a fraction in (0, 1] of the texel density"
+                "bounce resolution {resolution}: expected a positive fraction of the texel density (1 or more: every lightmap texel)"
             )));
         }
         if resolution >= 1.0 {
@@ -206,8 +209,13 @@ impl BakeScene {
             ..self.atlas.options
         };
         let layout = TexelLayout::new(&self.geometry, options)?;
-        let footprints = layout.footprints(&self.geometry, &self.texels);
-        let layout = Arc::new(BounceLayout { layout, footprints });
+        let taps = layout.fine_taps(&self.geometry, self.caster.as_ref(), &self.texels);
+        let footprints = layout.footprints(&taps);
+        let layout = Arc::new(BounceLayout {
+            layout,
+            taps,
+            footprints,
+        });
         cache.push((resolution, layout.clone()));
         Ok(Some(layout))
     }
@@ -371,7 +379,12 @@ fn bounce_layer(
     gather: impl Fn(Vec3, Vec3, usize, u64) -> [f32; 3] + Sync,
 ) -> Result<(Vec<[f32; 3]>, usize), BakeError> {
     let units = samples as u64;
-    let Some(BounceLayout { layout, footprints }) = coarse else {
+    let Some(BounceLayout {
+        layout,
+        taps,
+        footprints,
+    }) = coarse
+    else {
         return per_texel(scene, sparsity, tracker, units, |t, k| {
             gather(t.origin, t.normal, samples, k)
         });
@@ -409,12 +422,10 @@ fn bounce_layer(
         .par_iter()
         .enumerate()
         .map(|(k, t)| {
-            layout
-                .sample(&scene.geometry, t.triangle, t.position, t.normal, &values)
-                .unwrap_or_else(|| {
-                    extra.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-                    gather(t.origin, t.normal, samples, k as u64 | (1 << 41))
-                })
+            taps.sample(k, &values).unwrap_or_else(|| {
+                extra.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                gather(t.origin, t.normal, samples, k as u64 | (1 << 41))
+            })
         })
         .collect();
     if tracker.cancelled() {

@@ -63,8 +63,8 @@ pub struct LightingArgs {
     #[arg(long = "bounce-noise", default_value_t = 0.0)]
     pub bounce_noise: f32,
     /// Texel density of the bounce gather as a fraction of `--texels-per-m` (1: every lightmap
-    /// texel; 0.25: 1/16 of the gathers, interpolated within each chart; `bake::bounce_grid`).
-    #[arg(long = "bounce-resolution", default_value_t = 0.25)]
+    /// texel; 1/3: 1/9 of the gathers, interpolated within each chart; `bake::bounce_grid`).
+    #[arg(long = "bounce-resolution", default_value_t = 1.0 / 3.0)]
     pub bounce_resolution: f32,
     /// Width of the sky panorama the sky light is sampled from.
     #[arg(long = "sky-width", default_value_t = 512)]
@@ -155,7 +155,8 @@ pub fn run_bake(args: &BakeArgs) -> Result<()> {
         .number("texels_per_m", f64::from(l.texels_per_m))
         .number("sun_samples", options.sun_samples as f64)
         .number("sky_samples", options.sky_samples as f64)
-        .number("bounces", options.bounces as f64);
+        .number("bounces", options.bounces as f64)
+        .number("bounce_resolution", f64::from(options.bounce_resolution));
     let receivers = mesh
         .parts
         .iter()
