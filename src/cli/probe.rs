@@ -9,14 +9,15 @@ use clap::{Args, Subcommand};
 use serde_json::json;
 
 use super::{PlaceArgs, WhenArgs};
-use crate::hdr::exposure::{ev100_from_average_luminance, exposure_scale, log_average_luminance};
+use crate::color::luminance;
+use crate::hdr::exposure::{ev100_from_average_luminance, exposure_scale};
 use crate::hdr::tonemap::{Operator, tonemap_to_srgb8};
 use crate::io::atomic::write_bytes_atomically;
 use crate::io::epw::EpwFile;
 use crate::io::exr::{ExrPrecision, write_rgb};
 use crate::io::ldr::{write_png_rgb8, write_radiance_hdr};
 use crate::io::metadata::Metadata;
-use crate::sky::cube::{FACE_NAMES, cube_faces};
+use crate::sky::cube::{FACE_NAMES, cube_face};
 use crate::sky::measured::{epw_hour, epw_site};
 use crate::sky::models::build_model;
 use crate::sky::perez::MeasuredSky;
@@ -447,15 +448,26 @@ pub fn render_and_write(
 /// renders dim; photographers open up a stop for skies.
 fn preview_ev100(probe: &Probe, given: Option<f64>) -> f64 {
     given.unwrap_or_else(|| {
-        // Meter on the upper hemisphere without the disc, weighted by solid angle.
+        // Meter on the upper hemisphere without the disc (each pixel capped at 50× the
+        // zenith), weighted by solid angle; row by row, so a large probe needs no copy.
         let p = &probe.panorama;
         let w = p.width();
-        let rows = p.height() / 2;
-        let pixels: Vec<[f32; 3]> = p.pixels()[..w * rows].to_vec();
-        let weights: Vec<f64> = (0..w * rows).map(|k| p.pixel_solid_angle(k / w)).collect();
         let cap = (probe.illuminance.zenith_cdm2 * 50.0).max(1e-3) as f32;
-        let clipped: Vec<[f32; 3]> = pixels.iter().map(|px| px.map(|c| c.min(cap))).collect();
-        ev100_from_average_luminance(log_average_luminance(&clipped, Some(&weights))) - 1.0
+        let (mut sum, mut total) = (0.0f64, 0.0f64);
+        for (j, row) in p.pixels().chunks(w).take(p.height() / 2).enumerate() {
+            let weight = p.pixel_solid_angle(j);
+            for px in row {
+                let y = f64::from(luminance(px.map(|c| c.min(cap)))).max(1e-6);
+                sum += weight * y.ln();
+                total += weight;
+            }
+        }
+        let average = if total > 0.0 {
+            (sum / total).exp()
+        } else {
+            0.0
+        };
+        ev100_from_average_luminance(average) - 1.0
     })
 }
 
@@ -479,7 +491,8 @@ fn write_outputs(args: &ProbeArgs, probe: &Probe) -> Result<()> {
         let size = (w / 4).max(1);
         let mut meta = probe.metadata.clone();
         meta.text("cube_convention", "OpenGL/OpenEXR faces +X -X +Y -Y +Z -Z in Velum's world frame (+X east, +Y up, +Z south)");
-        for (name, face) in FACE_NAMES.iter().zip(cube_faces(p, size)) {
+        for (index, name) in FACE_NAMES.iter().enumerate() {
+            let face = cube_face(p, index, size);
             let mut m = meta.clone();
             m.text("cube_face", *name);
             write_rgb(

@@ -72,14 +72,27 @@ pub fn write_radiance_hdr(
     pixels: &[[f32; 3]],
 ) -> Result<(), ImageError> {
     let file = path.display().to_string();
-    let data: Vec<image::Rgb<f32>> = pixels.iter().map(|p| image::Rgb(*p)).collect();
+    if pixels.len() != width * height {
+        return Err(ImageError::Codec {
+            file,
+            message: format!("{} pixels for a {width}×{height} image", pixels.len()),
+        });
+    }
+    let (w32, h32) = (width as u32, height as u32);
     write_atomically(path, |w| {
-        HdrEncoder::new(w)
-            .encode(&data, width, height)
-            .map_err(|e| ImageError::Codec {
-                file: file.clone(),
-                message: e.to_string(),
-            })
+        // Encoded from the pixels in place (the raw-bytes path converts pixel by pixel),
+        // so a 16384 × 8192 probe needs no second copy of itself.
+        image::ImageEncoder::write_image(
+            HdrEncoder::new(w),
+            bytemuck::cast_slice(pixels),
+            w32,
+            h32,
+            image::ExtendedColorType::Rgb32F,
+        )
+        .map_err(|e| ImageError::Codec {
+            file: file.clone(),
+            message: e.to_string(),
+        })
     })
     .map_err(|e| name_io(path, e))
 }
@@ -122,6 +135,35 @@ mod tests {
         assert_eq!((w, h), (2, 1));
         assert!((back[0][0] / 1.6e9 - 1.0).abs() < 0.01);
         assert!((back[1][2] - 1.0).abs() < 0.01);
+    }
+
+    #[test]
+    fn hdr_run_length_rows_round_trip_and_a_short_buffer_is_refused() {
+        // Width 64 takes the encoder's run-length path (8 to 32768 wide), which a large probe
+        // uses; every channel comes back within RGBE's step, 1/128 of the pixel's largest
+        // channel (the three share one exponent).
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("rows.hdr");
+        let (w, h) = (64, 3);
+        let pixels: Vec<[f32; 3]> = (0..w * h)
+            .map(|k| {
+                let v = 1.0 + k as f32;
+                [v * 1.0e3, v, 1.0 / v]
+            })
+            .collect();
+        write_radiance_hdr(&path, w, h, &pixels).unwrap();
+        let (bw, bh, back) = read_rgb_f32(&path).unwrap();
+        assert_eq!((bw, bh), (w, h));
+        for (a, b) in pixels.iter().zip(&back) {
+            let step = a[0].max(a[1]).max(a[2]) / 128.0;
+            for c in 0..3 {
+                assert!((b[c] - a[c]).abs() <= step, "{a:?} vs {b:?}");
+            }
+        }
+        let short = dir.path().join("short.hdr");
+        let err = write_radiance_hdr(&short, w, h, &pixels[1..]).unwrap_err();
+        assert!(err.to_string().contains("short.hdr"), "{err}");
+        assert!(!short.exists());
     }
 
     #[test]

@@ -28,20 +28,24 @@ pub fn face_direction(face: usize, sc: f32, tc: f32) -> Vec3 {
 
 /// Six `size × size` faces (row-major RGB each).
 pub fn cube_faces(panorama: &Panorama, size: usize) -> Vec<Vec<[f32; 3]>> {
-    (0..6)
-        .into_par_iter()
-        .map(|face| {
-            let mut pixels = Vec::with_capacity(size * size);
-            for j in 0..size {
-                for i in 0..size {
-                    let sc = 2.0 * (i as f32 + 0.5) / size as f32 - 1.0;
-                    let tc = 2.0 * (j as f32 + 0.5) / size as f32 - 1.0;
-                    pixels.push(panorama.sample(face_direction(face, sc, tc)));
-                }
+    (0..6).map(|face| cube_face(panorama, face, size)).collect()
+}
+
+/// Face `face` (index into [`FACE_NAMES`]) as `size × size` row-major RGB, rows in parallel:
+/// one face at a time keeps a large probe's cube export at one face of memory.
+pub fn cube_face(panorama: &Panorama, face: usize, size: usize) -> Vec<[f32; 3]> {
+    let mut pixels = vec![[0.0f32; 3]; size * size];
+    pixels
+        .par_chunks_mut(size.max(1))
+        .enumerate()
+        .for_each(|(j, row)| {
+            let tc = 2.0 * (j as f32 + 0.5) / size as f32 - 1.0;
+            for (i, px) in row.iter_mut().enumerate() {
+                let sc = 2.0 * (i as f32 + 0.5) / size as f32 - 1.0;
+                *px = panorama.sample(face_direction(face, sc, tc));
             }
-            pixels
-        })
-        .collect()
+        });
+    pixels
 }
 
 #[cfg(test)]
