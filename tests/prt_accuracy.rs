@@ -119,6 +119,103 @@ fn concave_corner_crease_sees_exactly_half() {
     }
 }
 
+/// A floor of `n × n` quads meeting a wall made of a single quad: the floor's crease vertices
+/// lie on the wall's bottom edge without being its corners (a T-junction), so welding by
+/// position does not see the wall.
+fn t_junction_corner(size_m: f32, n: usize) -> Mesh {
+    use velum::scene::{Part, Role};
+    let h = size_m / 2.0;
+    let mut m = Mesh::default();
+    let mut floor = Vec::new();
+    for j in 0..=n {
+        for i in 0..=n {
+            let (a, t) = (i as f32 / n as f32, j as f32 / n as f32);
+            floor.push(Vec3::new(-h + a * size_m, 0.0, t * size_m));
+        }
+    }
+    let mut tris = Vec::new();
+    for j in 0..n as u32 {
+        for i in 0..n as u32 {
+            let k = j * (n as u32 + 1) + i;
+            let up = k + n as u32 + 1;
+            tris.push([k, up, k + 1]);
+            tris.push([k + 1, up, up + 1]);
+        }
+    }
+    let part = |name: &str| Part {
+        name: name.into(),
+        role: Role::Receiver,
+        albedo: [0.5; 3],
+    };
+    let count = floor.len();
+    m.push_part(
+        "t-junction",
+        part("floor"),
+        floor,
+        Some(vec![Vec3::Y; count]),
+        None,
+        tris,
+    )
+    .unwrap();
+    let wall = vec![
+        Vec3::new(-h, 0.0, 0.0),
+        Vec3::new(h, 0.0, 0.0),
+        Vec3::new(h, size_m, 0.0),
+        Vec3::new(-h, size_m, 0.0),
+    ];
+    m.push_part(
+        "t-junction",
+        part("wall"),
+        wall,
+        Some(vec![Vec3::Z; 4]),
+        None,
+        vec![[0, 1, 2], [0, 2, 3]],
+    )
+    .unwrap();
+    m.finish("t-junction").unwrap();
+    m
+}
+
+#[test]
+fn a_crease_vertex_on_a_t_junction_sees_half_and_the_kernels_agree() {
+    let m = t_junction_corner(40.0, 8);
+    let v = crease_vertex(&m, Vec3::Y);
+    // The vertex is on the wall's edge but is none of its corners.
+    assert!(m.triangles.iter().all(|t| {
+        t.iter()
+            .all(|&i| i as usize == v || m.positions[i as usize] != m.positions[v])
+            || m.normals[t[0] as usize] == Vec3::Y
+    }));
+    let rays = 1024;
+    let origins = ray_origins(&m, OffsetMode::CornerAware);
+    assert!(
+        origins[v].z > 0.0,
+        "the origin {:?} must leave the wall's plane z = 0 on the floor's side",
+        origins[v]
+    );
+    let mut fractions = Vec::new();
+    for accel in [AccelKind::Bvh, AccelKind::Grid] {
+        let (t, _) = compute(
+            &m,
+            &PrtOptions {
+                accel,
+                ..opts(rays, TransferKind::Dsr)
+            },
+        )
+        .unwrap();
+        fractions.push(visible_fraction(t.vertex(v, 0)));
+    }
+    eprintln!(
+        "T-junction crease: visible fraction BVH {:.4}, grid {:.4} (analytic 0.5 minus the finite wall's gap)",
+        fractions[0], fractions[1]
+    );
+    assert_eq!(fractions[0], fractions[1]);
+    assert!(
+        (fractions[0] - 0.5).abs() < 1.5 / (rays as f64).sqrt(),
+        "{fractions:?}"
+    );
+}
+
 #[test]
 fn monte_carlo_error_falls_with_the_ray_count() {
     let m = stepped_tiers(&TierOptions {

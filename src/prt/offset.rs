@@ -3,14 +3,17 @@
 //! face's plane, and the answer becomes rounding noise (−31 % to +46 %). The corner-aware rule:
 //! weld by position, take `m` = the normalised sum of the unit face normals around the welded
 //! position, and move by `ε m / (m·n)`, with `ε` float-error aware (256 ulps of the largest
-//! coordinate, Wächter & Binder 2019; ≈ 1.2 mm at 40 m). The naive rule (along `n`) is kept for
-//! measurement.
+//! coordinate, Wächter & Binder 2019; ≈ 1.2 mm at 40 m). "Around the position" includes the faces
+//! it lies on without being one of their corners ([`t_junction_normal_sums`]: a tread's vertex on
+//! the bottom edge of a wall cut into fewer segments), which welding cannot find; without them
+//! the origin stays on that face's plane and the kernels' answers there are rounding noise. The
+//! naive rule (along `n`) is kept for measurement.
 
 use glam::Vec3;
 use rayon::prelude::*;
 
 use crate::scene::Mesh;
-use crate::scene::weld::{weld, welded_face_normals};
+use crate::scene::weld::{weld, welded_face_normal_sums};
 
 /// How ray origins are offset from their vertex.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
@@ -44,17 +47,181 @@ pub fn ray_origins(mesh: &Mesh, mode: OffsetMode) -> Vec<Vec3> {
             .collect(),
         OffsetMode::CornerAware => {
             let (ids, count) = weld(&mesh.positions, eps * 0.25);
-            let m = welded_face_normals(&mesh.positions, &mesh.triangles, &ids, count);
+            let mut sums = welded_face_normal_sums(&mesh.positions, &mesh.triangles, &ids, count);
+            let junctions =
+                t_junction_normal_sums(&mesh.positions, &mesh.triangles, &ids, count, eps);
+            for (s, j) in sums.iter_mut().zip(&junctions) {
+                *s += *j;
+            }
             (0..mesh.positions.len())
                 .into_par_iter()
                 .map(|v| {
                     let n = mesh.normals[v];
-                    let mv = m[v];
+                    let mv = sums[ids[v] as usize].normalize_or_zero();
                     let c = mv.dot(n);
                     let dir = if c > 0.2 { mv / c } else { n };
                     mesh.positions[v] + dir * eps
                 })
                 .collect()
+        }
+    }
+}
+
+/// Per welded position (indexed by welded id), the sum of the unit normals of the faces that pass
+/// within `reach` of it without having a corner there: T-junctions, where one part's vertex lies
+/// on another part's face or edge. Positions are binned in a uniform grid (cell side the median
+/// triangle extent, at least `4 reach`) and each triangle tests the positions in the cells its
+/// box (grown by `reach`) overlaps; sequential, so the sums do not depend on threads.
+pub fn t_junction_normal_sums(
+    positions: &[Vec3],
+    triangles: &[[u32; 3]],
+    ids: &[u32],
+    count: usize,
+    reach: f32,
+) -> Vec<Vec3> {
+    let mut sums = vec![Vec3::ZERO; count];
+    if triangles.is_empty() || !(reach > 0.0) {
+        return sums;
+    }
+    // One representative position per welded id.
+    let mut at = vec![Vec3::ZERO; count];
+    for (v, &id) in ids.iter().enumerate() {
+        at[id as usize] = positions[v];
+    }
+    let mut extents: Vec<f32> = triangles
+        .iter()
+        .map(|t| {
+            let [a, b, c] = t.map(|i| positions[i as usize]);
+            (a.max(b).max(c) - a.min(b).min(c)).max_element()
+        })
+        .filter(|e| e.is_finite())
+        .collect();
+    if extents.is_empty() {
+        return sums;
+    }
+    let mid = extents.len() / 2;
+    let cell = extents
+        .select_nth_unstable_by(mid, f32::total_cmp)
+        .1
+        .max(4.0 * reach);
+    let key = |p: Vec3| (p / cell).floor().as_ivec3();
+    let mut grid: std::collections::HashMap<glam::IVec3, Vec<u32>> =
+        std::collections::HashMap::new();
+    for (id, p) in at.iter().enumerate() {
+        if p.is_finite() {
+            grid.entry(key(*p)).or_default().push(id as u32);
+        }
+    }
+    for t in triangles {
+        let [a, b, c] = t.map(|i| positions[i as usize]);
+        let normal = (b - a).cross(c - a).normalize_or_zero();
+        if normal == Vec3::ZERO || !normal.is_finite() {
+            continue;
+        }
+        let corners = t.map(|i| ids[i as usize]);
+        let (lo, hi) = (key(a.min(b).min(c) - reach), key(a.max(b).max(c) + reach));
+        // A face far larger than the cells (a ground plane) would visit more cells than
+        // there are positions: test every position instead.
+        let cells = (hi - lo + 1).as_i64vec3();
+        let visit = |id: u32, sums: &mut Vec<Vec3>| {
+            if !corners.contains(&id)
+                && (closest_on_triangle(at[id as usize], a, b, c) - at[id as usize]).length()
+                    <= reach
+            {
+                sums[id as usize] += normal;
+            }
+        };
+        if cells.x * cells.y * cells.z > count as i64 {
+            for id in 0..count as u32 {
+                visit(id, &mut sums);
+            }
+            continue;
+        }
+        for x in lo.x..=hi.x {
+            for y in lo.y..=hi.y {
+                for z in lo.z..=hi.z {
+                    if let Some(bin) = grid.get(&glam::IVec3::new(x, y, z)) {
+                        for &id in bin {
+                            visit(id, &mut sums);
+                        }
+                    }
+                }
+            }
+        }
+    }
+    sums
+}
+
+/// The point of triangle `abc` nearest to `p` (Ericson, Real-Time Collision Detection, 5.1.5).
+fn closest_on_triangle(p: Vec3, a: Vec3, b: Vec3, c: Vec3) -> Vec3 {
+    let (ab, ac, ap) = (b - a, c - a, p - a);
+    let (d1, d2) = (ab.dot(ap), ac.dot(ap));
+    if d1 <= 0.0 && d2 <= 0.0 {
+        return a;
+    }
+    let bp = p - b;
+    let (d3, d4) = (ab.dot(bp), ac.dot(bp));
+    if d3 >= 0.0 && d4 <= d3 {
+        return b;
+    }
+    let vc = d1 * d4 - d3 * d2;
+    if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
+        return a + ab * (d1 / (d1 - d3));
+    }
+    let cp = p - c;
+    let (d5, d6) = (ab.dot(cp), ac.dot(cp));
+    if d6 >= 0.0 && d5 <= d6 {
+        return c;
+    }
+    let vb = d5 * d2 - d1 * d6;
+    if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 {
+        return a + ac * (d2 / (d2 - d6));
+    }
+    let va = d3 * d6 - d5 * d4;
+    if va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0 {
+        return b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)));
+    }
+    let denom = 1.0 / (va + vb + vc);
+    a + ab * (vb * denom) + ac * (vc * denom)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn closest_point_on_a_triangle_in_each_region() {
+        let (a, b, c) = (Vec3::ZERO, Vec3::X, Vec3::Y);
+        let near = |p: Vec3, want: Vec3| {
+            let got = closest_on_triangle(p, a, b, c);
+            assert!((got - want).length() < 1e-6, "{p}: {got} vs {want}");
+        };
+        near(Vec3::new(0.25, 0.25, 3.0), Vec3::new(0.25, 0.25, 0.0)); // face
+        near(Vec3::new(-1.0, -1.0, 0.5), a); // vertex regions
+        near(Vec3::new(2.0, -0.5, 0.0), b);
+        near(Vec3::new(-0.5, 2.0, 0.0), c);
+        near(Vec3::new(0.5, -1.0, 1.0), Vec3::new(0.5, 0.0, 0.0)); // edges
+        near(Vec3::new(-1.0, 0.5, 0.0), Vec3::new(0.0, 0.5, 0.0));
+        near(Vec3::new(1.0, 1.0, 0.0), Vec3::new(0.5, 0.5, 0.0));
+    }
+
+    #[test]
+    fn a_vertex_on_another_face_gets_its_normal_and_a_corner_does_not() {
+        // A big triangle in z = 0 and, on its edge y = 0 at x = 1 (not a corner), a vertex.
+        let positions = vec![
+            Vec3::new(0.0, 0.0, 0.0),
+            Vec3::new(2.0, 0.0, 0.0),
+            Vec3::new(0.0, 2.0, 0.0),
+            Vec3::new(1.0, 0.0, 0.0),
+            Vec3::new(1.0, -1.0, 1.0),
+            Vec3::new(1.0, -1.0, -1.0),
+        ];
+        let triangles = vec![[0, 1, 2], [3, 4, 5]];
+        let ids: Vec<u32> = (0..6).collect();
+        let sums = t_junction_normal_sums(&positions, &triangles, &ids, 6, 1e-4);
+        assert_eq!(sums[3], Vec3::Z);
+        for v in [0, 1, 2, 4, 5] {
+            assert_eq!(sums[v], Vec3::ZERO, "{v}");
         }
     }
 }

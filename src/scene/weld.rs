@@ -53,6 +53,20 @@ pub fn welded_face_normals(
     ids: &[u32],
     count: usize,
 ) -> Vec<Vec3> {
+    let sum = welded_face_normal_sums(positions, triangles, ids, count);
+    ids.iter()
+        .map(|&id| sum[id as usize].normalize_or_zero())
+        .collect()
+}
+
+/// The sum of the unit face normals of the triangles around each welded position (indexed by
+/// welded id, not normalised), each triangle counted once per position.
+pub fn welded_face_normal_sums(
+    positions: &[Vec3],
+    triangles: &[[u32; 3]],
+    ids: &[u32],
+    count: usize,
+) -> Vec<Vec3> {
     let mut sum = vec![Vec3::ZERO; count];
     for t in triangles {
         let [a, b, c] = t.map(|i| positions[i as usize]);
@@ -65,9 +79,7 @@ pub fn welded_face_normals(
             }
         }
     }
-    ids.iter()
-        .map(|&id| sum[id as usize].normalize_or_zero())
-        .collect()
+    sum
 }
 
 #[cfg(test)]
