@@ -96,11 +96,141 @@ pub fn build_atlas(
     receiver: &[bool],
     options: AtlasOptions,
 ) -> Result<Atlas, AtlasError> {
+    let charts = unwrap(positions, normals, triangles, receiver, options)?;
+    if charts.groups.is_empty() {
+        return Err(AtlasError::NoReceivers);
+    }
+    // Shelf packing, tallest first, into a width near the square root of the total area.
+    let area: usize = charts.sizes.iter().map(|(w, h)| w * h).sum();
+    let widest = charts.widest();
+    let width = ((area as f64 / 0.85).sqrt().ceil() as usize)
+        .max(widest)
+        .min(MAX_ATLAS_SIDE.max(widest));
+    let (rects, height) = pack(&charts.sizes, width, 0)?;
+    let (triangle_uv, charts) = charts.place(&rects);
+    Ok(Atlas {
+        width,
+        height,
+        triangle_uv,
+        charts,
+        options,
+    })
+}
+
+/// `base` with the charts of the triangles marked in `added` (receivers of parts appended to
+/// the base's mesh; `triangles` is the whole new mesh) packed on new shelves below it, at the
+/// base's width or the widest new chart's: the base's charts keep their places, so every base
+/// texel keeps its position, and its rank in pixel order (the new texels all come after).
+/// New charts are cut among the added triangles only, never merged into a base chart.
+pub fn extend_atlas(
+    base: &Atlas,
+    positions: &[Vec3],
+    normals: &[Vec3],
+    triangles: &[[u32; 3]],
+    added: &[bool],
+) -> Result<Atlas, AtlasError> {
+    let charts = unwrap(positions, normals, triangles, added, base.options)?;
+    let width = base.width.max(charts.widest());
+    if width > MAX_ATLAS_SIDE {
+        return Err(AtlasError::TooLarge {
+            width,
+            height: base.height,
+        });
+    }
+    let (rects, height) = pack(&charts.sizes, width, base.height)?;
+    let (mut triangle_uv, new_charts) = charts.place(&rects);
+    for (uv, old) in triangle_uv.iter_mut().zip(&base.triangle_uv) {
+        if old.is_some() {
+            *uv = *old;
+        }
+    }
+    Ok(Atlas {
+        width,
+        height,
+        triangle_uv,
+        charts: base.charts.iter().cloned().chain(new_charts).collect(),
+        options: base.options,
+    })
+}
+
+/// Charts cut and projected, not yet placed: each chart's triangles, the UVs relative to its
+/// own rectangle (gutter included), and the rectangle's size.
+struct Unwrapped {
+    groups: Vec<Vec<u32>>,
+    triangle_uv: Vec<Option<[Vec2; 3]>>,
+    sizes: Vec<(usize, usize)>,
+}
+
+impl Unwrapped {
+    fn widest(&self) -> usize {
+        self.sizes.iter().map(|s| s.0).max().unwrap_or(1)
+    }
+
+    /// The charts at `rects` (their UVs moved there).
+    fn place(mut self, rects: &[[usize; 4]]) -> (Vec<Option<[Vec2; 3]>>, Vec<Chart>) {
+        let mut charts = Vec::with_capacity(self.groups.len());
+        for (c, g) in self.groups.into_iter().enumerate() {
+            let off = Vec2::new(rects[c][0] as f32, rects[c][1] as f32);
+            for &t in &g {
+                if let Some(uv) = self.triangle_uv[t as usize].as_mut() {
+                    for q in uv.iter_mut() {
+                        *q += off;
+                    }
+                }
+            }
+            charts.push(Chart {
+                triangles: g,
+                rect: rects[c],
+            });
+        }
+        (self.triangle_uv, charts)
+    }
+}
+
+/// Shelf packing of `sizes`, tallest first, `width` wide, from row `y0` down: each chart's
+/// rectangle and the height reached.
+fn pack(
+    sizes: &[(usize, usize)],
+    width: usize,
+    y0: usize,
+) -> Result<(Vec<[usize; 4]>, usize), AtlasError> {
+    let mut order: Vec<usize> = (0..sizes.len()).collect();
+    order.sort_by(|&a, &b| {
+        sizes[b]
+            .1
+            .cmp(&sizes[a].1)
+            .then(sizes[b].0.cmp(&sizes[a].0))
+    });
+    let (mut x, mut y, mut shelf) = (0usize, y0, 0usize);
+    let mut rects = vec![[0usize; 4]; sizes.len()];
+    for &c in &order {
+        let (w, h) = sizes[c];
+        if x + w > width {
+            y += shelf;
+            x = 0;
+            shelf = 0;
+        }
+        rects[c] = [x, y, w, h];
+        x += w;
+        shelf = shelf.max(h);
+    }
+    let height = y + shelf;
+    if height > MAX_ATLAS_SIDE {
+        return Err(AtlasError::TooLarge { width, height });
+    }
+    Ok((rects, height))
+}
+
+/// Cuts the charts of the triangles marked in `receiver` and projects each on its seed's plane.
+fn unwrap(
+    positions: &[Vec3],
+    normals: &[Vec3],
+    triangles: &[[u32; 3]],
+    receiver: &[bool],
+    options: AtlasOptions,
+) -> Result<Unwrapped, AtlasError> {
     if !(options.texels_per_m.is_finite() && options.texels_per_m > 0.0) {
         return Err(AtlasError::Density(options.texels_per_m));
-    }
-    if !receiver.iter().any(|&r| r) {
-        return Err(AtlasError::NoReceivers);
     }
     let scale = positions
         .iter()
@@ -194,56 +324,9 @@ pub fn build_atlas(
         }
         sizes.push((w, h));
     }
-    // Shelf packing, tallest first, into a width near the square root of the total area.
-    let area: usize = sizes.iter().map(|(w, h)| w * h).sum();
-    let widest = sizes.iter().map(|s| s.0).max().unwrap_or(1);
-    let width = ((area as f64 / 0.85).sqrt().ceil() as usize)
-        .max(widest)
-        .min(MAX_ATLAS_SIDE.max(widest));
-    let mut order: Vec<usize> = (0..groups.len()).collect();
-    order.sort_by(|&a, &b| {
-        sizes[b]
-            .1
-            .cmp(&sizes[a].1)
-            .then(sizes[b].0.cmp(&sizes[a].0))
-    });
-    let (mut x, mut y, mut shelf) = (0usize, 0usize, 0usize);
-    let mut rects = vec![[0usize; 4]; groups.len()];
-    for &c in &order {
-        let (w, h) = sizes[c];
-        if x + w > width {
-            y += shelf;
-            x = 0;
-            shelf = 0;
-        }
-        rects[c] = [x, y, w, h];
-        x += w;
-        shelf = shelf.max(h);
-    }
-    let height = y + shelf;
-    if height > MAX_ATLAS_SIDE {
-        return Err(AtlasError::TooLarge { width, height });
-    }
-    let mut charts = Vec::with_capacity(groups.len());
-    for (c, g) in groups.into_iter().enumerate() {
-        let off = Vec2::new(rects[c][0] as f32, rects[c][1] as f32);
-        for &t in &g {
-            if let Some(uv) = triangle_uv[t as usize].as_mut() {
-                for q in uv.iter_mut() {
-                    *q += off;
-                }
-            }
-        }
-        charts.push(Chart {
-            triangles: g,
-            rect: rects[c],
-        });
-    }
-    Ok(Atlas {
-        width,
-        height,
+    Ok(Unwrapped {
+        groups,
         triangle_uv,
-        charts,
-        options,
+        sizes,
     })
 }

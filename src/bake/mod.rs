@@ -5,7 +5,8 @@
 //! mesh's lightmap UVs ([`lightmap_mesh`]); [`bake_mesh`] does it all for a library caller. Layers are irradiance (linear RGB, Y in
 //! lux): direct sun, direct sky, bounced, and their sum (DESIGN.md, lighting terms).
 //! [`BakeScene`] caches the atlas, texels, BVH and bounce layouts, so a sun-only re-bake
-//! reuses them.
+//! reuses them; a hypothesis that only adds parts is derived from its base's bake
+//! ([`incremental`]).
 //! Knows meshes, rays and the sky's light; nothing of the CLI or the studio.
 
 pub mod atlas;
@@ -14,6 +15,7 @@ pub mod bounce_grid;
 pub mod control;
 pub mod dilate;
 pub mod glb;
+pub mod incremental;
 pub mod irradiance;
 pub mod lightmap_mesh;
 pub mod output;
@@ -31,6 +33,7 @@ use control::Tracker;
 pub use atlas::{Atlas, AtlasError, AtlasOptions};
 pub use bounce_grid::{BounceLayout, SceneGeometry, TexelLayout};
 pub use control::BakeControl;
+pub use incremental::{Addition, HypothesisBake, NotDerivable, bake_hypothesis};
 pub use irradiance::SkyLight;
 pub use lightmap_mesh::{LightmapMesh, lightmap_mesh};
 pub use sparse::Sparsity;
@@ -112,6 +115,14 @@ impl Default for BakeOptions {
     }
 }
 
+/// Which triangles of `mesh` receive (their part's role).
+fn receivers(mesh: &Mesh) -> Vec<bool> {
+    mesh.triangles
+        .iter()
+        .map(|t| mesh.role(t[0] as usize) == Role::Receiver)
+        .collect()
+}
+
 /// The geometry side of a bake, built once: ray caster, atlas, texels, per-triangle data.
 pub struct BakeScene {
     /// Ray caster over every triangle (occluders and receivers).
@@ -137,6 +148,45 @@ pub struct BakeScene {
 impl BakeScene {
     /// Builds the caster, atlas and texels of `mesh`.
     pub fn new(mesh: &Mesh, atlas_options: AtlasOptions) -> Result<BakeScene, BakeError> {
+        let atlas = atlas::build_atlas(
+            &mesh.positions,
+            &mesh.normals,
+            &mesh.triangles,
+            &receivers(mesh),
+            atlas_options,
+        )?;
+        BakeScene::with_atlas(mesh, atlas)
+    }
+
+    /// Builds the caster and texels of `mesh` on a given `atlas` (one whose charts cover its
+    /// receivers, e.g. [`atlas::extend_atlas`]'s): the scene a full bake on that layout uses.
+    pub fn with_atlas(mesh: &Mesh, atlas: Atlas) -> Result<BakeScene, BakeError> {
+        let receiver = receivers(mesh);
+        let covered = atlas.triangle_uv.len() == mesh.triangles.len()
+            && receiver
+                .iter()
+                .zip(&atlas.triangle_uv)
+                .all(|(r, uv)| uv.is_some() == *r);
+        if !covered {
+            return Err(BakeError::Options(
+                "the atlas was not made for this mesh (its charts do not cover exactly the receivers)"
+                    .into(),
+            ));
+        }
+        let eps = crate::prt::offset::epsilon_m(mesh);
+        let texels =
+            texels::rasterise(&atlas, &mesh.positions, &mesh.normals, &mesh.triangles, eps);
+        BakeScene::assemble(mesh, atlas, texels, eps)
+    }
+
+    /// The scene of `mesh` from its atlas and texels: caster over every triangle, per-triangle
+    /// data, the geometry the bounce layouts are made from.
+    fn assemble(
+        mesh: &Mesh,
+        atlas: Atlas,
+        texels: TexelSetup,
+        epsilon_m: f32,
+    ) -> Result<BakeScene, BakeError> {
         let caster = build(
             AccelKind::Bvh,
             triangles_of(&mesh.positions, &mesh.triangles)?,
@@ -154,23 +204,13 @@ impl BakeScene {
             .map(|t| atlas::face_normal(&mesh.positions, &mesh.normals, *t))
             .collect();
         let receiver: Vec<bool> = triangle_role.iter().map(|r| *r == Role::Receiver).collect();
-        let atlas = atlas::build_atlas(
-            &mesh.positions,
-            &mesh.normals,
-            &mesh.triangles,
-            &receiver,
-            atlas_options,
-        )?;
-        let eps = crate::prt::offset::epsilon_m(mesh);
-        let texels =
-            texels::rasterise(&atlas, &mesh.positions, &mesh.normals, &mesh.triangles, eps);
         let chart_of_triangle = lightmap_mesh::chart_of_triangle(&atlas, mesh.triangles.len());
         let geometry = SceneGeometry {
             positions: mesh.positions.clone(),
             normals: mesh.normals.clone(),
             triangles: mesh.triangles.clone(),
             receiver,
-            epsilon_m: eps,
+            epsilon_m,
         };
         Ok(BakeScene {
             chart_of_triangle,
@@ -245,6 +285,14 @@ pub struct Lightmaps {
     pub bounce: Vec<[f32; 3]>,
     /// Bounce iterations run.
     pub bounce_iterations: usize,
+    /// Per texel (texel order): whether the sky layer traced it (the others were interpolated,
+    /// [`sparse`]); empty when the sky layer was not baked. A derived bake reuses a texel's sky
+    /// only where it was traced ([`incremental`]).
+    pub sky_traced: Vec<bool>,
+    /// What the sun and sky layers depend on besides the geometry ([`direct_key`]): a derived
+    /// bake refuses a base baked under another light or with other samples. 0 after a sun-only
+    /// re-bake (its layers are then of two lights).
+    pub direct_key: u64,
     /// Wall time of each phase.
     pub timings: BakeTimings,
 }
@@ -258,6 +306,11 @@ pub struct BakeTimings {
     pub sky_s: f64,
     /// Texels whose sky was traced (the others interpolated, [`sparse`]).
     pub sky_texels_traced: usize,
+    /// Texels whose sun value was taken from the base's bake instead of traced (a hypothesis
+    /// derived from its base, [`incremental`]; 0 in a full bake). The rest were recomputed.
+    pub sun_texels_reused: usize,
+    /// Of the `sky_texels_traced`, those whose value was taken from the base's bake.
+    pub sky_texels_reused: usize,
     /// Each bounce iteration.
     pub bounce_s: Vec<f64>,
     /// Texels traced in each bounce iteration.
@@ -287,7 +340,7 @@ fn check(options: &BakeOptions) -> Result<(), BakeError> {
 }
 
 /// `f` per texel of a layout (sparsely), `units` rays per texel for the tracker: the values in
-/// texel order and how many texels ran `f` (the rest were interpolated). `Err(Cancelled)` when
+/// texel order and which texels ran `f` (the rest were interpolated). `Err(Cancelled)` when
 /// the tracker's flag was set.
 fn per_texel_values(
     texels: &TexelSetup,
@@ -297,11 +350,14 @@ fn per_texel_values(
     tracker: &Tracker,
     units: u64,
     f: impl Fn(&Texel, u64) -> [f32; 3] + Sync,
-) -> Result<(Vec<[f32; 3]>, usize), BakeError> {
+) -> Result<(Vec<[f32; 3]>, Vec<bool>), BakeError> {
+    use std::sync::atomic::{AtomicBool, Ordering};
     if tracker.cancelled() {
         return Err(BakeError::Cancelled);
     }
-    let traced = std::sync::atomic::AtomicUsize::new(0);
+    let traced: Vec<AtomicBool> = (0..texels.texels.len())
+        .map(|_| AtomicBool::new(false))
+        .collect();
     let values = sparse::per_texel_sparse(
         texels,
         atlas.width,
@@ -315,14 +371,22 @@ fn per_texel_values(
             }
             let v = f(t, k);
             tracker.add(units);
-            traced.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+            traced[k as usize].store(true, Ordering::Relaxed);
             v
         },
     );
     if tracker.cancelled() {
         return Err(BakeError::Cancelled);
     }
-    Ok((values, traced.into_inner()))
+    Ok((
+        values,
+        traced.into_iter().map(AtomicBool::into_inner).collect(),
+    ))
+}
+
+/// How many are set.
+fn count(flags: &[bool]) -> usize {
+    flags.iter().filter(|f| **f).count()
 }
 
 /// The atlas image of per-texel `values` of the scene's texels, dilated into the gutter.
@@ -343,7 +407,7 @@ fn to_image(scene: &BakeScene, values: &[[f32; 3]]) -> Vec<[f32; 3]> {
 }
 
 /// One layer: `f` per texel (sparsely), `units` rays per texel for the tracker; the image is
-/// dilated. Also returns how many texels ran `f` (the rest were interpolated).
+/// dilated. Also returns which texels ran `f` (the rest were interpolated).
 /// `Err(Cancelled)` when the tracker's flag was set.
 fn per_texel(
     scene: &BakeScene,
@@ -351,7 +415,7 @@ fn per_texel(
     tracker: &Tracker,
     units: u64,
     f: impl Fn(&Texel, u64) -> [f32; 3] + Sync,
-) -> Result<(Vec<[f32; 3]>, usize), BakeError> {
+) -> Result<(Vec<[f32; 3]>, Vec<bool>), BakeError> {
     let (values, traced) = per_texel_values(
         &scene.texels,
         &scene.atlas,
@@ -385,9 +449,10 @@ fn bounce_layer(
         footprints,
     }) = coarse
     else {
-        return per_texel(scene, sparsity, tracker, units, |t, k| {
+        let (image, traced) = per_texel(scene, sparsity, tracker, units, |t, k| {
             gather(t.origin, t.normal, samples, k)
-        });
+        })?;
+        return Ok((image, count(&traced)));
     };
     let fine = &scene.texels.texels;
     let (values, traced) = per_texel_values(
@@ -432,7 +497,10 @@ fn bounce_layer(
         return Err(BakeError::Cancelled);
     }
     tracker.layer_done(units * layout.texels.texels.len() as u64);
-    Ok((to_image(scene, &image_values), traced + extra.into_inner()))
+    Ok((
+        to_image(scene, &image_values),
+        count(&traced) + extra.into_inner(),
+    ))
 }
 
 /// Planned rays of a bake (the tracker's units): sun, sky and each bounce iteration (on
@@ -468,33 +536,135 @@ fn bounce_layout_of(
 pub fn bake_sun(scene: &BakeScene, light: &SkyLight, options: &BakeOptions) -> Vec<[f32; 3]> {
     let units = options.sun_samples.max(1) as u64 * scene.texels.texels.len() as u64;
     let tracker = Tracker::new(BakeControl::default(), units);
-    sun_layer(scene, light, options, &tracker).unwrap_or_default()
+    sun_layer(scene, light, options, &tracker, &|_| None)
+        .map(|(image, _)| image)
+        .unwrap_or_default()
 }
 
+/// Where a bake may take a texel's value instead of tracing it: `Some(value)` for texel `k`,
+/// exactly what tracing it would give (a hypothesis derived from its base's bake,
+/// [`incremental`]); a full bake reuses nothing.
+type Reuse<'a> = &'a (dyn Fn(usize) -> Option<[f32; 3]> + Sync);
+
+/// `f`, or the reused value where `reuse` has one; counts the reused texels in `reused`.
+fn or_reused<'a>(
+    reuse: Reuse<'a>,
+    reused: &'a std::sync::atomic::AtomicUsize,
+    f: impl Fn(&Texel, u64) -> [f32; 3] + Sync + 'a,
+) -> impl Fn(&Texel, u64) -> [f32; 3] + Sync + 'a {
+    move |t, k| match reuse(k as usize) {
+        Some(v) => {
+            reused.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+            v
+        }
+        None => f(t, k),
+    }
+}
+
+/// The sun layer (every texel, or its reused value): the image and the texels reused.
 fn sun_layer(
     scene: &BakeScene,
     light: &SkyLight,
     options: &BakeOptions,
     tracker: &Tracker,
-) -> Result<Vec<[f32; 3]>, BakeError> {
+    reuse: Reuse,
+) -> Result<(Vec<[f32; 3]>, usize), BakeError> {
     let dense = Sparsity {
         stride: 1,
         tolerance: 0.0,
         noise: 0.0,
     };
     let units = options.sun_samples.max(1) as u64;
-    let (image, _) = per_texel(scene, dense, tracker, units, |t, k| {
-        irradiance::sun_irradiance(
-            scene.caster.as_ref(),
-            t.origin,
-            t.normal,
-            &light.sun,
-            options.sun_samples,
-            options.seed,
-            k,
-        )
-    })?;
-    Ok(image)
+    let reused = std::sync::atomic::AtomicUsize::new(0);
+    let (image, _) = per_texel(
+        scene,
+        dense,
+        tracker,
+        units,
+        or_reused(reuse, &reused, |t, k| {
+            irradiance::sun_irradiance(
+                scene.caster.as_ref(),
+                t.origin,
+                t.normal,
+                &light.sun,
+                options.sun_samples,
+                options.seed,
+                k,
+            )
+        }),
+    )?;
+    Ok((image, reused.into_inner()))
+}
+
+/// The sky layer (sparsely; traced texels or their reused values): the image, which texels
+/// were traced, and how many of those were reused.
+fn sky_layer(
+    scene: &BakeScene,
+    light: &SkyLight,
+    options: &BakeOptions,
+    tracker: &Tracker,
+    reuse: Reuse,
+) -> Result<(Vec<[f32; 3]>, Vec<bool>, usize), BakeError> {
+    let units = options.sky_samples.max(1) as u64;
+    if options.sky_samples == 0 {
+        // No sky term (e.g. a sun-only bake): nothing to trace or dilate.
+        tracker.layer_done(units * scene.texels.texels.len() as u64);
+        let black = vec![[0.0f32; 3]; scene.atlas.width * scene.atlas.height];
+        return Ok((black, Vec::new(), 0));
+    }
+    let reused = std::sync::atomic::AtomicUsize::new(0);
+    let (image, traced) = per_texel(
+        scene,
+        options.sky_sparsity,
+        tracker,
+        units,
+        or_reused(reuse, &reused, |t, k| {
+            irradiance::sky_irradiance(
+                scene.caster.as_ref(),
+                t.origin,
+                t.normal,
+                &light.panorama,
+                options.sky_samples,
+                options.seed,
+                k,
+            )
+        }),
+    )?;
+    Ok((image, traced, reused.into_inner()))
+}
+
+/// A fingerprint of what the sun and sky layers depend on besides the geometry: the light
+/// (sun and panorama) and the direct options (samples, seed, sky sparsity).
+pub fn direct_key(light: &SkyLight, options: &BakeOptions) -> u64 {
+    use std::hash::{Hash, Hasher};
+    let mut h = std::collections::hash_map::DefaultHasher::new();
+    let sun = &light.sun;
+    let s = options.sky_sparsity;
+    (
+        options.sun_samples,
+        options.sky_samples,
+        options.seed,
+        s.stride,
+    )
+        .hash(&mut h);
+    for x in [s.tolerance, s.noise]
+        .into_iter()
+        .chain(sun.direction.to_array())
+    {
+        x.to_bits().hash(&mut h);
+    }
+    for x in [sun.angular_radius_rad, sun.solid_angle_sr, sun.limb.u]
+        .into_iter()
+        .chain(sun.radiance_rgb)
+    {
+        x.to_bits().hash(&mut h);
+    }
+    let p = &light.panorama;
+    (p.width(), p.height()).hash(&mut h);
+    for px in p.pixels() {
+        px.map(f32::to_bits).hash(&mut h);
+    }
+    h.finish()
 }
 
 /// Bounce iterations over `direct` (sun + sky per pixel): returns the summed bounce layer
@@ -589,31 +759,27 @@ pub fn bake_with(
     options: &BakeOptions,
     control: BakeControl,
 ) -> Result<Lightmaps, BakeError> {
+    bake_reusing(scene, light, options, control, &|_| None, &|_| None)
+}
+
+/// [`bake_with`], taking the texels' sun and sky values from `sun_reuse` and `sky_reuse`
+/// where they have one (the rest traced as usual); the bounce layer is always gathered.
+fn bake_reusing(
+    scene: &BakeScene,
+    light: &SkyLight,
+    options: &BakeOptions,
+    control: BakeControl,
+    sun_reuse: Reuse,
+    sky_reuse: Reuse,
+) -> Result<Lightmaps, BakeError> {
     check(options)?;
     let (layout, bounce_texels) = bounce_layout_of(scene, options)?;
     let tracker = Tracker::new(control, planned_units(scene, options, bounce_texels));
     let start = Instant::now();
-    let sun = sun_layer(scene, light, options, &tracker)?;
+    let (sun, sun_reused) = sun_layer(scene, light, options, &tracker, sun_reuse)?;
     let sun_s = start.elapsed().as_secs_f64();
     let start = Instant::now();
-    let units = options.sky_samples.max(1) as u64;
-    let (sky, sky_traced) = if options.sky_samples == 0 {
-        // No sky term (e.g. a sun-only bake): nothing to trace or dilate.
-        tracker.layer_done(units * scene.texels.texels.len() as u64);
-        (vec![[0.0f32; 3]; scene.atlas.width * scene.atlas.height], 0)
-    } else {
-        per_texel(scene, options.sky_sparsity, &tracker, units, |t, k| {
-            irradiance::sky_irradiance(
-                scene.caster.as_ref(),
-                t.origin,
-                t.normal,
-                &light.panorama,
-                options.sky_samples,
-                options.seed,
-                k,
-            )
-        })?
-    };
+    let (sky, sky_traced, sky_reused) = sky_layer(scene, light, options, &tracker, sky_reuse)?;
     let sky_s = start.elapsed().as_secs_f64();
     let direct: Vec<[f32; 3]> = sun
         .iter()
@@ -639,10 +805,14 @@ pub fn bake_with(
         timings: BakeTimings {
             sun_s,
             sky_s,
-            sky_texels_traced: sky_traced,
+            sky_texels_traced: count(&sky_traced),
+            sun_texels_reused: sun_reused,
+            sky_texels_reused: sky_reused,
             bounce_s: runs.iter().map(|r| r.0).collect(),
             bounce_texels_traced: runs.iter().map(|r| r.1).collect(),
         },
+        sky_traced,
+        direct_key: direct_key(light, options),
     })
 }
 
@@ -681,6 +851,8 @@ pub fn rebake_sun(
     let start = Instant::now();
     maps.sun = bake_sun(scene, light, options);
     maps.timings.sun_s = start.elapsed().as_secs_f64();
+    // Its sun and sky layers are now of two lights: no longer a base to derive from.
+    maps.direct_key = 0;
 }
 
 /// [`rebake_sun`], followed and cancellable through `control`; `maps` is left as it was when
@@ -696,8 +868,9 @@ pub fn rebake_sun_with(
     let units = options.sun_samples.max(1) as u64 * scene.texels.texels.len() as u64;
     let tracker = Tracker::new(control, units);
     let start = Instant::now();
-    maps.sun = sun_layer(scene, light, options, &tracker)?;
+    maps.sun = sun_layer(scene, light, options, &tracker, &|_| None)?.0;
     maps.timings.sun_s = start.elapsed().as_secs_f64();
+    maps.direct_key = 0;
     tracker.finish();
     Ok(())
 }

@@ -141,3 +141,31 @@ pub fn rasterise(
         epsilon_m,
     }
 }
+
+/// `base`'s texels (laid out on an atlas `base_width` wide) followed by `added`'s, the texels of
+/// charts packed below the base's rows on the extended atlas `width` wide ([`super::atlas::extend_atlas`],
+/// rasterised alone): the texel list a full rasterisation of the extended atlas gives, since
+/// charts are rasterised independently and the new ones lie after every base pixel.
+pub fn append(base: &TexelSetup, base_width: usize, added: TexelSetup, width: usize) -> TexelSetup {
+    let nb = base.texels.len() as u32;
+    let mut texel_of_pixel = added.texel_of_pixel;
+    for v in texel_of_pixel.iter_mut().filter(|v| **v != u32::MAX) {
+        *v += nb;
+    }
+    let mut texels = Vec::with_capacity(base.texels.len() + added.texels.len());
+    for (k, t) in base.texels.iter().enumerate() {
+        let (x, y) = (t.pixel as usize % base_width, t.pixel as usize / base_width);
+        let pixel = y * width + x;
+        texel_of_pixel[pixel] = k as u32;
+        texels.push(Texel {
+            pixel: pixel as u32,
+            ..*t
+        });
+    }
+    texels.extend(added.texels);
+    TexelSetup {
+        texels,
+        texel_of_pixel,
+        epsilon_m: base.epsilon_m,
+    }
+}

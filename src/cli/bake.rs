@@ -12,14 +12,14 @@ use serde_json::json;
 use super::probe::SkyArgs;
 use crate::bake::output::{write_lightmaps, write_scene_glb};
 use crate::bake::{
-    AtlasOptions, BakeOptions, BakeScene, Point, SkyLight, Sparsity, bake, irradiance_at_points,
-    lightmap_mesh,
+    Addition, AtlasOptions, BakeControl, BakeOptions, BakeScene, Point, SkyLight, Sparsity, bake,
+    bake_hypothesis, irradiance_at_points, lightmap_mesh,
 };
 use crate::color::luminance;
 use crate::io::atomic::write_bytes_atomically;
 use crate::io::metadata::Metadata;
 use crate::scene::Role;
-use crate::scene::preset::load_scene;
+use crate::scene::preset::{load_scene, theatre_preset};
 use crate::sky::DiscMode;
 use crate::sky::probe::{ProbeRequest, make_probe};
 
@@ -28,7 +28,7 @@ use crate::sky::probe::{ProbeRequest, make_probe};
 pub struct LightingArgs {
     /// Scene preset (aspendos) or a .glb/.gltf/.obj/.toml path.
     pub scene: String,
-    /// Restoration hypothesis of a theatre preset (present-state, velum-izenour, velum-debernardi, roof-lanckoronski).
+    /// Restoration hypothesis of a theatre preset (present-state, velum-izenour, velum-debernardi, roof-lanckoronski); `velum bake` also takes several (`a,b`, or `all`), derived from the present state's bake.
     #[arg(long)]
     pub hypothesis: Option<String>,
     #[command(flatten)]
@@ -122,33 +122,142 @@ impl LightingArgs {
 pub struct BakeArgs {
     #[command(flatten)]
     pub lighting: LightingArgs,
-    /// Output directory (sun/sky/bounce/total .exr and .png, lightmaps.json, scene.glb).
+    /// Output directory (sun/sky/bounce/total .exr and .png, lightmaps.json, scene.glb); with
+    /// several hypotheses (`--hypothesis a,b` or `all`), one subdirectory each.
     #[arg(short = 'o', long)]
     pub output: PathBuf,
 }
 
-/// Runs `velum bake`.
+/// The hypotheses `--hypothesis` names: one (or none), a comma-separated list, or `all` of a
+/// theatre preset's.
+fn hypotheses(l: &LightingArgs) -> Result<Vec<Option<String>>> {
+    let Some(h) = &l.hypothesis else {
+        return Ok(vec![None]);
+    };
+    if h == "all" {
+        let Some(p) = theatre_preset(&l.scene)? else {
+            bail!("--hypothesis all: {} is not a theatre preset", l.scene);
+        };
+        return Ok(p.hypothesis.keys().cloned().map(Some).collect());
+    }
+    Ok(h.split(',').map(|s| Some(s.trim().to_string())).collect())
+}
+
+/// Runs `velum bake`: one scene, or several hypotheses, each derived from the present state's
+/// bake where it is that plus parts (`bake::incremental`; the same layers as a full bake).
 pub fn run_bake(args: &BakeArgs) -> Result<()> {
     let l = &args.lighting;
+    let names = hypotheses(l)?;
+    let single = names.len() == 1;
+    let base_mesh = load_scene(&l.scene, if single { names[0].as_deref() } else { None })?;
+    let meshes = if single {
+        Vec::new()
+    } else {
+        names
+            .iter()
+            .map(|h| load_scene(&l.scene, h.as_deref()))
+            .collect::<Result<Vec<_>, _>>()?
+    };
     let t0 = std::time::Instant::now();
-    let mesh = load_scene(&l.scene, l.hypothesis.as_deref())?;
-    let (light, mut meta) = l.light()?;
+    let (light, meta) = l.light()?;
     let sky_s = t0.elapsed().as_secs_f64();
-    let scene = BakeScene::new(
-        &mesh,
-        AtlasOptions {
-            texels_per_m: l.texels_per_m,
-            ..AtlasOptions::default()
-        },
-    )?;
-    let setup_s = t0.elapsed().as_secs_f64() - sky_s;
+    let atlas = AtlasOptions {
+        texels_per_m: l.texels_per_m,
+        ..AtlasOptions::default()
+    };
     let options = l.options();
-    let maps = bake(&scene, &light, &options)?;
-    let bake_s = t0.elapsed().as_secs_f64() - sky_s - setup_s;
+    let t = std::time::Instant::now();
+    let base = BakeScene::new(&base_mesh, atlas)?;
+    let setup_s = t.elapsed().as_secs_f64();
+    let t = std::time::Instant::now();
+    let base_maps = bake(&base, &light, &options)?;
+    let bake_s = t.elapsed().as_secs_f64();
+    let own = |hypothesis: Option<String>| Baked {
+        hypothesis,
+        derived: None,
+        setup_s,
+        bake_s,
+    };
+    if single {
+        let done = own(names[0].clone());
+        return write_bake(
+            &args.output,
+            l,
+            &base_mesh,
+            &base,
+            &base_maps,
+            &meta,
+            sky_s,
+            &done,
+        );
+    }
+    eprintln!(
+        "present state (the base): {} texels baked in {bake_s:.2} s (setup {setup_s:.2} s)",
+        base.texels.texels.len()
+    );
+    for (h, mesh) in names.iter().zip(&meshes) {
+        let dir = args.output.join(h.as_deref().unwrap_or("scene"));
+        if mesh.triangles.len() == base_mesh.triangles.len() && Addition::new(&base, mesh).is_ok() {
+            // The present state itself: the base's bake.
+            let done = own(h.clone());
+            write_bake(&dir, l, mesh, &base, &base_maps, &meta, sky_s, &done)?;
+            continue;
+        }
+        let t = std::time::Instant::now();
+        let hb = bake_hypothesis(
+            &base,
+            &base_maps,
+            mesh,
+            &light,
+            &options,
+            BakeControl::default(),
+        )?;
+        let done = Baked {
+            hypothesis: h.clone(),
+            derived: Some(hb.full_bake_reason.clone()),
+            setup_s: 0.0,
+            bake_s: t.elapsed().as_secs_f64(),
+        };
+        if let Some(why) = &hb.full_bake_reason {
+            eprintln!("{}: baked in full: {why}", h.as_deref().unwrap_or("scene"));
+        }
+        write_bake(&dir, l, mesh, &hb.scene, &hb.maps, &meta, sky_s, &done)?;
+    }
+    Ok(())
+}
+
+/// How one bake of `velum bake` was made.
+struct Baked {
+    /// Its hypothesis.
+    hypothesis: Option<String>,
+    /// `None`: a bake of its own; `Some(None)`: derived from the present state's bake;
+    /// `Some(Some(why))`: baked in full because it could not be.
+    derived: Option<Option<String>>,
+    /// Atlas, texels and caster (0 when derived: inside `bake_s`).
+    setup_s: f64,
+    /// The layers.
+    bake_s: f64,
+}
+
+/// Writes one bake's layers, report and `.glb` into `dir`, and its summary line.
+#[allow(clippy::too_many_arguments)]
+fn write_bake(
+    dir: &std::path::Path,
+    l: &LightingArgs,
+    mesh: &crate::scene::Mesh,
+    scene: &BakeScene,
+    maps: &crate::bake::Lightmaps,
+    meta: &Metadata,
+    sky_s: f64,
+    done: &Baked,
+) -> Result<()> {
+    let options = l.options();
+    let (setup_s, bake_s) = (done.setup_s, done.bake_s);
+    let mut meta = meta.clone();
     meta.text("scene", l.scene.clone())
         .text(
             "hypothesis",
-            l.hypothesis
+            done.hypothesis
                 .clone()
                 .unwrap_or_else(|| "present-state".into()),
         )
@@ -162,50 +271,51 @@ pub fn run_bake(args: &BakeArgs) -> Result<()> {
         .iter()
         .filter(|p| p.role == Role::Receiver)
         .count();
+    let t = &maps.timings;
+    let texels = scene.texels.texels.len();
     let report = json!({
-        "scene": l.scene, "hypothesis": l.hypothesis, "triangles": mesh.triangles.len(), "receiver_parts": receivers,
-        "atlas_width": maps.width, "atlas_height": maps.height, "charts": scene.atlas.charts.len(), "texels": scene.texels.texels.len(),
+        "scene": l.scene, "hypothesis": done.hypothesis, "triangles": mesh.triangles.len(), "receiver_parts": receivers,
+        "atlas_width": maps.width, "atlas_height": maps.height, "charts": scene.atlas.charts.len(), "texels": texels,
         "bounce_iterations": maps.bounce_iterations, "sky_s": sky_s, "setup_s": setup_s, "bake_s": bake_s,
-        "sun_layer_s": maps.timings.sun_s, "sky_layer_s": maps.timings.sky_s, "bounce_iteration_s": maps.timings.bounce_s,
-        "sky_texels_traced": maps.timings.sky_texels_traced, "bounce_texels_traced": maps.timings.bounce_texels_traced,
+        "sun_layer_s": t.sun_s, "sky_layer_s": t.sky_s, "bounce_iteration_s": t.bounce_s,
+        "sky_texels_traced": t.sky_texels_traced, "bounce_texels_traced": t.bounce_texels_traced,
+        "derived_from_present_state": matches!(done.derived, Some(None)),
+        "full_bake_reason": done.derived.clone().flatten(),
+        "sun_texels_reused": t.sun_texels_reused, "sun_texels_recomputed": texels - t.sun_texels_reused,
+        "sky_texels_reused": t.sky_texels_reused, "sky_texels_recomputed": t.sky_texels_traced - t.sky_texels_reused,
     });
-    write_lightmaps(&args.output, &maps, &meta, &report)?;
-    let name = match &l.hypothesis {
+    write_lightmaps(dir, maps, &meta, &report)?;
+    let name = match &done.hypothesis {
         Some(h) => format!("{} ({h})", l.scene),
         None => l.scene.clone(),
     };
-    write_scene_glb(
-        &args.output,
-        &lightmap_mesh(&mesh, &scene.atlas),
-        &maps,
-        &meta,
-        &name,
-    )?;
-    let bounce_s: Vec<String> = maps
-        .timings
-        .bounce_s
-        .iter()
-        .map(|s| format!("{s:.2}"))
-        .collect();
+    write_scene_glb(dir, &lightmap_mesh(mesh, &scene.atlas), maps, &meta, &name)?;
+    let bounce_s: Vec<String> = t.bounce_s.iter().map(|s| format!("{s:.2}")).collect();
+    let derived = match &done.derived {
+        Some(None) => format!(
+            "; derived from the present state: sun reused at {} of {texels} texels, sky at {} of {} traced",
+            t.sun_texels_reused, t.sky_texels_reused, t.sky_texels_traced
+        ),
+        _ => String::new(),
+    };
     eprintln!(
-        "{} triangles, {} charts, {} texels in {}×{}: sun {} + sky {} + {} bounce(s) in {:.2} s (sun layer {:.2} s, sky layer {:.2} s over {} traced texels, bounce [{}] s over {:?}; setup {:.2} s, sky model {:.2} s) → {}",
+        "{} triangles, {} charts, {texels} texels in {}×{}: sun {} + sky {} + {} bounce(s) in {:.2} s (sun layer {:.2} s, sky layer {:.2} s over {} traced texels, bounce [{}] s over {:?}; setup {:.2} s, sky model {:.2} s{derived}) → {}",
         mesh.triangles.len(),
         scene.atlas.charts.len(),
-        scene.texels.texels.len(),
         maps.width,
         maps.height,
         options.sun_samples,
         options.sky_samples,
         maps.bounce_iterations,
         bake_s,
-        maps.timings.sun_s,
-        maps.timings.sky_s,
-        maps.timings.sky_texels_traced,
+        t.sun_s,
+        t.sky_s,
+        t.sky_texels_traced,
         bounce_s.join(", "),
-        maps.timings.bounce_texels_traced,
+        t.bounce_texels_traced,
         setup_s,
         sky_s,
-        args.output.display()
+        dir.display()
     );
     Ok(())
 }

@@ -1,7 +1,9 @@
 //! `velum shade-study SCENE --date D [--from 08:00 --to 20:00 --step 30m] [--region cavea]`:
 //! for each time step and every hypothesis of a theatre preset, the fraction of a region's
 //! texels in direct sun and its mean illuminance (sun + sky), as CSV. Uses the baker's texel
-//! setup and irradiance functions. The PNG chart (fraction in sun vs local time, one line per
+//! setup and irradiance functions; with several hypotheses, the present state is traced once
+//! per step and each hypothesis derived from it re-traces only the texels its added parts can
+//! shade ([`crate::bake::incremental`]: same figures as tracing them all). The PNG chart (fraction in sun vs local time, one line per
 //! hypothesis) goes to `--png`, or beside the `-o` CSV.
 
 use std::path::PathBuf;
@@ -12,11 +14,12 @@ use rayon::prelude::*;
 
 use super::bake::LightingArgs;
 use crate::bake::irradiance::{sky_irradiance, sun_irradiance, sun_visible_fraction};
-use crate::bake::{AtlasOptions, BakeScene};
+use crate::bake::{Addition, AtlasOptions, BakeScene, SkyLight};
 use crate::color::luminance;
 use crate::io::atomic::write_bytes_atomically;
 use crate::io::ldr::write_png_rgb8;
 use crate::io::line_chart::{LineChart, Series, render};
+use crate::scene::Mesh;
 use crate::scene::preset::{load_scene, theatre_preset};
 
 /// `velum shade-study`.
@@ -119,6 +122,60 @@ fn step_minutes(s: &str) -> Result<u32> {
     }
 }
 
+/// A hypothesis's scene: its own, or derived from the present state's (with, per base texel,
+/// whether a sky ray can meet an added part).
+enum Study {
+    Full(BakeScene),
+    Derived(Addition, Vec<bool>),
+}
+
+impl Study {
+    fn scene(&self) -> &BakeScene {
+        match self {
+            Study::Full(s) => s,
+            Study::Derived(a, _) => &a.scene,
+        }
+    }
+}
+
+/// The texels of `scene` (of `mesh`) on the parts named in `wanted`.
+fn region_of(mesh: &Mesh, scene: &BakeScene, wanted: &[String]) -> Vec<usize> {
+    (0..scene.texels.texels.len())
+        .filter(|&k| {
+            let v = mesh.triangles[scene.texels.texels[k].triangle as usize][0] as usize;
+            wanted.contains(&mesh.parts[mesh.vertex_part[v] as usize].name)
+        })
+        .collect()
+}
+
+/// Texel `k` of `scene` under `light`: in direct sun (at least half the disc visible), and its
+/// illuminance (sun + sky), lux.
+fn texel_row(scene: &BakeScene, k: usize, light: &SkyLight, l: &LightingArgs) -> (bool, f32) {
+    let x = &scene.texels.texels[k];
+    let c = scene.caster.as_ref();
+    let lit = x.normal.dot(light.sun.direction) > 0.0
+        && light.sun.direction.y > 0.0
+        && sun_visible_fraction(c, x.origin, &light.sun, l.sun_samples.max(1), 1, k as u64) >= 0.5;
+    let e = luminance(sun_irradiance(
+        c,
+        x.origin,
+        x.normal,
+        &light.sun,
+        l.sun_samples,
+        1,
+        k as u64,
+    )) + luminance(sky_irradiance(
+        c,
+        x.origin,
+        x.normal,
+        &light.panorama,
+        l.sky_samples,
+        1,
+        k as u64,
+    ));
+    (lit, e)
+}
+
 /// Runs `velum shade-study`.
 pub fn run(args: &ShadeArgs) -> Result<()> {
     let l = &args.lighting;
@@ -140,22 +197,44 @@ pub fn run(args: &ShadeArgs) -> Result<()> {
     } else {
         vec![args.region.clone()]
     };
+    let atlas = AtlasOptions {
+        texels_per_m: l.texels_per_m,
+        ..AtlasOptions::default()
+    };
+    // Several hypotheses: each is derived from the present state where it is that plus parts,
+    // and re-traces only the texels its parts can shade (`bake::incremental`).
+    let base = if hypotheses.len() > 1 {
+        let mesh = load_scene(&l.scene, None)?;
+        let scene = BakeScene::new(&mesh, atlas)?;
+        let region = region_of(&mesh, &scene, &wanted);
+        Some((scene, region))
+    } else {
+        None
+    };
     let mut studies = Vec::new();
     for h in &hypotheses {
         let mesh = load_scene(&l.scene, h.as_deref())?;
-        let scene = BakeScene::new(
-            &mesh,
-            AtlasOptions {
-                texels_per_m: l.texels_per_m,
-                ..AtlasOptions::default()
-            },
-        )?;
-        let region: Vec<usize> = (0..scene.texels.texels.len())
-            .filter(|&k| {
-                let v = mesh.triangles[scene.texels.texels[k].triangle as usize][0] as usize;
-                wanted.contains(&mesh.parts[mesh.vertex_part[v] as usize].name)
-            })
-            .collect();
+        let name = h.clone().unwrap_or_else(|| "scene".into());
+        let mut scene = match base.as_ref().map(|b| Addition::new(&b.0, &mesh)) {
+            Some(Ok(a)) => Study::Derived(a, Vec::new()),
+            Some(Err(why)) => {
+                eprintln!("shade-study: {name}: {why}; tracing every texel");
+                Study::Full(BakeScene::new(&mesh, atlas)?)
+            }
+            None => Study::Full(BakeScene::new(&mesh, atlas)?),
+        };
+        let region = region_of(&mesh, scene.scene(), &wanted);
+        if let Study::Derived(a, sky_changes) = &mut scene {
+            // The sky rays do not depend on the hour: which can meet the parts is known once.
+            let changes: Vec<bool> = region
+                .par_iter()
+                .map(|&k| a.sky_may_change(k, l.sky_samples, 1))
+                .collect();
+            *sky_changes = vec![true; a.scene.texels.texels.len()];
+            for (&k, c) in region.iter().zip(changes) {
+                sky_changes[k] = c;
+            }
+        }
         if region.is_empty() {
             bail!(
                 "region '{}' has no receiver texels in {}",
@@ -163,59 +242,70 @@ pub fn run(args: &ShadeArgs) -> Result<()> {
                 l.scene
             );
         }
-        studies.push((h.clone().unwrap_or_else(|| "scene".into()), scene, region));
+        studies.push((name, scene, region));
     }
     let mut text = String::from("local_time,hypothesis,sun_fraction,mean_E_lux\n");
     let mut chart_rows = Vec::new();
+    let mut traced = vec![0usize; studies.len()];
+    let mut steps = 0usize;
     let mut t = from;
     while t <= to {
         let hhmm = format!("{:02}:{:02}", t / 60, t % 60);
         let mut at = l.clone();
         at.sky.when.time = Some(hhmm.clone());
         let (light, _) = at.light()?;
-        for (index, (name, scene, region)) in studies.iter().enumerate() {
+        // The present state's rows, for the derived hypotheses to reuse.
+        let mut base_rows = Vec::new();
+        if let Some((scene, region)) = &base {
+            base_rows = vec![(false, 0.0f32); scene.texels.texels.len()];
             let rows: Vec<(bool, f32)> = region
                 .par_iter()
-                .map(|&k| {
-                    let x = &scene.texels.texels[k];
-                    let c = scene.caster.as_ref();
-                    let lit = x.normal.dot(light.sun.direction) > 0.0
-                        && light.sun.direction.y > 0.0
-                        && sun_visible_fraction(
-                            c,
-                            x.origin,
-                            &light.sun,
-                            l.sun_samples.max(1),
-                            1,
-                            k as u64,
-                        ) >= 0.5;
-                    let e = luminance(sun_irradiance(
-                        c,
-                        x.origin,
-                        x.normal,
-                        &light.sun,
-                        l.sun_samples,
-                        1,
-                        k as u64,
-                    )) + luminance(sky_irradiance(
-                        c,
-                        x.origin,
-                        x.normal,
-                        &light.panorama,
-                        l.sky_samples,
-                        1,
-                        k as u64,
-                    ));
-                    (lit, e)
+                .map(|&k| texel_row(scene, k, &light, l))
+                .collect();
+            for (&k, r) in region.iter().zip(rows) {
+                base_rows[k] = r;
+            }
+        }
+        for (index, (name, study, region)) in studies.iter().enumerate() {
+            let rows: Vec<(bool, f32, bool)> = region
+                .par_iter()
+                .map(|&k| match study {
+                    Study::Derived(a, sky_changes)
+                        if k < a.base_texels
+                            && !sky_changes[k]
+                            && !a.sun_may_change(k, &light.sun) =>
+                    {
+                        (base_rows[k].0, base_rows[k].1, false)
+                    }
+                    _ => {
+                        let (lit, e) = texel_row(study.scene(), k, &light, l);
+                        (lit, e, true)
+                    }
                 })
                 .collect();
+            traced[index] += rows.iter().filter(|r| r.2).count();
             let n = rows.len() as f64;
             let lit = rows.iter().filter(|r| r.0).count() as f64 / n;
             let mean = rows.iter().map(|r| f64::from(r.1)).sum::<f64>() / n;
             text.push_str(&format!("{hhmm},{name},{lit:.4},{mean:.1}\n"));
             chart_rows.push((t, index, lit));
         }
+        steps += 1;
         t += step;
+    }
+    if let Some((_, region)) = &base {
+        eprintln!(
+            "shade-study: present state traced at {} region texels × {steps} steps",
+            region.len()
+        );
+        for ((name, study, region), traced) in studies.iter().zip(&traced) {
+            if let Study::Derived(..) = study {
+                eprintln!(
+                    "shade-study: {name}: derived from the present state, {traced} of {} region texel-steps re-traced, the rest reused",
+                    region.len() * steps
+                );
+            }
+        }
     }
     match &args.output {
         Some(p) => write_bytes_atomically(p, text.as_bytes())

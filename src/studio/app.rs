@@ -4,13 +4,14 @@
 //! and the tests run the same passes. Repaints only when something changed (lavapipe needs
 //! ~70–100 ms for the theatre); background jobs (DSR, bakes, exports) never block the UI.
 
+use std::sync::Arc;
 use std::time::Instant;
 
 use eframe::{egui, egui_wgpu, wgpu};
 
 use super::camera::{self, Camera, CameraPreset};
 use super::compass::{self, PathPoint};
-use super::jobs::{Baked, Job, bake_layers, progressive_dsr};
+use super::jobs::{Baked, Job, bake_layers, derive_layers, progressive_dsr};
 use super::renderer::{GpuScene, Layer, LightmapLayers, Renderer, Targets};
 use super::session::{
     FALSE_COLOUR_LOG10_LUX, SceneVariant, camera_presets, dsr_options, ev100, frame_inputs,
@@ -18,7 +19,7 @@ use super::session::{
 };
 use super::settings::{Exposure, StudioSettings, format_minutes};
 use super::sky_light::{LiveSky, PREVIEW_WIDTH};
-use crate::bake::{BakeOptions, SkyLight};
+use crate::bake::{BakeOptions, BakeScene, Lightmaps, SkyLight};
 use crate::hdr::tonemap::{Operator, tonemap_to_srgb8};
 use crate::panorama::Panorama;
 use crate::prt::Transfer;
@@ -80,6 +81,14 @@ pub struct StudioApp {
     date_text: String,
     screenshots: std::sync::Arc<std::sync::Mutex<Vec<std::sync::Arc<egui::ColorImage>>>>,
     started: Instant,
+    /// The last full bake of a present state (scene, texel density, scene and layers): a
+    /// hypothesis switched to from it is derived from it (`bake::incremental`).
+    base_bake: Option<(String, f32, Arc<BakeScene>, Lightmaps)>,
+}
+
+/// Whether a variant is the present state (what hypotheses are derived from).
+fn is_present_state(hypothesis: &Option<String>) -> bool {
+    hypothesis.as_deref().is_none_or(|h| h == "present-state")
 }
 
 impl StudioApp {
@@ -95,6 +104,7 @@ impl StudioApp {
             sky: None,
             sky_error: None,
             scenes: Vec::new(),
+            base_bake: None,
             camera: Camera::looking(glam::Vec3::new(60.0, 40.0, 60.0), glam::Vec3::ZERO),
             cameras: Vec::new(),
             renderer: None,
@@ -266,13 +276,27 @@ impl StudioApp {
                 bounces: self.settings.bounces,
                 ..BakeOptions::default()
             };
+            let base = match &self.base_bake {
+                Some((scene, t, base, maps))
+                    if previous.is_none()
+                        && !is_present_state(&s.variant.hypothesis)
+                        && *scene == self.settings.scene
+                        && *t == texels =>
+                {
+                    Some((base.clone(), maps.clone()))
+                }
+                _ => None,
+            };
             let label = if previous.is_some() {
                 "sun re-bake"
+            } else if base.is_some() {
+                "lightmap bake (from the present state)"
             } else {
                 "lightmap bake"
             };
-            s.bake = Some(Job::spawn(label, move |p| {
-                bake_layers(&mesh, &light, texels, &options, previous, p)
+            s.bake = Some(Job::spawn(label, move |p| match base {
+                Some(base) => derive_layers(&mesh, &light, texels, &options, base, p),
+                None => bake_layers(&mesh, &light, texels, &options, previous, p),
             }));
         }
     }
@@ -301,6 +325,14 @@ impl StudioApp {
             {
                 match result {
                     Ok(b) => {
+                        if is_present_state(&s.variant.hypothesis) && b.maps.direct_key != 0 {
+                            self.base_bake = Some((
+                                self.settings.scene.clone(),
+                                self.settings.texels_per_m,
+                                b.scene.clone(),
+                                b.maps.clone(),
+                            ));
+                        }
                         s.variant.set_baked(b);
                         s.upload = true;
                         sun_check = true;

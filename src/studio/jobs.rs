@@ -257,3 +257,47 @@ pub fn bake_layers(
         sun_direction,
     })
 }
+
+/// Bakes the hypothesis `mesh` from `base`, a full bake of its present state under the same
+/// light and options: only the texels its added parts can change are traced again
+/// (`bake::incremental`); a full bake when it cannot be derived (not the base plus parts, or
+/// the light or density changed since).
+pub fn derive_layers(
+    mesh: &Mesh,
+    light: &SkyLight,
+    texels_per_m: f32,
+    options: &BakeOptions,
+    base: (Arc<BakeScene>, Lightmaps),
+    progress: &Progress,
+) -> Result<Baked, String> {
+    let (base, base_maps) = base;
+    let fits = base.atlas.options.texels_per_m == texels_per_m
+        && base_maps.direct_key == crate::bake::direct_key(light, options);
+    progress.set(
+        0.02,
+        "the present state's scene, plus the hypothesis's parts",
+    );
+    let addition = match crate::bake::Addition::new(&base, mesh) {
+        Ok(a) if fits => a,
+        _ => return bake_layers(mesh, light, texels_per_m, options, None, progress),
+    };
+    let cancelled = |e: BakeError| match e {
+        BakeError::Cancelled => "cancelled".to_string(),
+        e => e.to_string(),
+    };
+    let phase = "sun, sky and bounces where the added parts reach";
+    let report = |f: f32| progress.set(0.2 + 0.8 * f, phase);
+    let control = BakeControl {
+        cancel: Some(progress.cancel_flag()),
+        progress: Some(&report),
+    };
+    let maps = addition
+        .derive(&base_maps, light, options, control)
+        .map_err(cancelled)?;
+    progress.set(1.0, "baked (derived from the present state)");
+    Ok(Baked {
+        scene: Arc::new(addition.scene),
+        maps,
+        sun_direction: light.sun.direction,
+    })
+}
