@@ -158,9 +158,35 @@ impl Addition {
         };
         let mut dirs = vec![Vec3::ZERO; samples];
         cosine_directions(t.normal, seed, k as u64, &mut dirs);
-        let mut hit = vec![false; samples];
-        added.occluded_from(t.origin, &dirs, f32::INFINITY, &mut hit);
-        hit.contains(&true)
+        // A few rays at a time: a texel the parts do shade is told by its first hit.
+        let mut hit = [false; 16];
+        dirs.chunks(hit.len()).any(|d| {
+            let h = &mut hit[..d.len()];
+            added.occluded_from(t.origin, d, f32::INFINITY, h);
+            h.contains(&true)
+        })
+    }
+
+    /// Marks in `hit` the open rays `dirs` of base texel `k` (from `origin`) that an added
+    /// part blocks: the base's answers become the hypothesis's.
+    fn block_by_added(&self, k: usize, origin: Vec3, dirs: &[Vec3], hit: &mut [bool]) {
+        let t = &self.scene.texels.texels[k];
+        let Some(added) = &self.added else {
+            return;
+        };
+        if !self
+            .bounds
+            .any(|lo, hi| !below_plane(t.origin, t.normal, lo, hi))
+        {
+            return;
+        }
+        let open: Vec<usize> = (0..dirs.len()).filter(|&i| !hit[i]).collect();
+        let d: Vec<Vec3> = open.iter().map(|&i| dirs[i]).collect();
+        let mut got = vec![false; d.len()];
+        added.occluded_from(origin, &d, f32::INFINITY, &mut got);
+        for (&i, g) in open.iter().zip(got) {
+            hit[i] = g;
+        }
     }
 
     /// The hypothesis baked from `base_maps`, a bake of the base scene under the same `light`
@@ -181,6 +207,8 @@ impl Addition {
             || base_maps.sun.len() != bw * bh
             || base_maps.sky.len() != bw * bh
             || !(base_maps.sky_traced.is_empty() || base_maps.sky_traced.len() == nb)
+            || base_maps.sky_blocked.len()
+                != base_maps.sky_traced.len() * options.sky_samples.div_ceil(64)
         {
             return Err(BakeError::Options(
                 "the base lightmaps are not of this hypothesis's base scene".into(),
@@ -199,11 +227,17 @@ impl Addition {
         let sun_reuse = |k: usize| {
             (k < nb && !self.sun_may_change(k, &light.sun)).then(|| base_maps.sun[base_pixel(k)])
         };
-        let sky_reuse = |k: usize| {
-            (k < nb
-                && base_maps.sky_traced.get(k) == Some(&true)
-                && !self.sky_may_change(k, options.sky_samples, options.seed))
-            .then(|| base_maps.sky[base_pixel(k)])
+        let words = options.sky_samples.div_ceil(64);
+        let sky_reuse = |k: usize, origin: Vec3, dirs: &[Vec3]| {
+            if k >= nb || base_maps.sky_traced.get(k) != Some(&true) {
+                return None;
+            }
+            let bits = &base_maps.sky_blocked[k * words..(k + 1) * words];
+            let mut hit: Vec<bool> = (0..dirs.len())
+                .map(|i| bits[i / 64] >> (i % 64) & 1 == 1)
+                .collect();
+            self.block_by_added(k, origin, dirs, &mut hit);
+            Some(hit)
         };
         bake_reusing(&self.scene, light, options, control, &sun_reuse, &sky_reuse)
     }

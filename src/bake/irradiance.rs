@@ -287,8 +287,14 @@ pub fn sky_irradiance(
     cosine_directions(normal, seed, id, &mut dirs);
     let mut hit = vec![false; samples];
     caster.occluded_from(origin, &dirs, f32::INFINITY, &mut hit);
+    sky_sum(sky, &dirs, &hit)
+}
+
+/// [`sky_irradiance`] from its rays `dirs` (`cosine_directions` of the point) and which of them
+/// are blocked: the same sum, so the same bits for the same answers.
+pub fn sky_sum(sky: &Panorama, dirs: &[Vec3], hit: &[bool]) -> [f32; 3] {
     let mut sum = [0.0f64; 3];
-    for (d, h) in dirs.iter().zip(&hit) {
+    for (d, h) in dirs.iter().zip(hit) {
         if !h {
             let l = sky.sample(*d);
             for c in 0..3 {
@@ -296,5 +302,5 @@ pub fn sky_irradiance(
             }
         }
     }
-    sum.map(|s| (s * std::f64::consts::PI / samples as f64) as f32)
+    sum.map(|s| (s * std::f64::consts::PI / dirs.len().max(1) as f64) as f32)
 }

@@ -289,6 +289,10 @@ pub struct Lightmaps {
     /// [`sparse`]); empty when the sky layer was not baked. A derived bake reuses a texel's sky
     /// only where it was traced ([`incremental`]).
     pub sky_traced: Vec<bool>,
+    /// Per texel, `⌈sky_samples / 64⌉` words: bit `i` set when the texel's sky ray `i` was
+    /// blocked (traced texels only). A derived bake tests only the open rays, and only against
+    /// the added parts.
+    pub sky_blocked: Vec<u64>,
     /// What the sun and sky layers depend on besides the geometry ([`direct_key`]): a derived
     /// bake refuses a base baked under another light or with other samples. 0 after a sun-only
     /// re-bake (its layers are then of two lights).
@@ -309,7 +313,8 @@ pub struct BakeTimings {
     /// Texels whose sun value was taken from the base's bake instead of traced (a hypothesis
     /// derived from its base, [`incremental`]; 0 in a full bake). The rest were recomputed.
     pub sun_texels_reused: usize,
-    /// Of the `sky_texels_traced`, those whose value was taken from the base's bake.
+    /// Of the `sky_texels_traced`, those whose rays were answered from the base's bake (the
+    /// base's blocked rays, the open ones tested against the added parts alone).
     pub sky_texels_reused: usize,
     /// Each bounce iteration.
     pub bounce_s: Vec<f64>,
@@ -596,41 +601,76 @@ fn sun_layer(
     Ok((image, reused.into_inner()))
 }
 
-/// The sky layer (sparsely; traced texels or their reused values): the image, which texels
-/// were traced, and how many of those were reused.
+/// Where a sky pass may answer a texel's rays without casting them through the whole scene:
+/// `Some(blocked)` for texel `k` with rays `dirs` from `origin`, exactly the scene caster's
+/// answers (a hypothesis derived from its base: the base's answers, the open rays tested
+/// against the added parts alone, [`incremental`]); a full bake answers none.
+type SkyReuse<'a> = &'a (dyn Fn(usize, Vec3, &[Vec3]) -> Option<Vec<bool>> + Sync);
+
+/// The sky layer of a bake.
+struct SkyLayer {
+    image: Vec<[f32; 3]>,
+    /// Per texel: traced (else interpolated).
+    traced: Vec<bool>,
+    /// Per texel, `⌈samples / 64⌉` words of blocked-ray bits (traced texels only).
+    blocked: Vec<u64>,
+    /// Texels whose rays `reuse` answered.
+    reused: usize,
+}
+
+/// The sky layer (sparsely): each traced texel's rays answered by `reuse` where it can, else
+/// cast; which rays were blocked is kept ([`Lightmaps::sky_blocked`]).
 fn sky_layer(
     scene: &BakeScene,
     light: &SkyLight,
     options: &BakeOptions,
     tracker: &Tracker,
-    reuse: Reuse,
-) -> Result<(Vec<[f32; 3]>, Vec<bool>, usize), BakeError> {
-    let units = options.sky_samples.max(1) as u64;
-    if options.sky_samples == 0 {
+    reuse: SkyReuse,
+) -> Result<SkyLayer, BakeError> {
+    use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
+    let (samples, n) = (options.sky_samples, scene.texels.texels.len());
+    let units = samples.max(1) as u64;
+    if samples == 0 {
         // No sky term (e.g. a sun-only bake): nothing to trace or dilate.
-        tracker.layer_done(units * scene.texels.texels.len() as u64);
-        let black = vec![[0.0f32; 3]; scene.atlas.width * scene.atlas.height];
-        return Ok((black, Vec::new(), 0));
+        tracker.layer_done(units * n as u64);
+        return Ok(SkyLayer {
+            image: vec![[0.0f32; 3]; scene.atlas.width * scene.atlas.height],
+            traced: Vec::new(),
+            blocked: Vec::new(),
+            reused: 0,
+        });
     }
-    let reused = std::sync::atomic::AtomicUsize::new(0);
-    let (image, traced) = per_texel(
-        scene,
-        options.sky_sparsity,
-        tracker,
-        units,
-        or_reused(reuse, &reused, |t, k| {
-            irradiance::sky_irradiance(
-                scene.caster.as_ref(),
-                t.origin,
-                t.normal,
-                &light.panorama,
-                options.sky_samples,
-                options.seed,
-                k,
-            )
-        }),
-    )?;
-    Ok((image, traced, reused.into_inner()))
+    let words = samples.div_ceil(64);
+    let blocked: Vec<AtomicU64> = (0..n * words).map(|_| AtomicU64::new(0)).collect();
+    let reused = AtomicUsize::new(0);
+    let (image, traced) = per_texel(scene, options.sky_sparsity, tracker, units, |t, k| {
+        let k = k as usize;
+        let mut dirs = vec![Vec3::ZERO; samples];
+        crate::prt::sampling::cosine_directions(t.normal, options.seed, k as u64, &mut dirs);
+        let hit = match reuse(k, t.origin, &dirs) {
+            Some(hit) => {
+                reused.fetch_add(1, Ordering::Relaxed);
+                hit
+            }
+            None => {
+                let mut hit = vec![false; samples];
+                scene
+                    .caster
+                    .occluded_from(t.origin, &dirs, f32::INFINITY, &mut hit);
+                hit
+            }
+        };
+        for (i, _) in hit.iter().enumerate().filter(|(_, h)| **h) {
+            blocked[k * words + i / 64].fetch_or(1 << (i % 64), Ordering::Relaxed);
+        }
+        irradiance::sky_sum(&light.panorama, &dirs, &hit)
+    })?;
+    Ok(SkyLayer {
+        image,
+        traced,
+        blocked: blocked.into_iter().map(AtomicU64::into_inner).collect(),
+        reused: reused.into_inner(),
+    })
 }
 
 /// A fingerprint of what the sun and sky layers depend on besides the geometry: the light
@@ -759,7 +799,7 @@ pub fn bake_with(
     options: &BakeOptions,
     control: BakeControl,
 ) -> Result<Lightmaps, BakeError> {
-    bake_reusing(scene, light, options, control, &|_| None, &|_| None)
+    bake_reusing(scene, light, options, control, &|_| None, &|_, _, _| None)
 }
 
 /// [`bake_with`], taking the texels' sun and sky values from `sun_reuse` and `sky_reuse`
@@ -770,7 +810,7 @@ fn bake_reusing(
     options: &BakeOptions,
     control: BakeControl,
     sun_reuse: Reuse,
-    sky_reuse: Reuse,
+    sky_reuse: SkyReuse,
 ) -> Result<Lightmaps, BakeError> {
     check(options)?;
     let (layout, bounce_texels) = bounce_layout_of(scene, options)?;
@@ -779,7 +819,12 @@ fn bake_reusing(
     let (sun, sun_reused) = sun_layer(scene, light, options, &tracker, sun_reuse)?;
     let sun_s = start.elapsed().as_secs_f64();
     let start = Instant::now();
-    let (sky, sky_traced, sky_reused) = sky_layer(scene, light, options, &tracker, sky_reuse)?;
+    let SkyLayer {
+        image: sky,
+        traced: sky_traced,
+        blocked: sky_blocked,
+        reused: sky_reused,
+    } = sky_layer(scene, light, options, &tracker, sky_reuse)?;
     let sky_s = start.elapsed().as_secs_f64();
     let direct: Vec<[f32; 3]> = sun
         .iter()
@@ -812,6 +857,7 @@ fn bake_reusing(
             bounce_texels_traced: runs.iter().map(|r| r.1).collect(),
         },
         sky_traced,
+        sky_blocked,
         direct_key: direct_key(light, options),
     })
 }
