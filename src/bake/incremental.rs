@@ -9,13 +9,18 @@
 //! position; the caster is rebuilt over all triangles (cheap), and a second one over the added
 //! triangles alone answers the sky test. [`Addition::sun_may_change`] is the sun's test (the
 //! cone of the solar disc's directions from the texel against boxes around the added
-//! triangles), [`Addition::sky_may_change`] the sky's (are the boxes above the texel's horizon,
-//! and does any of its actual sky rays meet an added triangle). [`Addition::derive`] bakes the
-//! hypothesis taking every texel those tests clear from the base's layers — the sky only where
-//! the base traced it, so the sparse pass makes the same decisions — and traces the rest; the
-//! bounce layer (global) is gathered again. The result equals a full bake on the same layout
-//! bit for bit (`tests/bake_incremental.rs`). [`bake_hypothesis`] falls back to a full bake,
-//! and says why, when the mesh is not its base plus parts.
+//! triangles). [`Addition::derive`] bakes the hypothesis: a texel's sun value is the base's
+//! where that test clears it, else traced; a texel's sky rays are the base's answers (which
+//! rays were blocked, [`super::Lightmaps::sky_blocked`]) with only the open ones tested, and
+//! only against the added parts — none when the parts lie below its horizon — wherever the base
+//! traced it; the others (new texels, texels the sparse pass now traces) are cast in full. A
+//! blocked ray stays blocked and an open one is blocked exactly when an added triangle lies on
+//! it, so the answers, the sums, the sparse pass's decisions and the gathered bounce layer
+//! (global, always gathered again) equal a full bake's on the same layout bit for bit
+//! (`tests/bake_incremental.rs`). [`Addition::sky_may_change`] tells, per texel, whether any of
+//! its sky rays can meet an added part (for callers without a base bake's rays, e.g.
+//! `velum shade-study`). [`bake_hypothesis`] falls back to a full bake, and says why, when the
+//! mesh is not its base plus parts or the base bake does not fit.
 //! Knows meshes, rays and layers; nothing of presets, the CLI or the studio.
 
 use glam::Vec3;
@@ -190,8 +195,9 @@ impl Addition {
     }
 
     /// The hypothesis baked from `base_maps`, a bake of the base scene under the same `light`
-    /// and sun and sky options: every texel the added parts cannot change keeps its base sun and
-    /// sky values, the others are traced, the bounce layer is gathered again.
+    /// and sun and sky options: a base texel keeps its sun value where no disc ray can meet the
+    /// added parts, and its sky rays' answers (the open ones tested against the added parts);
+    /// the rest is traced, the bounce layer gathered again.
     /// [`BakeError::Options`] when `base_maps` is not such a bake.
     pub fn derive(
         &self,
