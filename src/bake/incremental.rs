@@ -174,7 +174,7 @@ impl Addition {
 
     /// Marks in `hit` the open rays `dirs` of base texel `k` (from `origin`) that an added
     /// part blocks: the base's answers become the hypothesis's.
-    fn block_by_added(&self, k: usize, origin: Vec3, dirs: &[Vec3], hit: &mut [bool]) {
+    pub fn block_by_added(&self, k: usize, origin: Vec3, dirs: &[Vec3], hit: &mut [bool]) {
         let t = &self.scene.texels.texels[k];
         let Some(added) = &self.added else {
             return;

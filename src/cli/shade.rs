@@ -1,9 +1,11 @@
 //! `velum shade-study SCENE --date D [--from 08:00 --to 20:00 --step 30m] [--region cavea]`:
 //! for each time step and every hypothesis of a theatre preset, the fraction of a region's
 //! texels in direct sun and its mean illuminance (sun + sky), as CSV. Uses the baker's texel
-//! setup and irradiance functions; with several hypotheses, the present state is traced once
-//! per step and each hypothesis derived from it re-traces only the texels its added parts can
-//! shade ([`crate::bake::incremental`]: same figures as tracing them all). The PNG chart (fraction in sun vs local time, one line per
+//! setup and irradiance functions. The sky rays (which are blocked) are cast once, not at every
+//! step; with several hypotheses, the present state's sun is traced once per step and each
+//! hypothesis derived from it re-traces the sun only at the texels its added parts can shade,
+//! and its sky rays only where open, against its parts alone ([`crate::bake::incremental`]):
+//! the same figures as tracing everything. The PNG chart (fraction in sun vs local time, one line per
 //! hypothesis) goes to `--png`, or beside the `-o` CSV.
 
 use std::path::PathBuf;
@@ -13,14 +15,16 @@ use clap::Args;
 use rayon::prelude::*;
 
 use super::bake::LightingArgs;
-use crate::bake::irradiance::{sky_irradiance, sun_irradiance, sun_visible_fraction};
+use crate::bake::irradiance::{sky_sum, sun_irradiance, sun_visible_fraction};
 use crate::bake::{Addition, AtlasOptions, BakeScene, SkyLight};
 use crate::color::luminance;
 use crate::io::atomic::write_bytes_atomically;
 use crate::io::ldr::write_png_rgb8;
 use crate::io::line_chart::{LineChart, Series, render};
+use crate::prt::sampling::cosine_directions;
 use crate::scene::Mesh;
 use crate::scene::preset::{load_scene, theatre_preset};
+use glam::Vec3;
 
 /// `velum shade-study`.
 #[derive(Debug, Args)]
@@ -122,18 +126,17 @@ fn step_minutes(s: &str) -> Result<u32> {
     }
 }
 
-/// A hypothesis's scene: its own, or derived from the present state's (with, per base texel,
-/// whether a sky ray can meet an added part).
+/// A hypothesis's scene: its own, or derived from the present state's.
 enum Study {
     Full(BakeScene),
-    Derived(Addition, Vec<bool>),
+    Derived(Addition),
 }
 
 impl Study {
     fn scene(&self) -> &BakeScene {
         match self {
             Study::Full(s) => s,
-            Study::Derived(a, _) => &a.scene,
+            Study::Derived(a) => &a.scene,
         }
     }
 }
@@ -149,8 +152,8 @@ fn region_of(mesh: &Mesh, scene: &BakeScene, wanted: &[String]) -> Vec<usize> {
 }
 
 /// Texel `k` of `scene` under `light`: in direct sun (at least half the disc visible), and its
-/// illuminance (sun + sky), lux.
-fn texel_row(scene: &BakeScene, k: usize, light: &SkyLight, l: &LightingArgs) -> (bool, f32) {
+/// sun illuminance, lux.
+fn sun_row(scene: &BakeScene, k: usize, light: &SkyLight, l: &LightingArgs) -> (bool, f32) {
     let x = &scene.texels.texels[k];
     let c = scene.caster.as_ref();
     let lit = x.normal.dot(light.sun.direction) > 0.0
@@ -164,16 +167,32 @@ fn texel_row(scene: &BakeScene, k: usize, light: &SkyLight, l: &LightingArgs) ->
         l.sun_samples,
         1,
         k as u64,
-    )) + luminance(sky_irradiance(
-        c,
-        x.origin,
-        x.normal,
-        &light.panorama,
-        l.sky_samples,
-        1,
-        k as u64,
     ));
     (lit, e)
+}
+
+/// The sky rays of texel `k` (as `sky_irradiance` casts them, seed 1).
+fn sky_rays(scene: &BakeScene, k: usize, samples: usize) -> Vec<Vec3> {
+    let mut dirs = vec![Vec3::ZERO; samples];
+    cosine_directions(scene.texels.texels[k].normal, 1, k as u64, &mut dirs);
+    dirs
+}
+
+/// Which sky rays of each `region` texel are blocked: they do not depend on the hour, so they
+/// are cast once, not at every step.
+fn sky_blocked(scene: &BakeScene, region: &[usize], samples: usize) -> Vec<Vec<bool>> {
+    region
+        .par_iter()
+        .map(|&k| {
+            let mut hit = vec![false; samples];
+            let o = scene.texels.texels[k].origin;
+            let dirs = sky_rays(scene, k, samples);
+            scene
+                .caster
+                .occluded_from(o, &dirs, f32::INFINITY, &mut hit);
+            hit
+        })
+        .collect()
 }
 
 /// Runs `velum shade-study`.
@@ -202,12 +221,20 @@ pub fn run(args: &ShadeArgs) -> Result<()> {
         ..AtlasOptions::default()
     };
     // Several hypotheses: each is derived from the present state where it is that plus parts,
-    // and re-traces only the texels its parts can shade (`bake::incremental`).
+    // and re-traces only what its parts can shade (`bake::incremental`). The sky rays do not
+    // depend on the hour: which are blocked is found once per hypothesis (for a derived one,
+    // the present state's answers with the open rays tested against its parts alone).
+    let samples = l.sky_samples;
     let base = if hypotheses.len() > 1 {
         let mesh = load_scene(&l.scene, None)?;
         let scene = BakeScene::new(&mesh, atlas)?;
         let region = region_of(&mesh, &scene, &wanted);
-        Some((scene, region))
+        let blocked = sky_blocked(&scene, &region, samples);
+        let mut slot = vec![u32::MAX; scene.texels.texels.len()];
+        for (i, &k) in region.iter().enumerate() {
+            slot[k] = i as u32;
+        }
+        Some((scene, region, blocked, slot))
     } else {
         None
     };
@@ -215,26 +242,15 @@ pub fn run(args: &ShadeArgs) -> Result<()> {
     for h in &hypotheses {
         let mesh = load_scene(&l.scene, h.as_deref())?;
         let name = h.clone().unwrap_or_else(|| "scene".into());
-        let mut scene = match base.as_ref().map(|b| Addition::new(&b.0, &mesh)) {
-            Some(Ok(a)) => Study::Derived(a, Vec::new()),
+        let study = match base.as_ref().map(|b| Addition::new(&b.0, &mesh)) {
+            Some(Ok(a)) => Study::Derived(a),
             Some(Err(why)) => {
                 eprintln!("shade-study: {name}: {why}; tracing every texel");
                 Study::Full(BakeScene::new(&mesh, atlas)?)
             }
             None => Study::Full(BakeScene::new(&mesh, atlas)?),
         };
-        let region = region_of(&mesh, scene.scene(), &wanted);
-        if let Study::Derived(a, sky_changes) = &mut scene {
-            // The sky rays do not depend on the hour: which can meet the parts is known once.
-            let changes: Vec<bool> = region
-                .par_iter()
-                .map(|&k| a.sky_may_change(k, l.sky_samples, 1))
-                .collect();
-            *sky_changes = vec![true; a.scene.texels.texels.len()];
-            for (&k, c) in region.iter().zip(changes) {
-                sky_changes[k] = c;
-            }
-        }
+        let region = region_of(&mesh, study.scene(), &wanted);
         if region.is_empty() {
             bail!(
                 "region '{}' has no receiver texels in {}",
@@ -242,7 +258,23 @@ pub fn run(args: &ShadeArgs) -> Result<()> {
                 l.scene
             );
         }
-        studies.push((name, scene, region));
+        let blocked = match (&study, &base) {
+            (Study::Derived(a), Some((_, _, base_blocked, slot))) => region
+                .par_iter()
+                .map(|&k| {
+                    let s = slot.get(k).copied().unwrap_or(u32::MAX);
+                    if s == u32::MAX {
+                        return sky_blocked(&a.scene, &[k], samples).remove(0);
+                    }
+                    let mut hit = base_blocked[s as usize].clone();
+                    let o = a.scene.texels.texels[k].origin;
+                    a.block_by_added(k, o, &sky_rays(&a.scene, k, samples), &mut hit);
+                    hit
+                })
+                .collect(),
+            _ => sky_blocked(study.scene(), &region, samples),
+        };
+        studies.push((name, study, region, blocked));
     }
     let mut text = String::from("local_time,hypothesis,sun_fraction,mean_E_lux\n");
     let mut chart_rows = Vec::new();
@@ -254,33 +286,31 @@ pub fn run(args: &ShadeArgs) -> Result<()> {
         let mut at = l.clone();
         at.sky.when.time = Some(hhmm.clone());
         let (light, _) = at.light()?;
-        // The present state's rows, for the derived hypotheses to reuse.
-        let mut base_rows = Vec::new();
-        if let Some((scene, region)) = &base {
-            base_rows = vec![(false, 0.0f32); scene.texels.texels.len()];
-            let rows: Vec<(bool, f32)> = region
+        // The present state's sun, for the derived hypotheses to reuse.
+        let base_sun: Vec<(bool, f32)> = match &base {
+            Some((scene, region, _, _)) => region
                 .par_iter()
-                .map(|&k| texel_row(scene, k, &light, l))
-                .collect();
-            for (&k, r) in region.iter().zip(rows) {
-                base_rows[k] = r;
-            }
-        }
-        for (index, (name, study, region)) in studies.iter().enumerate() {
+                .map(|&k| sun_row(scene, k, &light, l))
+                .collect(),
+            None => Vec::new(),
+        };
+        for (index, (name, study, region, blocked)) in studies.iter().enumerate() {
             let rows: Vec<(bool, f32, bool)> = region
                 .par_iter()
-                .map(|&k| match study {
-                    Study::Derived(a, sky_changes)
-                        if k < a.base_texels
-                            && !sky_changes[k]
-                            && !a.sun_may_change(k, &light.sun) =>
-                    {
-                        (base_rows[k].0, base_rows[k].1, false)
-                    }
-                    _ => {
-                        let (lit, e) = texel_row(study.scene(), k, &light, l);
-                        (lit, e, true)
-                    }
+                .zip(blocked)
+                .map(|(&k, hit)| {
+                    let scene = study.scene();
+                    let ((lit, e_sun), fresh) = match (study, &base) {
+                        (Study::Derived(a), Some((_, _, _, slot)))
+                            if slot.get(k).is_some_and(|s| *s != u32::MAX)
+                                && !a.sun_may_change(k, &light.sun) =>
+                        {
+                            (base_sun[slot[k] as usize], false)
+                        }
+                        _ => (sun_row(scene, k, &light, l), true),
+                    };
+                    let sky = sky_sum(&light.panorama, &sky_rays(scene, k, samples), hit);
+                    (lit, e_sun + luminance(sky), fresh)
                 })
                 .collect();
             traced[index] += rows.iter().filter(|r| r.2).count();
@@ -293,15 +323,15 @@ pub fn run(args: &ShadeArgs) -> Result<()> {
         steps += 1;
         t += step;
     }
-    if let Some((_, region)) = &base {
+    if let Some((_, region, _, _)) = &base {
         eprintln!(
-            "shade-study: present state traced at {} region texels × {steps} steps",
+            "shade-study: present state: sun traced at {} region texels × {steps} steps; sky rays cast once per hypothesis",
             region.len()
         );
-        for ((name, study, region), traced) in studies.iter().zip(&traced) {
+        for ((name, study, region, _), traced) in studies.iter().zip(&traced) {
             if let Study::Derived(..) = study {
                 eprintln!(
-                    "shade-study: {name}: derived from the present state, {traced} of {} region texel-steps re-traced, the rest reused",
+                    "shade-study: {name}: derived from the present state; sun re-traced at {traced} of {} region texel-steps, the rest reused",
                     region.len() * steps
                 );
             }
