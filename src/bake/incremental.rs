@@ -347,9 +347,11 @@ fn below_plane(o: Vec3, n: Vec3, lo: Vec3, hi: Vec3) -> bool {
 /// up to [`BoxTree::LEAF`] triangles a leaf): tight bounds for long, thin parts such as a
 /// velum's sections, where one box would cover the whole cavea.
 struct BoxTree {
-    /// (lo, hi, children); children `None` for a leaf.
-    nodes: Vec<(Vec3, Vec3, Option<(u32, u32)>)>,
+    nodes: Vec<BoxNode>,
 }
+
+/// A box of the tree: lo, hi, and its two children (`None` for a leaf).
+type BoxNode = (Vec3, Vec3, Option<(u32, u32)>);
 
 impl BoxTree {
     const LEAF: usize = 4;
