@@ -1,7 +1,11 @@
 //! `velum shade-study SCENE --date D [--from 08:00 --to 20:00 --step 30m] [--region cavea]`:
 //! for each time step and every hypothesis of a theatre preset, the fraction of a region's
 //! texels in direct sun and its mean illuminance (sun + sky), as CSV. Uses the baker's texel
-//! setup and irradiance functions. The PNG chart (fraction in sun vs local time, one line per
+//! setup and irradiance functions. The sky rays (which are blocked) are cast once, not at every
+//! step; with several hypotheses, the present state's sun is traced once per step and each
+//! hypothesis derived from it re-traces the sun only at the texels its added parts can shade,
+//! and its sky rays only where open, against its parts alone ([`crate::bake::incremental`]):
+//! the same figures as tracing everything. The PNG chart (fraction in sun vs local time, one line per
 //! hypothesis) goes to `--png`, or beside the `-o` CSV.
 
 use std::path::PathBuf;
@@ -11,13 +15,16 @@ use clap::Args;
 use rayon::prelude::*;
 
 use super::bake::LightingArgs;
-use crate::bake::irradiance::{sky_irradiance, sun_irradiance, sun_visible_fraction};
-use crate::bake::{AtlasOptions, BakeScene};
+use crate::bake::irradiance::{sky_sum, sun_irradiance, sun_visible_fraction};
+use crate::bake::{Addition, AtlasOptions, BakeScene, SkyLight};
 use crate::color::luminance;
 use crate::io::atomic::write_bytes_atomically;
 use crate::io::ldr::write_png_rgb8;
 use crate::io::line_chart::{LineChart, Series, render};
+use crate::prt::sampling::cosine_directions;
+use crate::scene::Mesh;
 use crate::scene::preset::{load_scene, theatre_preset};
+use glam::Vec3;
 
 /// `velum shade-study`.
 #[derive(Debug, Args)]
@@ -119,6 +126,75 @@ fn step_minutes(s: &str) -> Result<u32> {
     }
 }
 
+/// A hypothesis's scene: its own, or derived from the present state's.
+enum Study {
+    Full(BakeScene),
+    Derived(Addition),
+}
+
+impl Study {
+    fn scene(&self) -> &BakeScene {
+        match self {
+            Study::Full(s) => s,
+            Study::Derived(a) => &a.scene,
+        }
+    }
+}
+
+/// The texels of `scene` (of `mesh`) on the parts named in `wanted`.
+fn region_of(mesh: &Mesh, scene: &BakeScene, wanted: &[String]) -> Vec<usize> {
+    (0..scene.texels.texels.len())
+        .filter(|&k| {
+            let v = mesh.triangles[scene.texels.texels[k].triangle as usize][0] as usize;
+            wanted.contains(&mesh.parts[mesh.vertex_part[v] as usize].name)
+        })
+        .collect()
+}
+
+/// Texel `k` of `scene` under `light`: in direct sun (at least half the disc visible), and its
+/// sun illuminance, lux.
+fn sun_row(scene: &BakeScene, k: usize, light: &SkyLight, l: &LightingArgs) -> (bool, f32) {
+    let x = &scene.texels.texels[k];
+    let c = scene.caster.as_ref();
+    let lit = x.normal.dot(light.sun.direction) > 0.0
+        && light.sun.direction.y > 0.0
+        && sun_visible_fraction(c, x.origin, &light.sun, l.sun_samples.max(1), 1, k as u64) >= 0.5;
+    let e = luminance(sun_irradiance(
+        c,
+        x.origin,
+        x.normal,
+        &light.sun,
+        l.sun_samples,
+        1,
+        k as u64,
+    ));
+    (lit, e)
+}
+
+/// The sky rays of texel `k` (as `sky_irradiance` casts them, seed 1).
+fn sky_rays(scene: &BakeScene, k: usize, samples: usize) -> Vec<Vec3> {
+    let mut dirs = vec![Vec3::ZERO; samples];
+    cosine_directions(scene.texels.texels[k].normal, 1, k as u64, &mut dirs);
+    dirs
+}
+
+/// Which sky rays of each `region` texel are blocked: they do not depend on the hour, so they
+/// are cast once, not at every step.
+fn sky_blocked(scene: &BakeScene, region: &[usize], samples: usize) -> Vec<Vec<bool>> {
+    region
+        .par_iter()
+        .map(|&k| {
+            let mut hit = vec![false; samples];
+            let o = scene.texels.texels[k].origin;
+            let dirs = sky_rays(scene, k, samples);
+            scene
+                .caster
+                .occluded_from(o, &dirs, f32::INFINITY, &mut hit);
+            hit
+        })
+        .collect()
+}
+
 /// Runs `velum shade-study`.
 pub fn run(args: &ShadeArgs) -> Result<()> {
     let l = &args.lighting;
@@ -140,22 +216,41 @@ pub fn run(args: &ShadeArgs) -> Result<()> {
     } else {
         vec![args.region.clone()]
     };
+    let atlas = AtlasOptions {
+        texels_per_m: l.texels_per_m,
+        ..AtlasOptions::default()
+    };
+    // Several hypotheses: each is derived from the present state where it is that plus parts,
+    // and re-traces only what its parts can shade (`bake::incremental`). The sky rays do not
+    // depend on the hour: which are blocked is found once per hypothesis (for a derived one,
+    // the present state's answers with the open rays tested against its parts alone).
+    let samples = l.sky_samples;
+    let base = if hypotheses.len() > 1 {
+        let mesh = load_scene(&l.scene, None)?;
+        let scene = BakeScene::new(&mesh, atlas)?;
+        let region = region_of(&mesh, &scene, &wanted);
+        let blocked = sky_blocked(&scene, &region, samples);
+        let mut slot = vec![u32::MAX; scene.texels.texels.len()];
+        for (i, &k) in region.iter().enumerate() {
+            slot[k] = i as u32;
+        }
+        Some((scene, region, blocked, slot))
+    } else {
+        None
+    };
     let mut studies = Vec::new();
     for h in &hypotheses {
         let mesh = load_scene(&l.scene, h.as_deref())?;
-        let scene = BakeScene::new(
-            &mesh,
-            AtlasOptions {
-                texels_per_m: l.texels_per_m,
-                ..AtlasOptions::default()
-            },
-        )?;
-        let region: Vec<usize> = (0..scene.texels.texels.len())
-            .filter(|&k| {
-                let v = mesh.triangles[scene.texels.texels[k].triangle as usize][0] as usize;
-                wanted.contains(&mesh.parts[mesh.vertex_part[v] as usize].name)
-            })
-            .collect();
+        let name = h.clone().unwrap_or_else(|| "scene".into());
+        let study = match base.as_ref().map(|b| Addition::new(&b.0, &mesh)) {
+            Some(Ok(a)) => Study::Derived(a),
+            Some(Err(why)) => {
+                eprintln!("shade-study: {name}: {why}; tracing every texel");
+                Study::Full(BakeScene::new(&mesh, atlas)?)
+            }
+            None => Study::Full(BakeScene::new(&mesh, atlas)?),
+        };
+        let region = region_of(&mesh, study.scene(), &wanted);
         if region.is_empty() {
             bail!(
                 "region '{}' has no receiver texels in {}",
@@ -163,59 +258,84 @@ pub fn run(args: &ShadeArgs) -> Result<()> {
                 l.scene
             );
         }
-        studies.push((h.clone().unwrap_or_else(|| "scene".into()), scene, region));
+        let blocked = match (&study, &base) {
+            (Study::Derived(a), Some((_, _, base_blocked, slot))) => region
+                .par_iter()
+                .map(|&k| {
+                    let s = slot.get(k).copied().unwrap_or(u32::MAX);
+                    if s == u32::MAX {
+                        return sky_blocked(&a.scene, &[k], samples).remove(0);
+                    }
+                    let mut hit = base_blocked[s as usize].clone();
+                    let o = a.scene.texels.texels[k].origin;
+                    a.block_by_added(k, o, &sky_rays(&a.scene, k, samples), &mut hit);
+                    hit
+                })
+                .collect(),
+            _ => sky_blocked(study.scene(), &region, samples),
+        };
+        studies.push((name, study, region, blocked));
     }
     let mut text = String::from("local_time,hypothesis,sun_fraction,mean_E_lux\n");
     let mut chart_rows = Vec::new();
+    let mut traced = vec![0usize; studies.len()];
+    let mut steps = 0usize;
     let mut t = from;
     while t <= to {
         let hhmm = format!("{:02}:{:02}", t / 60, t % 60);
         let mut at = l.clone();
         at.sky.when.time = Some(hhmm.clone());
         let (light, _) = at.light()?;
-        for (index, (name, scene, region)) in studies.iter().enumerate() {
-            let rows: Vec<(bool, f32)> = region
+        // The present state's sun, for the derived hypotheses to reuse.
+        let base_sun: Vec<(bool, f32)> = match &base {
+            Some((scene, region, _, _)) => region
                 .par_iter()
-                .map(|&k| {
-                    let x = &scene.texels.texels[k];
-                    let c = scene.caster.as_ref();
-                    let lit = x.normal.dot(light.sun.direction) > 0.0
-                        && light.sun.direction.y > 0.0
-                        && sun_visible_fraction(
-                            c,
-                            x.origin,
-                            &light.sun,
-                            l.sun_samples.max(1),
-                            1,
-                            k as u64,
-                        ) >= 0.5;
-                    let e = luminance(sun_irradiance(
-                        c,
-                        x.origin,
-                        x.normal,
-                        &light.sun,
-                        l.sun_samples,
-                        1,
-                        k as u64,
-                    )) + luminance(sky_irradiance(
-                        c,
-                        x.origin,
-                        x.normal,
-                        &light.panorama,
-                        l.sky_samples,
-                        1,
-                        k as u64,
-                    ));
-                    (lit, e)
+                .map(|&k| sun_row(scene, k, &light, l))
+                .collect(),
+            None => Vec::new(),
+        };
+        for (index, (name, study, region, blocked)) in studies.iter().enumerate() {
+            let rows: Vec<(bool, f32, bool)> = region
+                .par_iter()
+                .zip(blocked)
+                .map(|(&k, hit)| {
+                    let scene = study.scene();
+                    let ((lit, e_sun), fresh) = match (study, &base) {
+                        (Study::Derived(a), Some((_, _, _, slot)))
+                            if slot.get(k).is_some_and(|s| *s != u32::MAX)
+                                && !a.sun_may_change(k, &light.sun) =>
+                        {
+                            (base_sun[slot[k] as usize], false)
+                        }
+                        _ => (sun_row(scene, k, &light, l), true),
+                    };
+                    let sky = sky_sum(&light.panorama, &sky_rays(scene, k, samples), hit);
+                    (lit, e_sun + luminance(sky), fresh)
                 })
                 .collect();
+            traced[index] += rows.iter().filter(|r| r.2).count();
             let n = rows.len() as f64;
             let lit = rows.iter().filter(|r| r.0).count() as f64 / n;
             let mean = rows.iter().map(|r| f64::from(r.1)).sum::<f64>() / n;
             text.push_str(&format!("{hhmm},{name},{lit:.4},{mean:.1}\n"));
             chart_rows.push((t, index, lit));
         }
+        steps += 1;
         t += step;
+    }
+    if let Some((_, region, _, _)) = &base {
+        eprintln!(
+            "shade-study: present state: sun traced at {} region texels × {steps} steps; sky rays cast once per hypothesis",
+            region.len()
+        );
+        for ((name, study, region, _), traced) in studies.iter().zip(&traced) {
+            if let Study::Derived(..) = study {
+                eprintln!(
+                    "shade-study: {name}: derived from the present state; sun re-traced at {traced} of {} region texel-steps, the rest reused",
+                    region.len() * steps
+                );
+            }
+        }
     }
     match &args.output {
         Some(p) => write_bytes_atomically(p, text.as_bytes())
