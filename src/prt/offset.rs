@@ -80,7 +80,7 @@ pub fn t_junction_normal_sums(
     reach: f32,
 ) -> Vec<Vec3> {
     let mut sums = vec![Vec3::ZERO; count];
-    if triangles.is_empty() || !(reach > 0.0) {
+    if triangles.is_empty() || reach.is_nan() || reach <= 0.0 {
         return sums;
     }
     // One representative position per welded id.
