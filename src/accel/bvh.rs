@@ -33,6 +33,32 @@ pub(super) struct Node4 {
     pub(super) child: [u32; 4],
 }
 
+impl Node4 {
+    /// Child `lane`'s box relative to the ray origin `o`, as `[x0, x1, y0, y1, z0, z1]` (what
+    /// the packet kernels' slab tests take).
+    #[inline(always)]
+    pub(super) fn child_box_from(&self, lane: usize, o: Vec3) -> [f32; 6] {
+        [
+            self.min[0][lane] - o.x,
+            self.max[0][lane] - o.x,
+            self.min[1][lane] - o.y,
+            self.max[1][lane] - o.y,
+            self.min[2][lane] - o.z,
+            self.max[2][lane] - o.z,
+        ]
+    }
+}
+
+/// Squared distance from the origin to a box given relative to it as `[x0, x1, y0, y1, z0, z1]`
+/// (0 inside): the packet kernels' nearest-child-first key.
+#[inline(always)]
+pub(super) fn box_distance_sq(b: &[f32; 6]) -> f32 {
+    let gx = b[0].max(-b[1]).max(0.0);
+    let gy = b[2].max(-b[3]).max(0.0);
+    let gz = b[4].max(-b[5]).max(0.0);
+    gx * gx + gy * gy + gz * gz
+}
+
 /// How the rays of one origin go through the tree.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Traversal {

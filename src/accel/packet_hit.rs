@@ -10,7 +10,7 @@
 
 use glam::Vec3;
 
-use super::bvh::{Bvh, EMPTY, LEAF, ROBUST};
+use super::bvh::{Bvh, EMPTY, LEAF, ROBUST, box_distance_sq};
 use super::packet::{Packet, Row, WIDTH, sort_desc};
 use super::{Hit, Triangle};
 
@@ -84,18 +84,13 @@ fn closest_packet_body<L: HitLanes>(
             if code == EMPTY {
                 continue;
             }
-            let (x0, x1) = (nd.min[0][lane] - o.x, nd.max[0][lane] - o.x);
-            let (y0, y1) = (nd.min[1][lane] - o.y, nd.max[1][lane] - o.y);
-            let (z0, z1) = (nd.min[2][lane] - o.z, nd.max[2][lane] - o.z);
+            let b = nd.child_box_from(lane, o);
             // SAFETY: as for `load`.
-            let hit = unsafe { lanes.slab(&[x0, x1, y0, y1, z0, z1], &best.t) } & m;
+            let hit = unsafe { lanes.slab(&b, &best.t) } & m;
             if hit == 0 {
                 continue;
             }
-            let gx = x0.max(-x1).max(0.0);
-            let gy = y0.max(-y1).max(0.0);
-            let gz = z0.max(-z1).max(0.0);
-            kids[count] = (gx * gx + gy * gy + gz * gz, code, hit);
+            kids[count] = (box_distance_sq(&b), code, hit);
             count += 1;
         }
         // Leaves first, nearest first; inner nodes pushed farthest first (nearest popped next).

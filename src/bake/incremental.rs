@@ -155,9 +155,7 @@ impl Addition {
             return true;
         }
         let t = &self.scene.texels.texels[k];
-        let above = self
-            .bounds
-            .any(|lo, hi| !below_plane(t.origin, t.normal, lo, hi));
+        let above = self.parts_above(k);
         let Some(added) = self.added.as_ref().filter(|_| above && samples > 0) else {
             return false;
         };
@@ -172,17 +170,21 @@ impl Addition {
         })
     }
 
+    /// Whether some added part rises above the horizon of texel `k` (its tangent plane): only
+    /// then can one of its sky rays meet it.
+    fn parts_above(&self, k: usize) -> bool {
+        let t = &self.scene.texels.texels[k];
+        self.bounds
+            .any(|lo, hi| !below_plane(t.origin, t.normal, lo, hi))
+    }
+
     /// Marks in `hit` the open rays `dirs` of base texel `k` (from `origin`) that an added
     /// part blocks: the base's answers become the hypothesis's.
     pub fn block_by_added(&self, k: usize, origin: Vec3, dirs: &[Vec3], hit: &mut [bool]) {
-        let t = &self.scene.texels.texels[k];
         let Some(added) = &self.added else {
             return;
         };
-        if !self
-            .bounds
-            .any(|lo, hi| !below_plane(t.origin, t.normal, lo, hi))
-        {
+        if !self.parts_above(k) {
             return;
         }
         let open: Vec<usize> = (0..dirs.len()).filter(|&i| !hit[i]).collect();
