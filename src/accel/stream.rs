@@ -109,7 +109,6 @@ fn stream_body<L: Lanes>(
     } else {
         (1u64 << packets_n) - 1
     };
-    let cull = HalfSpace::of(&dirs[..count]);
     let mut stack: Vec<Entry> = Vec::with_capacity(48);
     stack.push(Entry {
         node: 0,
@@ -137,9 +136,6 @@ fn stream_body<L: Lanes>(
                 continue;
             }
             let b = nd.child_box_from(lane, o);
-            if cull.excludes(&b) {
-                continue;
-            }
             let slot = &mut kid_mask[n_kids];
             let inside = b[0] <= 0.0 && b[1] >= 0.0 && b[2] <= 0.0 && b[3] >= 0.0;
             let any = if inside && b[4] <= 0.0 && b[5] >= 0.0 {
@@ -181,11 +177,7 @@ fn stream_body<L: Lanes>(
                     if !filter.exclude.is_empty() && filter.exclude.contains(&bvh.ids[k]) {
                         continue;
                     }
-                    let tri = &bvh.tris[k];
-                    if cull.excludes_triangle(tri, o) {
-                        continue;
-                    }
-                    let frame = TriangleFrame::new(tri, o);
+                    let frame = TriangleFrame::new(&bvh.tris[k], o);
                     for p in bits(reach) {
                         let lanes = kid_mask[slot][p] & active[p];
                         if lanes == 0 {
@@ -225,98 +217,5 @@ fn stream_body<L: Lanes>(
                 *o = true;
             }
         }
-    }
-}
-
-/// A half-space `a · x ≥ 0` (through the shared origin) that holds every direction of a
-/// stream, when there is one: a vertex's hemisphere of samples, a texel's cone of sun rays.
-/// A box wholly on the far side of its plane cannot meet any of the rays, so it is skipped
-/// without a slab test for each packet. The skip changes no answer: every point `o + t·d` of
-/// such a ray with `t > 0` has `a · (x − o) = t (a · d) ≥ 0`, and the box's support in `a`
-/// is below `−margin`, a margin well above the rounding of the support and of Möller–Trumbore.
-struct HalfSpace {
-    /// Unit axis, or zero when the directions fit no half-space found (then nothing is skipped).
-    axis: Vec3,
-}
-
-impl HalfSpace {
-    /// The normalised mean direction, kept only if every direction lies on its side.
-    fn of(dirs: &[Vec3]) -> HalfSpace {
-        let sum: Vec3 = dirs.iter().copied().sum();
-        let axis = sum.normalize_or_zero();
-        // TEMP(measure): switch the cull off for before/after timing in one binary.
-        static OFF: std::sync::LazyLock<bool> =
-            std::sync::LazyLock::new(|| std::env::var_os("VELUM_NO_HALFSPACE").is_some());
-        let fits = !*OFF && axis != Vec3::ZERO && dirs.iter().all(|d| axis.dot(*d) >= 0.0);
-        HalfSpace {
-            axis: if fits { axis } else { Vec3::ZERO },
-        }
-    }
-
-    /// Whether the box (relative to the origin, `[x0, x1, y0, y1, z0, z1]`) lies wholly
-    /// behind the plane.
-    #[inline(always)]
-    fn excludes(&self, b: &[f32; 6]) -> bool {
-        let a = self.axis;
-        let support = (a.x * b[0]).max(a.x * b[1])
-            + (a.y * b[2]).max(a.y * b[3])
-            + (a.z * b[4]).max(a.z * b[5]);
-        // The box's own size sets the rounding scale (origin-relative coordinates).
-        let scale =
-            b[0].abs().max(b[1].abs()) + b[2].abs().max(b[3].abs()) + b[4].abs().max(b[5].abs());
-        support < -1e-4 * scale
-    }
-
-    /// Whether the triangle lies wholly behind the plane (the same test on its three corners).
-    #[inline(always)]
-    fn excludes_triangle(&self, tri: &super::Triangle, o: Vec3) -> bool {
-        let a = self.axis;
-        let s = tri.v0 - o;
-        let h0 = a.dot(s);
-        let support = h0.max(h0 + a.dot(tri.e1)).max(h0 + a.dot(tri.e2));
-        let scale = s.abs().max_element() + tri.e1.abs().max_element() + tri.e2.abs().max_element();
-        support < -1e-4 * scale
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn a_hemisphere_of_rays_skips_boxes_behind_its_plane_only() {
-        let dirs = [
-            Vec3::Y,
-            Vec3::new(0.6, 0.8, 0.0),
-            Vec3::new(-0.6, 0.8, 0.0),
-            Vec3::new(0.0, 0.8, 0.6),
-            Vec3::new(0.0, 0.8, -0.6),
-        ];
-        let h = HalfSpace::of(&dirs);
-        assert!((h.axis - Vec3::Y).length() < 1e-6);
-        // Wholly below the plane through the origin: skipped.
-        assert!(h.excludes(&[-1.0, 1.0, -3.0, -2.0, -1.0, 1.0]));
-        // Touching or crossing it, or holding the origin: kept.
-        assert!(!h.excludes(&[-1.0, 1.0, -3.0, 0.0, -1.0, 1.0]));
-        assert!(!h.excludes(&[-1.0, 1.0, -1.0, 1.0, -1.0, 1.0]));
-        assert!(!h.excludes(&[5.0, 6.0, 1.0, 2.0, 5.0, 6.0]));
-        // Just below, within the rounding margin: kept.
-        assert!(!h.excludes(&[-1.0, 1.0, -3.0, -1e-6, -1.0, 1.0]));
-        assert!(h.excludes(&[-1.0, 1.0, -3.0, -1e-2, -1.0, 1.0]));
-    }
-
-    #[test]
-    fn rays_on_both_sides_of_every_plane_skip_nothing() {
-        let dirs = [
-            Vec3::X,
-            -Vec3::X,
-            Vec3::Y,
-            -Vec3::Y,
-            Vec3::Z,
-            -Vec3::Z * 0.5,
-        ];
-        let h = HalfSpace::of(&dirs);
-        assert_eq!(h.axis, Vec3::ZERO);
-        assert!(!h.excludes(&[-1.0, 1.0, -3.0, -2.0, -1.0, 1.0]));
     }
 }
