@@ -103,7 +103,8 @@ fn bvh_grid_and_brute_force_agree_ray_for_ray() {
 fn ray_streams_agree_with_brute_force_across_passes_and_partial_packets() {
     // A vertex's whole ray set in one traversal (the default occlusion path): 600 rays are one
     // full 512-ray pass plus a second of 88 (11 packets), and 13 rays end in a partial packet.
-    // AVX2 and portable streams, one-packet-at-a-time and single rays, against brute force.
+    // AVX-512, AVX2 and portable streams, one-packet-at-a-time and single rays, against brute
+    // force.
     let mesh = stepped_tiers(&TierOptions {
         tiers: 5,
         segments: 32,
@@ -112,7 +113,12 @@ fn ray_streams_agree_with_brute_force_across_passes_and_partial_packets() {
     .unwrap();
     let tris = triangles_of(&mesh.positions, &mesh.triangles).unwrap();
     let kernels = [
-        ("stream avx2", Bvh::build(tris.clone()).unwrap()),
+        // 16-ray AVX-512 packets where the CPU has them, else 8-ray AVX2.
+        ("stream default", Bvh::build(tris.clone()).unwrap()),
+        (
+            "stream avx2",
+            Bvh::build(tris.clone()).unwrap().with_avx512(false),
+        ),
         (
             "stream portable",
             Bvh::build(tris.clone()).unwrap().with_simd(false),

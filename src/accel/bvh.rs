@@ -78,6 +78,8 @@ pub struct Bvh {
     traversal: Traversal,
     /// The CPU has AVX2 (8-wide packet kernel).
     pub(super) avx2: bool,
+    /// Whether occlusion streams use the 16-ray AVX-512 kernel ([`super::stream16`]).
+    pub(super) avx512: bool,
     pub(super) nodes: Vec<Node4>,
     pub(super) tris: Vec<Triangle>,
     pub(super) ids: Vec<u32>,
@@ -260,6 +262,7 @@ impl Bvh {
         let mut bvh = Bvh {
             traversal: Traversal::Stream,
             avx2: has_avx2(),
+            avx512: has_avx512(),
             nodes: Vec::new(),
             tris,
             ids: idx,
@@ -355,7 +358,26 @@ impl Bvh {
     /// ones (`false`), for testing both.
     pub fn with_simd(mut self, simd: bool) -> Bvh {
         self.avx2 = simd && has_avx2();
+        self.avx512 = simd && has_avx512();
         self
+    }
+
+    /// Uses the 16-ray AVX-512 occlusion stream where the CPU has it (`true`, the default) or
+    /// the 8-ray AVX2 one (`false`), for comparison.
+    pub fn with_avx512(mut self, on: bool) -> Bvh {
+        self.avx512 = on && self.avx2 && has_avx512();
+        self
+    }
+
+    /// Which occlusion-stream kernel runs on this CPU: `"avx512-16"`, `"avx2-8"` or `"portable-8"`.
+    pub fn stream_kernel(&self) -> &'static str {
+        if self.avx512 {
+            "avx512-16"
+        } else if self.avx2 {
+            "avx2-8"
+        } else {
+            "portable-8"
+        }
     }
 
     /// Number of 4-wide nodes.
@@ -422,6 +444,17 @@ impl Bvh {
                 }
             }
         }
+        false
+    }
+}
+
+fn has_avx512() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        has_avx2() && super::stream16::available()
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
         false
     }
 }
@@ -544,6 +577,7 @@ impl RayCaster for Bvh {
         match self.traversal {
             Traversal::Single => "bvh4-single",
             Traversal::Packets => "bvh4-packets",
+            Traversal::Stream if self.avx512 => "bvh4-stream16",
             Traversal::Stream => "bvh4-stream",
         }
     }

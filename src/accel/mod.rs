@@ -1,6 +1,6 @@
 //! Ray casting over a triangle soup: one trait ([`RayCaster`]), two structures — a wide BVH
 //! (binned SAH, 4-wide nodes with slab tests over the 4 children at once, occlusion with early
-//! exit, the rays of one vertex as one stream of 8-ray packets for occlusion and as 8-ray packets
+//! exit, the rays of one vertex as one stream of 8-ray packets (16-ray with AVX-512) for occlusion and as 8-ray packets
 //! for closest hits; the default) and the paper's uniform grid
 //! (Amanatides–Woo traversal; kept for comparison). Both run the same Möller–Trumbore test
 //! ([`triangle`]) on the same precomputed triangles, so they agree on visibility ray for ray.
@@ -11,6 +11,8 @@ pub mod grid;
 pub mod packet;
 pub mod packet_hit;
 pub mod stream;
+#[cfg(target_arch = "x86_64")]
+pub mod stream16;
 pub mod triangle;
 
 pub use bvh::{Bvh, Traversal};

@@ -209,11 +209,11 @@ pub(super) fn finite_recip(x: f32) -> f32 {
 /// on the origin only (`s = o − v0`, `q = s × e1`, `e2 · q`), computed once for every ray from
 /// that origin.
 pub(super) struct TriangleFrame {
-    e1: Vec3,
-    e2: Vec3,
-    s: Vec3,
-    q: Vec3,
-    tq: f32,
+    pub(super) e1: Vec3,
+    pub(super) e2: Vec3,
+    pub(super) s: Vec3,
+    pub(super) q: Vec3,
+    pub(super) tq: f32,
 }
 
 impl TriangleFrame {

@@ -9,7 +9,8 @@
 //! Because the rays share the origin, the nearest-box-first order of [`super::packet`] (point
 //! to box distance from the origin) is the same for every packet, so each packet visits exactly
 //! the nodes and triangles it would visit alone, and the answers are those of the packet, single
-//! ray and grid kernels bit for bit (the same tests, see [`super::packet`]). What the stream
+//! ray and grid kernels bit for bit (the same tests, see [`super::packet`]). On CPUs with
+//! AVX-512 the same traversal runs with 16-ray packets instead ([`super::stream16`]). What the stream
 //! saves is the per-node work that a packet traversal repeats for every packet: the node fetch,
 //! the box-to-origin shift, the child ordering and the stack traffic.
 
@@ -44,6 +45,14 @@ pub(super) fn occluded_stream(
     filter: &RayFilter,
     out: &mut [bool],
 ) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if bvh.avx512 {
+            // SAFETY: `bvh.avx512` is set only when the running CPU reports AVX-512F.
+            unsafe { super::stream16::occluded_stream16(bvh, o, dirs, t_max, filter, out) };
+            return;
+        }
+    }
     for (d, r) in dirs.chunks(MAX_RAYS).zip(out.chunks_mut(MAX_RAYS)) {
         #[cfg(target_arch = "x86_64")]
         {

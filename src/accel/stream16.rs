@@ -1,0 +1,344 @@
+//! The ray stream of [`super::stream`] in **16-ray packets** with AVX-512, for CPUs that have it
+//! (chosen at run time): 32 packets of 16 carry a vertex's 512 rays, so a node's slab tests and
+//! a leaf's Möller–Trumbore tests issue half the instructions of the 8-ray AVX2 stream, and the
+//! per-packet bookkeeping (lane masks, stack entries) halves with them. The tests are the same
+//! IEEE operations in the same order (no fused multiply–add), so the answers equal the 8-ray,
+//! single-ray and grid kernels' bit for bit; only the packet width differs.
+
+use std::arch::x86_64::*;
+
+use glam::Vec3;
+
+use super::RayFilter;
+use super::bvh::{Bvh, EMPTY, LEAF, ROBUST, box_distance_sq};
+use super::packet::{TriangleFrame, finite_recip, sort_desc};
+
+/// Rays per packet.
+const WIDTH: usize = 16;
+/// Packets per pass.
+const PACKETS: usize = 32;
+/// Rays per pass.
+const MAX_RAYS: usize = WIDTH * PACKETS;
+
+type Row = [f32; WIDTH];
+
+/// The rays of one packet as structure of arrays.
+#[derive(Clone, Copy)]
+struct Packet {
+    dx: Row,
+    dy: Row,
+    dz: Row,
+    ix: Row,
+    iy: Row,
+    iz: Row,
+}
+
+impl Packet {
+    const EMPTY: Packet = Packet {
+        dx: [1.0; WIDTH],
+        dy: [0.0; WIDTH],
+        dz: [0.0; WIDTH],
+        ix: [1.0; WIDTH],
+        iy: [f32::MAX; WIDTH],
+        iz: [f32::MAX; WIDTH],
+    };
+
+    /// Up to [`WIDTH`] directions; unused lanes repeat ray 0 (finite, never active).
+    fn new(dirs: &[Vec3]) -> Packet {
+        let n = dirs.len().min(WIDTH);
+        let mut p = Packet::EMPTY;
+        for r in 0..WIDTH {
+            let d = dirs[if r < n { r } else { 0 }];
+            p.dx[r] = d.x;
+            p.dy[r] = d.y;
+            p.dz[r] = d.z;
+            p.ix[r] = finite_recip(d.x);
+            p.iy[r] = finite_recip(d.y);
+            p.iz[r] = finite_recip(d.z);
+        }
+        p
+    }
+}
+
+/// A node still to visit and, per packet, the lanes whose rays cross its box.
+#[derive(Clone, Copy)]
+struct Entry {
+    node: u32,
+    /// Bit p set: packet p has lanes in `mask[p]`.
+    present: u32,
+    mask: [u16; PACKETS],
+}
+
+/// Whether this CPU runs the 16-ray stream.
+pub(super) fn available() -> bool {
+    std::arch::is_x86_feature_detected!("avx512f")
+}
+
+/// Occlusion of `dirs` from `o` (any count): sets `out[k]` for each occluded ray.
+///
+/// # Safety
+/// The CPU must support AVX-512F ([`available`]).
+#[target_feature(enable = "avx512f")]
+pub(super) unsafe fn occluded_stream16(
+    bvh: &Bvh,
+    o: Vec3,
+    dirs: &[Vec3],
+    t_max: f32,
+    filter: &RayFilter,
+    out: &mut [bool],
+) {
+    for (d, r) in dirs.chunks(MAX_RAYS).zip(out.chunks_mut(MAX_RAYS)) {
+        // SAFETY: this function's own precondition.
+        unsafe { stream_body(bvh, o, d, t_max, filter, r) };
+    }
+}
+
+/// Iterates the set bits of a packet mask.
+#[inline(always)]
+fn bits(mut m: u32) -> impl Iterator<Item = usize> {
+    std::iter::from_fn(move || {
+        if m == 0 {
+            return None;
+        }
+        let p = m.trailing_zeros() as usize;
+        m &= m - 1;
+        Some(p)
+    })
+}
+
+/// The 16 rays in vector registers.
+struct Lanes {
+    dx: __m512,
+    dy: __m512,
+    dz: __m512,
+    ix: __m512,
+    iy: __m512,
+    iz: __m512,
+}
+
+impl Lanes {
+    /// # Safety
+    /// AVX-512F.
+    #[inline(always)]
+    unsafe fn load(p: &Packet) -> Lanes {
+        // SAFETY: the caller guarantees AVX-512F; each row holds 16 f32.
+        unsafe {
+            Lanes {
+                dx: _mm512_loadu_ps(p.dx.as_ptr()),
+                dy: _mm512_loadu_ps(p.dy.as_ptr()),
+                dz: _mm512_loadu_ps(p.dz.as_ptr()),
+                ix: _mm512_loadu_ps(p.ix.as_ptr()),
+                iy: _mm512_loadu_ps(p.iy.as_ptr()),
+                iz: _mm512_loadu_ps(p.iz.as_ptr()),
+            }
+        }
+    }
+
+    /// The slab test of [`super::packet`] (box relative to the origin, far distance widened
+    /// by [`ROBUST`]), 16 lanes.
+    ///
+    /// # Safety
+    /// AVX-512F.
+    #[inline(always)]
+    unsafe fn slab(&self, b: &[f32; 6], t_max: f32) -> u16 {
+        // SAFETY: the caller guarantees AVX-512F. No NaN arises (finite inverses and boxes).
+        unsafe {
+            let s = _mm512_set1_ps;
+            let (mul, min, max) = (_mm512_mul_ps, _mm512_min_ps, _mm512_max_ps);
+            let tx0 = mul(s(b[0]), self.ix);
+            let tx1 = mul(s(b[1]), self.ix);
+            let ty0 = mul(s(b[2]), self.iy);
+            let ty1 = mul(s(b[3]), self.iy);
+            let tz0 = mul(s(b[4]), self.iz);
+            let tz1 = mul(s(b[5]), self.iz);
+            let tn = max(
+                max(min(tx0, tx1), min(ty0, ty1)),
+                max(min(tz0, tz1), _mm512_setzero_ps()),
+            );
+            let tf = min(max(tx0, tx1), min(max(ty0, ty1), max(tz0, tz1)));
+            let tf = min(mul(tf, s(ROBUST)), s(t_max));
+            _mm512_cmp_ps_mask::<_CMP_LE_OQ>(tn, tf)
+        }
+    }
+
+    /// Möller–Trumbore in the operation order of [`super::Triangle::intersect_range`],
+    /// 16 lanes: the rays that hit with `t_min < t < t_max`.
+    ///
+    /// # Safety
+    /// AVX-512F.
+    #[inline(always)]
+    unsafe fn triangle(&self, f: &TriangleFrame, t_min: f32, t_max: f32) -> u16 {
+        let (e1, e2, s, q, tq) = (f.e1, f.e2, f.s, f.q, f.tq);
+        // SAFETY: the caller guarantees AVX-512F.
+        unsafe {
+            let b = _mm512_set1_ps;
+            let (mul, sub, add) = (_mm512_mul_ps, _mm512_sub_ps, _mm512_add_ps);
+            let (dx, dy, dz) = (self.dx, self.dy, self.dz);
+            // p = d × e2
+            let px = sub(mul(dy, b(e2.z)), mul(b(e2.y), dz));
+            let py = sub(mul(dz, b(e2.x)), mul(b(e2.z), dx));
+            let pz = sub(mul(dx, b(e2.y)), mul(b(e2.x), dy));
+            let det = add(add(mul(b(e1.x), px), mul(b(e1.y), py)), mul(b(e1.z), pz));
+            let inv = _mm512_div_ps(b(1.0), det);
+            let u = mul(
+                add(add(mul(b(s.x), px), mul(b(s.y), py)), mul(b(s.z), pz)),
+                inv,
+            );
+            let v = mul(
+                add(add(mul(dx, b(q.x)), mul(dy, b(q.y))), mul(dz, b(q.z))),
+                inv,
+            );
+            let t = mul(b(tq), inv);
+            let zero = _mm512_setzero_ps();
+            let abs = _mm512_abs_ps(det);
+            let ok = _mm512_cmp_ps_mask::<_CMP_NEQ_UQ>(det, zero)
+                & _mm512_cmp_ps_mask::<_CMP_LT_OQ>(abs, b(f32::INFINITY))
+                & _mm512_cmp_ps_mask::<_CMP_GE_OQ>(u, zero)
+                & _mm512_cmp_ps_mask::<_CMP_LE_OQ>(u, b(1.0));
+            let outside = _mm512_cmp_ps_mask::<_CMP_LT_OQ>(v, zero)
+                | _mm512_cmp_ps_mask::<_CMP_GT_OQ>(add(u, v), b(1.0));
+            ok & !outside
+                & _mm512_cmp_ps_mask::<_CMP_GT_OQ>(t, b(t_min))
+                & _mm512_cmp_ps_mask::<_CMP_LT_OQ>(t, b(t_max))
+        }
+    }
+}
+
+/// One pass of up to [`MAX_RAYS`] rays: [`super::stream`]'s traversal with 16-ray packets.
+///
+/// # Safety
+/// AVX-512F.
+#[inline(always)]
+unsafe fn stream_body(
+    bvh: &Bvh,
+    o: Vec3,
+    dirs: &[Vec3],
+    t_max: f32,
+    filter: &RayFilter,
+    out: &mut [bool],
+) {
+    let count = dirs.len().min(MAX_RAYS);
+    if count == 0 {
+        return;
+    }
+    let packets_n = count.div_ceil(WIDTH);
+    let mut packets = [Packet::EMPTY; PACKETS];
+    // Lanes of each packet whose ray is not yet occluded.
+    let mut active = [0u16; PACKETS];
+    for (p, chunk) in dirs[..count].chunks(WIDTH).enumerate() {
+        packets[p] = Packet::new(chunk);
+        active[p] = ((1u32 << chunk.len()) - 1) as u16;
+    }
+    let mut live: u32 = if packets_n == PACKETS {
+        u32::MAX
+    } else {
+        (1u32 << packets_n) - 1
+    };
+    let mut stack: Vec<Entry> = Vec::with_capacity(48);
+    stack.push(Entry {
+        node: 0,
+        present: live,
+        mask: active,
+    });
+    while let Some(mut e) = stack.pop() {
+        // Drop the lanes occluded since the entry was pushed.
+        let mut present = 0u32;
+        for p in bits(e.present & live) {
+            e.mask[p] &= active[p];
+            present |= u32::from(e.mask[p] != 0) << p;
+        }
+        if present == 0 {
+            continue;
+        }
+        let nd = &bvh.nodes[e.node as usize];
+        let mut kids = [(0.0f32, 0u32, 0u32); 4];
+        let mut kid_present = [0u32; 4];
+        let mut kid_mask = [[0u16; PACKETS]; 4];
+        let mut n_kids = 0;
+        for lane in 0..4 {
+            let code = nd.child[lane];
+            if code == EMPTY {
+                continue;
+            }
+            let b = nd.child_box_from(lane, o);
+            let slot = &mut kid_mask[n_kids];
+            let inside = b[0] <= 0.0 && b[1] >= 0.0 && b[2] <= 0.0 && b[3] >= 0.0;
+            let any = if inside && b[4] <= 0.0 && b[5] >= 0.0 {
+                // The origin is inside the box: every ray starts in it.
+                for p in bits(present) {
+                    slot[p] = e.mask[p];
+                }
+                present
+            } else {
+                let mut any = 0u32;
+                for p in bits(present) {
+                    // SAFETY: the caller guarantees AVX-512F.
+                    let hit = unsafe { Lanes::load(&packets[p]).slab(&b, t_max) } & e.mask[p];
+                    slot[p] = hit;
+                    any |= u32::from(hit != 0) << p;
+                }
+                any
+            };
+            if any == 0 {
+                continue;
+            }
+            kid_present[n_kids] = any;
+            kids[n_kids] = (box_distance_sq(&b), code, n_kids as u32);
+            n_kids += 1;
+        }
+        // Push the farthest first so the nearest is popped first; leaves are tested at once.
+        sort_desc(&mut kids[..n_kids]);
+        for &(_, code, slot) in &kids[..n_kids] {
+            let slot = slot as usize;
+            if code & LEAF != 0 {
+                let start = ((code & !LEAF) >> 4) as usize;
+                let end = start + (code & 15) as usize;
+                let mut reach = kid_present[slot] & live;
+                for k in start..end {
+                    if reach == 0 {
+                        break;
+                    }
+                    if !filter.exclude.is_empty() && filter.exclude.contains(&bvh.ids[k]) {
+                        continue;
+                    }
+                    let frame = TriangleFrame::new(&bvh.tris[k], o);
+                    for p in bits(reach) {
+                        let lanes = kid_mask[slot][p] & active[p];
+                        if lanes == 0 {
+                            reach &= !(1u32 << p);
+                            continue;
+                        }
+                        // SAFETY: as above.
+                        let got = unsafe {
+                            Lanes::load(&packets[p]).triangle(&frame, filter.t_min, t_max)
+                        } & lanes;
+                        active[p] &= !got;
+                        if active[p] == 0 {
+                            live &= !(1u32 << p);
+                        }
+                    }
+                }
+                if live == 0 {
+                    break;
+                }
+            } else {
+                stack.push(Entry {
+                    node: code,
+                    present: kid_present[slot],
+                    mask: kid_mask[slot],
+                });
+            }
+        }
+        if live == 0 {
+            break;
+        }
+    }
+    for (p, chunk) in out[..count].chunks_mut(WIDTH).enumerate() {
+        let occluded = !active[p];
+        for (r, o) in chunk.iter_mut().enumerate() {
+            if occluded >> r & 1 != 0 {
+                *o = true;
+            }
+        }
+    }
+}
