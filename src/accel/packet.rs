@@ -20,6 +20,7 @@ pub const WIDTH: usize = 8;
 pub(super) type Row = [f32; WIDTH];
 
 /// The rays of one packet as structure of arrays.
+#[derive(Clone, Copy)]
 pub(super) struct Packet {
     pub(super) dx: Row,
     pub(super) dy: Row,
@@ -30,16 +31,6 @@ pub(super) struct Packet {
 }
 
 impl Packet {
-    /// A packet with no rays (every lane the +x axis), a placeholder.
-    pub(super) const EMPTY: Packet = Packet {
-        dx: [1.0; WIDTH],
-        dy: [0.0; WIDTH],
-        dz: [0.0; WIDTH],
-        ix: [1.0; WIDTH],
-        iy: [f32::MAX; WIDTH],
-        iz: [f32::MAX; WIDTH],
-    };
-
     /// Up to [`WIDTH`] directions; unused lanes repeat ray 0 (finite arithmetic, never active).
     pub(super) fn new(dirs: &[Vec3]) -> Packet {
         let n = dirs.len().min(WIDTH);

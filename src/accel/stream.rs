@@ -14,25 +14,116 @@
 //! saves is the per-node work that a packet traversal repeats for every packet: the node fetch,
 //! the box-to-origin shift, the child ordering and the stack traffic.
 
+use std::ops::{BitAnd, BitAndAssign, Not};
+
 use glam::Vec3;
 
 use super::RayFilter;
 use super::bvh::{Bvh, EMPTY, LEAF, box_distance_sq};
 use super::packet::{Lanes, Packet, Portable, TriangleFrame, WIDTH, sort_desc};
 
-/// Packets per pass: 64 × 8 = 512 rays, one lane mask byte per packet in a stack entry.
+/// Packets per pass with 8-ray packets: 64 × 8 = 512 rays.
 pub const MAX_PACKETS: usize = 64;
 
 /// Rays per pass.
 pub const MAX_RAYS: usize = MAX_PACKETS * WIDTH;
 
+/// The lanes of one packet as bits (`u8` for 8 rays, `u16` for 16).
+pub(super) trait LaneMask:
+    Copy + PartialEq + BitAnd<Output = Self> + BitAndAssign + Not<Output = Self>
+{
+    /// No lane.
+    const ZERO: Self;
+    /// The low bits of `bits`.
+    fn from_u32(bits: u32) -> Self;
+    /// Whether lane `r` is set.
+    fn lane(self, r: usize) -> bool;
+}
+
+impl LaneMask for u8 {
+    const ZERO: u8 = 0;
+    #[inline(always)]
+    fn from_u32(bits: u32) -> u8 {
+        bits as u8
+    }
+    #[inline(always)]
+    fn lane(self, r: usize) -> bool {
+        self >> r & 1 != 0
+    }
+}
+
+impl LaneMask for u16 {
+    const ZERO: u16 = 0;
+    #[inline(always)]
+    fn from_u32(bits: u32) -> u16 {
+        bits as u16
+    }
+    #[inline(always)]
+    fn lane(self, r: usize) -> bool {
+        self >> r & 1 != 0
+    }
+}
+
+/// What the stream needs of a packet kernel: its width, its packet layout and its two tests
+/// (the 8-ray AVX2 and portable kernels of [`super::packet`], the 16-ray AVX-512 one of
+/// [`super::stream16`]).
+pub(super) trait StreamLanes: Sized {
+    /// Rays per packet.
+    const WIDTH: usize;
+    /// One packet's rays in memory.
+    type Rays: Copy;
+    /// One packet's lanes as bits.
+    type Mask: LaneMask;
+    /// Up to `WIDTH` directions as a packet.
+    fn rays(dirs: &[Vec3]) -> Self::Rays;
+    /// # Safety
+    /// The CPU must support the instructions of the implementation.
+    unsafe fn load_rays(p: &Self::Rays) -> Self;
+    /// The rays whose segment `[0, t_max]` crosses the box (relative to the origin).
+    ///
+    /// # Safety
+    /// As for `load_rays`.
+    unsafe fn slab_mask(&self, b: &[f32; 6], t_max: f32) -> Self::Mask;
+    /// The rays that hit the triangle with `t_min < t < t_max`.
+    ///
+    /// # Safety
+    /// As for `load_rays`.
+    unsafe fn triangle_mask(&self, f: &TriangleFrame, t_min: f32, t_max: f32) -> Self::Mask;
+}
+
+/// The 8-ray kernels of [`super::packet`] as stream lanes.
+impl<L: Lanes> StreamLanes for L {
+    const WIDTH: usize = WIDTH;
+    type Rays = Packet;
+    type Mask = u8;
+    #[inline(always)]
+    fn rays(dirs: &[Vec3]) -> Packet {
+        Packet::new(dirs)
+    }
+    #[inline(always)]
+    unsafe fn load_rays(p: &Packet) -> Self {
+        // SAFETY: the caller's guarantee.
+        unsafe { L::load(p) }
+    }
+    #[inline(always)]
+    unsafe fn slab_mask(&self, b: &[f32; 6], t_max: f32) -> u8 {
+        // SAFETY: the caller's guarantee.
+        unsafe { self.slab(b, t_max) as u8 }
+    }
+    #[inline(always)]
+    unsafe fn triangle_mask(&self, f: &TriangleFrame, t_min: f32, t_max: f32) -> u8 {
+        // SAFETY: the caller's guarantee.
+        unsafe { self.triangle(f, t_min, t_max) as u8 }
+    }
+}
+
 /// A node still to visit and, per packet, the lanes whose rays cross its box.
 #[derive(Clone, Copy)]
-struct Entry {
+struct Entry<M, const P: usize> {
     node: u32,
     /// Bit p set: packet p has lanes in `mask[p]`.
     present: u64,
-    mask: [u8; MAX_PACKETS],
+    mask: [M; P],
 }
 
 /// Occlusion of `dirs` from `o` (any count): sets `out[k]` for each occluded ray, leaves the
@@ -62,7 +153,8 @@ pub(super) fn occluded_stream(
                 continue;
             }
         }
-        stream_body::<Portable>(bvh, o, d, t_max, filter, r);
+        // SAFETY: the portable kernel needs no special instructions.
+        unsafe { stream_body::<Portable, MAX_PACKETS>(bvh, o, d, t_max, filter, r) };
     }
 }
 
@@ -76,7 +168,10 @@ fn stream_avx2(
     filter: &RayFilter,
     out: &mut [bool],
 ) {
-    stream_body::<super::packet::avx2::Avx2>(bvh, o, dirs, t_max, filter, out)
+    // SAFETY: this function runs only where AVX2 is enabled.
+    unsafe {
+        stream_body::<super::packet::avx2::Avx2, MAX_PACKETS>(bvh, o, dirs, t_max, filter, out)
+    }
 }
 
 /// Iterates the set bits of a packet mask.
@@ -92,8 +187,12 @@ fn bits(mut m: u64) -> impl Iterator<Item = usize> {
     })
 }
 
+/// One pass of up to `P × L::WIDTH` rays (`P` ≤ 64 packets).
+///
+/// # Safety
+/// The CPU must support the instructions of `L`.
 #[inline(always)]
-fn stream_body<L: Lanes>(
+pub(super) unsafe fn stream_body<L: StreamLanes, const P: usize>(
     bvh: &Bvh,
     o: Vec3,
     dirs: &[Vec3],
@@ -101,24 +200,25 @@ fn stream_body<L: Lanes>(
     filter: &RayFilter,
     out: &mut [bool],
 ) {
-    let count = dirs.len().min(MAX_RAYS);
+    let width = L::WIDTH;
+    let count = dirs.len().min(P * width);
     if count == 0 {
         return;
     }
-    let packets_n = count.div_ceil(WIDTH);
-    let mut packets = [Packet::EMPTY; MAX_PACKETS];
+    let packets_n = count.div_ceil(width);
+    let mut packets = [L::rays(&dirs[..1]); P];
     // Lanes of each packet whose ray is not yet occluded.
-    let mut active = [0u8; MAX_PACKETS];
-    for (p, chunk) in dirs[..count].chunks(WIDTH).enumerate() {
-        packets[p] = Packet::new(chunk);
-        active[p] = ((1u32 << chunk.len()) - 1) as u8;
+    let mut active = [L::Mask::ZERO; P];
+    for (p, chunk) in dirs[..count].chunks(width).enumerate() {
+        packets[p] = L::rays(chunk);
+        active[p] = L::Mask::from_u32((1u32 << chunk.len()) - 1);
     }
     let mut live: u64 = if packets_n == 64 {
         u64::MAX
     } else {
         (1u64 << packets_n) - 1
     };
-    let mut stack: Vec<Entry> = Vec::with_capacity(48);
+    let mut stack: Vec<Entry<L::Mask, P>> = Vec::with_capacity(48);
     stack.push(Entry {
         node: 0,
         present: live,
@@ -129,7 +229,7 @@ fn stream_body<L: Lanes>(
         let mut present = 0u64;
         for p in bits(e.present & live) {
             e.mask[p] &= active[p];
-            present |= u64::from(e.mask[p] != 0) << p;
+            present |= u64::from(e.mask[p] != L::Mask::ZERO) << p;
         }
         if present == 0 {
             continue;
@@ -137,7 +237,7 @@ fn stream_body<L: Lanes>(
         let nd = &bvh.nodes[e.node as usize];
         let mut kids = [(0.0f32, 0u32, 0u32); 4];
         let mut kid_present = [0u64; 4];
-        let mut kid_mask = [[0u8; MAX_PACKETS]; 4];
+        let mut kid_mask = [[L::Mask::ZERO; P]; 4];
         let mut n_kids = 0;
         for lane in 0..4 {
             let code = nd.child[lane];
@@ -157,10 +257,10 @@ fn stream_body<L: Lanes>(
             } else {
                 let mut any = 0u64;
                 for p in bits(present) {
-                    // SAFETY: `occluded_stream` instantiates `Avx2` only on CPUs with AVX2.
-                    let hit = unsafe { L::load(&packets[p]).slab(&b, t_max) } as u8 & e.mask[p];
+                    // SAFETY: the caller guarantees the instructions of `L`.
+                    let hit = unsafe { L::load_rays(&packets[p]).slab_mask(&b, t_max) } & e.mask[p];
                     slot[p] = hit;
-                    any |= u64::from(hit != 0) << p;
+                    any |= u64::from(hit != L::Mask::ZERO) << p;
                 }
                 any
             };
@@ -189,17 +289,16 @@ fn stream_body<L: Lanes>(
                     let frame = TriangleFrame::new(&bvh.tris[k], o);
                     for p in bits(reach) {
                         let lanes = kid_mask[slot][p] & active[p];
-                        if lanes == 0 {
+                        if lanes == L::Mask::ZERO {
                             reach &= !(1u64 << p);
                             continue;
                         }
                         // SAFETY: as above.
-                        let got =
-                            unsafe { L::load(&packets[p]).triangle(&frame, filter.t_min, t_max) }
-                                as u8
-                                & lanes;
+                        let got = unsafe {
+                            L::load_rays(&packets[p]).triangle_mask(&frame, filter.t_min, t_max)
+                        } & lanes;
                         active[p] &= !got;
-                        if active[p] == 0 {
+                        if active[p] == L::Mask::ZERO {
                             live &= !(1u64 << p);
                         }
                     }
@@ -219,10 +318,10 @@ fn stream_body<L: Lanes>(
             break;
         }
     }
-    for (p, chunk) in out[..count].chunks_mut(WIDTH).enumerate() {
+    for (p, chunk) in out[..count].chunks_mut(width).enumerate() {
         let occluded = !active[p];
         for (r, o) in chunk.iter_mut().enumerate() {
-            if occluded >> r & 1 != 0 {
+            if occluded.lane(r) {
                 *o = true;
             }
         }

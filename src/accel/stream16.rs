@@ -10,8 +10,9 @@ use std::arch::x86_64::*;
 use glam::Vec3;
 
 use super::RayFilter;
-use super::bvh::{Bvh, EMPTY, LEAF, ROBUST, box_distance_sq};
-use super::packet::{TriangleFrame, finite_recip, sort_desc};
+use super::bvh::{Bvh, ROBUST};
+use super::packet::{TriangleFrame, finite_recip};
+use super::stream::{StreamLanes, stream_body};
 
 /// Rays per packet.
 const WIDTH: usize = 16;
@@ -24,7 +25,7 @@ type Row = [f32; WIDTH];
 
 /// The rays of one packet as structure of arrays.
 #[derive(Clone, Copy)]
-struct Packet {
+pub(super) struct Packet {
     dx: Row,
     dy: Row,
     dz: Row,
@@ -60,15 +61,6 @@ impl Packet {
     }
 }
 
-/// A node still to visit and, per packet, the lanes whose rays cross its box.
-#[derive(Clone, Copy)]
-struct Entry {
-    node: u32,
-    /// Bit p set: packet p has lanes in `mask[p]`.
-    present: u32,
-    mask: [u16; PACKETS],
-}
-
 /// Whether this CPU runs the 16-ray stream.
 pub(super) fn available() -> bool {
     std::arch::is_x86_feature_detected!("avx512f")
@@ -89,25 +81,12 @@ pub(super) unsafe fn occluded_stream16(
 ) {
     for (d, r) in dirs.chunks(MAX_RAYS).zip(out.chunks_mut(MAX_RAYS)) {
         // SAFETY: this function's own precondition.
-        unsafe { stream_body(bvh, o, d, t_max, filter, r) };
+        unsafe { stream_body::<Lanes, PACKETS>(bvh, o, d, t_max, filter, r) };
     }
 }
 
-/// Iterates the set bits of a packet mask.
-#[inline(always)]
-fn bits(mut m: u32) -> impl Iterator<Item = usize> {
-    std::iter::from_fn(move || {
-        if m == 0 {
-            return None;
-        }
-        let p = m.trailing_zeros() as usize;
-        m &= m - 1;
-        Some(p)
-    })
-}
-
 /// The 16 rays in vector registers.
-struct Lanes {
+pub(super) struct Lanes {
     dx: __m512,
     dy: __m512,
     dz: __m512,
@@ -116,11 +95,20 @@ struct Lanes {
     iz: __m512,
 }
 
-impl Lanes {
+impl StreamLanes for Lanes {
+    const WIDTH: usize = WIDTH;
+    type Rays = Packet;
+    type Mask = u16;
+
+    #[inline(always)]
+    fn rays(dirs: &[Vec3]) -> Packet {
+        Packet::new(dirs)
+    }
+
     /// # Safety
     /// AVX-512F.
     #[inline(always)]
-    unsafe fn load(p: &Packet) -> Lanes {
+    unsafe fn load_rays(p: &Packet) -> Lanes {
         // SAFETY: the caller guarantees AVX-512F; each row holds 16 f32.
         unsafe {
             Lanes {
@@ -140,7 +128,7 @@ impl Lanes {
     /// # Safety
     /// AVX-512F.
     #[inline(always)]
-    unsafe fn slab(&self, b: &[f32; 6], t_max: f32) -> u16 {
+    unsafe fn slab_mask(&self, b: &[f32; 6], t_max: f32) -> u16 {
         // SAFETY: the caller guarantees AVX-512F. No NaN arises (finite inverses and boxes).
         unsafe {
             let s = _mm512_set1_ps;
@@ -167,7 +155,7 @@ impl Lanes {
     /// # Safety
     /// AVX-512F.
     #[inline(always)]
-    unsafe fn triangle(&self, f: &TriangleFrame, t_min: f32, t_max: f32) -> u16 {
+    unsafe fn triangle_mask(&self, f: &TriangleFrame, t_min: f32, t_max: f32) -> u16 {
         let (e1, e2, s, q, tq) = (f.e1, f.e2, f.s, f.q, f.tq);
         // SAFETY: the caller guarantees AVX-512F.
         unsafe {
@@ -200,145 +188,6 @@ impl Lanes {
             ok & !outside
                 & _mm512_cmp_ps_mask::<_CMP_GT_OQ>(t, b(t_min))
                 & _mm512_cmp_ps_mask::<_CMP_LT_OQ>(t, b(t_max))
-        }
-    }
-}
-
-/// One pass of up to [`MAX_RAYS`] rays: [`super::stream`]'s traversal with 16-ray packets.
-///
-/// # Safety
-/// AVX-512F.
-#[inline(always)]
-unsafe fn stream_body(
-    bvh: &Bvh,
-    o: Vec3,
-    dirs: &[Vec3],
-    t_max: f32,
-    filter: &RayFilter,
-    out: &mut [bool],
-) {
-    let count = dirs.len().min(MAX_RAYS);
-    if count == 0 {
-        return;
-    }
-    let packets_n = count.div_ceil(WIDTH);
-    let mut packets = [Packet::EMPTY; PACKETS];
-    // Lanes of each packet whose ray is not yet occluded.
-    let mut active = [0u16; PACKETS];
-    for (p, chunk) in dirs[..count].chunks(WIDTH).enumerate() {
-        packets[p] = Packet::new(chunk);
-        active[p] = ((1u32 << chunk.len()) - 1) as u16;
-    }
-    let mut live: u32 = if packets_n == PACKETS {
-        u32::MAX
-    } else {
-        (1u32 << packets_n) - 1
-    };
-    let mut stack: Vec<Entry> = Vec::with_capacity(48);
-    stack.push(Entry {
-        node: 0,
-        present: live,
-        mask: active,
-    });
-    while let Some(mut e) = stack.pop() {
-        // Drop the lanes occluded since the entry was pushed.
-        let mut present = 0u32;
-        for p in bits(e.present & live) {
-            e.mask[p] &= active[p];
-            present |= u32::from(e.mask[p] != 0) << p;
-        }
-        if present == 0 {
-            continue;
-        }
-        let nd = &bvh.nodes[e.node as usize];
-        let mut kids = [(0.0f32, 0u32, 0u32); 4];
-        let mut kid_present = [0u32; 4];
-        let mut kid_mask = [[0u16; PACKETS]; 4];
-        let mut n_kids = 0;
-        for lane in 0..4 {
-            let code = nd.child[lane];
-            if code == EMPTY {
-                continue;
-            }
-            let b = nd.child_box_from(lane, o);
-            let slot = &mut kid_mask[n_kids];
-            let inside = b[0] <= 0.0 && b[1] >= 0.0 && b[2] <= 0.0 && b[3] >= 0.0;
-            let any = if inside && b[4] <= 0.0 && b[5] >= 0.0 {
-                // The origin is inside the box: every ray starts in it.
-                for p in bits(present) {
-                    slot[p] = e.mask[p];
-                }
-                present
-            } else {
-                let mut any = 0u32;
-                for p in bits(present) {
-                    // SAFETY: the caller guarantees AVX-512F.
-                    let hit = unsafe { Lanes::load(&packets[p]).slab(&b, t_max) } & e.mask[p];
-                    slot[p] = hit;
-                    any |= u32::from(hit != 0) << p;
-                }
-                any
-            };
-            if any == 0 {
-                continue;
-            }
-            kid_present[n_kids] = any;
-            kids[n_kids] = (box_distance_sq(&b), code, n_kids as u32);
-            n_kids += 1;
-        }
-        // Push the farthest first so the nearest is popped first; leaves are tested at once.
-        sort_desc(&mut kids[..n_kids]);
-        for &(_, code, slot) in &kids[..n_kids] {
-            let slot = slot as usize;
-            if code & LEAF != 0 {
-                let start = ((code & !LEAF) >> 4) as usize;
-                let end = start + (code & 15) as usize;
-                let mut reach = kid_present[slot] & live;
-                for k in start..end {
-                    if reach == 0 {
-                        break;
-                    }
-                    if !filter.exclude.is_empty() && filter.exclude.contains(&bvh.ids[k]) {
-                        continue;
-                    }
-                    let frame = TriangleFrame::new(&bvh.tris[k], o);
-                    for p in bits(reach) {
-                        let lanes = kid_mask[slot][p] & active[p];
-                        if lanes == 0 {
-                            reach &= !(1u32 << p);
-                            continue;
-                        }
-                        // SAFETY: as above.
-                        let got = unsafe {
-                            Lanes::load(&packets[p]).triangle(&frame, filter.t_min, t_max)
-                        } & lanes;
-                        active[p] &= !got;
-                        if active[p] == 0 {
-                            live &= !(1u32 << p);
-                        }
-                    }
-                }
-                if live == 0 {
-                    break;
-                }
-            } else {
-                stack.push(Entry {
-                    node: code,
-                    present: kid_present[slot],
-                    mask: kid_mask[slot],
-                });
-            }
-        }
-        if live == 0 {
-            break;
-        }
-    }
-    for (p, chunk) in out[..count].chunks_mut(WIDTH).enumerate() {
-        let occluded = !active[p];
-        for (r, o) in chunk.iter_mut().enumerate() {
-            if occluded >> r & 1 != 0 {
-                *o = true;
-            }
         }
     }
 }
