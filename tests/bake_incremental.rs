@@ -3,7 +3,8 @@
 //! `velum-izenour` from its present state; the derived layers equal the full bake's bit for bit,
 //! dense or sparse sky, since only texels whose rays cannot meet the added parts are reused. A
 //! texel far from the addition keeps its base value; a mesh that is not its base plus parts, or
-//! a base baked under another light, is baked in full and says why.
+//! a base baked under another light, is baked in full and says why. The studio's bake jobs take
+//! the same path (`studio::jobs::derive_layers`).
 
 use glam::Vec3;
 use velum::bake::{
@@ -306,4 +307,39 @@ fn velum_izenour_derived_from_the_present_state_equals_its_full_bake() {
     );
     assert!(t.sun_texels_reused > 0 && t.sun_texels_reused < n);
     assert!(t.sky_texels_reused > 0 && t.sky_texels_reused < t.sky_texels_traced);
+}
+
+#[test]
+fn the_studio_derives_a_hypothesis_from_its_present_state_bake_and_falls_back_when_it_cannot() {
+    // The studio's path (`studio::jobs`): a present-state bake, then the hypothesis derived
+    // from it. The derived layers equal a full bake on the derived layout bit for bit; a base
+    // baked at another density cannot be reused and the hypothesis is baked in full.
+    use velum::studio::jobs::{Job, bake_layers, derive_layers};
+    let o = options(2);
+    let base = Job::spawn("base", move |p| {
+        bake_layers(&ground_and_wall(), &light(), 4.0, &o, None, p)
+    })
+    .wait()
+    .unwrap();
+    let from_base = (base.scene.clone(), base.maps.clone());
+    let derived = Job::spawn("derived", move |p| {
+        derive_layers(&with_roof(), &light(), 4.0, &o, from_base, p)
+    })
+    .wait()
+    .unwrap();
+    let t = &derived.maps.timings;
+    assert!(t.sun_texels_reused > 0 && t.sky_texels_reused > 0, "{t:?}");
+    let full_scene = BakeScene::with_atlas(&with_roof(), derived.scene.atlas.clone()).unwrap();
+    let full = bake(&full_scene, &light(), &o).unwrap();
+    assert_same_layers(&derived.maps, &full);
+
+    let from_base = (base.scene.clone(), base.maps.clone());
+    let fallback = Job::spawn("fallback", move |p| {
+        derive_layers(&with_roof(), &light(), 3.0, &o, from_base, p)
+    })
+    .wait()
+    .unwrap();
+    let t = &fallback.maps.timings;
+    assert_eq!((t.sun_texels_reused, t.sky_texels_reused), (0, 0));
+    assert_eq!(fallback.scene.atlas.options.texels_per_m, 3.0);
 }
