@@ -369,17 +369,6 @@ impl Bvh {
         self
     }
 
-    /// Which occlusion-stream kernel runs on this CPU: `"avx512-16"`, `"avx2-8"` or `"portable-8"`.
-    pub fn stream_kernel(&self) -> &'static str {
-        if self.avx512 {
-            "avx512-16"
-        } else if self.avx2 {
-            "avx2-8"
-        } else {
-            "portable-8"
-        }
-    }
-
     /// Number of 4-wide nodes.
     pub fn node_count(&self) -> usize {
         self.nodes.len()

@@ -19,30 +19,34 @@ pub const WIDTH: usize = 8;
 
 pub(super) type Row = [f32; WIDTH];
 
-/// The rays of one packet as structure of arrays.
+/// The rays of one packet of `N` as structure of arrays (the 8-ray kernels here, the 16-ray
+/// AVX-512 stream in [`super::stream16`]).
 #[derive(Clone, Copy)]
-pub(super) struct Packet {
-    pub(super) dx: Row,
-    pub(super) dy: Row,
-    pub(super) dz: Row,
-    pub(super) ix: Row,
-    pub(super) iy: Row,
-    pub(super) iz: Row,
+pub(super) struct Rays<const N: usize> {
+    pub(super) dx: [f32; N],
+    pub(super) dy: [f32; N],
+    pub(super) dz: [f32; N],
+    pub(super) ix: [f32; N],
+    pub(super) iy: [f32; N],
+    pub(super) iz: [f32; N],
 }
 
-impl Packet {
-    /// Up to [`WIDTH`] directions; unused lanes repeat ray 0 (finite arithmetic, never active).
-    pub(super) fn new(dirs: &[Vec3]) -> Packet {
-        let n = dirs.len().min(WIDTH);
-        let mut p = Packet {
-            dx: [0.0; WIDTH],
-            dy: [0.0; WIDTH],
-            dz: [0.0; WIDTH],
-            ix: [0.0; WIDTH],
-            iy: [0.0; WIDTH],
-            iz: [0.0; WIDTH],
+/// An 8-ray packet.
+pub(super) type Packet = Rays<WIDTH>;
+
+impl<const N: usize> Rays<N> {
+    /// Up to `N` directions; unused lanes repeat ray 0 (finite arithmetic, never active).
+    pub(super) fn new(dirs: &[Vec3]) -> Rays<N> {
+        let n = dirs.len().min(N);
+        let mut p = Rays {
+            dx: [0.0; N],
+            dy: [0.0; N],
+            dz: [0.0; N],
+            ix: [0.0; N],
+            iy: [0.0; N],
+            iz: [0.0; N],
         };
-        for r in 0..WIDTH {
+        for r in 0..N {
             let d = dirs[if r < n { r } else { 0 }];
             p.dx[r] = d.x;
             p.dy[r] = d.y;
@@ -241,14 +245,7 @@ pub(super) struct Portable(Packet);
 impl Lanes for Portable {
     #[inline(always)]
     unsafe fn load(p: &Packet) -> Self {
-        Portable(Packet {
-            dx: p.dx,
-            dy: p.dy,
-            dz: p.dz,
-            ix: p.ix,
-            iy: p.iy,
-            iz: p.iz,
-        })
+        Portable(*p)
     }
     #[inline(always)]
     unsafe fn slab(&self, b: &[f32; 6], t_max: f32) -> u32 {

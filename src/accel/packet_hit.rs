@@ -145,14 +145,7 @@ struct Portable(Packet);
 impl HitLanes for Portable {
     #[inline(always)]
     unsafe fn load(p: &Packet) -> Self {
-        Portable(Packet {
-            dx: p.dx,
-            dy: p.dy,
-            dz: p.dz,
-            ix: p.ix,
-            iy: p.iy,
-            iz: p.iz,
-        })
+        Portable(*p)
     }
 
     #[inline(always)]

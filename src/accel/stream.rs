@@ -22,11 +22,11 @@ use super::RayFilter;
 use super::bvh::{Bvh, EMPTY, LEAF, box_distance_sq};
 use super::packet::{Lanes, Packet, Portable, TriangleFrame, WIDTH, sort_desc};
 
-/// Packets per pass with 8-ray packets: 64 × 8 = 512 rays.
-pub const MAX_PACKETS: usize = 64;
+/// Packets per pass with 8-ray packets: 64 × 8 = [`MAX_RAYS`].
+pub const MAX_PACKETS: usize = MAX_RAYS / WIDTH;
 
-/// Rays per pass.
-pub const MAX_RAYS: usize = MAX_PACKETS * WIDTH;
+/// Rays per pass, whatever the packet width.
+pub const MAX_RAYS: usize = 512;
 
 /// The lanes of one packet as bits (`u8` for 8 rays, `u16` for 16).
 pub(super) trait LaneMask:
@@ -40,29 +40,23 @@ pub(super) trait LaneMask:
     fn lane(self, r: usize) -> bool;
 }
 
-impl LaneMask for u8 {
-    const ZERO: u8 = 0;
-    #[inline(always)]
-    fn from_u32(bits: u32) -> u8 {
-        bits as u8
-    }
-    #[inline(always)]
-    fn lane(self, r: usize) -> bool {
-        self >> r & 1 != 0
-    }
+macro_rules! lane_mask {
+    ($($t:ty),*) => {$(
+        impl LaneMask for $t {
+            const ZERO: $t = 0;
+            #[inline(always)]
+            fn from_u32(bits: u32) -> $t {
+                bits as $t
+            }
+            #[inline(always)]
+            fn lane(self, r: usize) -> bool {
+                self >> r & 1 != 0
+            }
+        }
+    )*};
 }
 
-impl LaneMask for u16 {
-    const ZERO: u16 = 0;
-    #[inline(always)]
-    fn from_u32(bits: u32) -> u16 {
-        bits as u16
-    }
-    #[inline(always)]
-    fn lane(self, r: usize) -> bool {
-        self >> r & 1 != 0
-    }
-}
+lane_mask!(u8, u16);
 
 /// What the stream needs of a packet kernel: its width, its packet layout and its two tests
 /// (the 8-ray AVX2 and portable kernels of [`super::packet`], the 16-ray AVX-512 one of
@@ -136,17 +130,14 @@ pub(super) fn occluded_stream(
     filter: &RayFilter,
     out: &mut [bool],
 ) {
-    #[cfg(target_arch = "x86_64")]
-    {
-        if bvh.avx512 {
-            // SAFETY: `bvh.avx512` is set only when the running CPU reports AVX-512F.
-            unsafe { super::stream16::occluded_stream16(bvh, o, dirs, t_max, filter, out) };
-            return;
-        }
-    }
     for (d, r) in dirs.chunks(MAX_RAYS).zip(out.chunks_mut(MAX_RAYS)) {
         #[cfg(target_arch = "x86_64")]
         {
+            if bvh.avx512 {
+                // SAFETY: `bvh.avx512` is set only when the running CPU reports AVX-512F.
+                unsafe { super::stream16::stream_avx512(bvh, o, d, t_max, filter, r) };
+                continue;
+            }
             if bvh.avx2 {
                 // SAFETY: `bvh.avx2` is set only when the running CPU reports AVX2.
                 unsafe { stream_avx2(bvh, o, d, t_max, filter, r) };

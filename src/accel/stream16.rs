@@ -11,67 +11,28 @@ use glam::Vec3;
 
 use super::RayFilter;
 use super::bvh::{Bvh, ROBUST};
-use super::packet::{TriangleFrame, finite_recip};
-use super::stream::{StreamLanes, stream_body};
+use super::packet::{Rays, TriangleFrame};
+use super::stream::{MAX_RAYS, StreamLanes, stream_body};
 
 /// Rays per packet.
 const WIDTH: usize = 16;
-/// Packets per pass.
-const PACKETS: usize = 32;
-/// Rays per pass.
-const MAX_RAYS: usize = WIDTH * PACKETS;
+/// Packets per pass: 32 × 16 = [`MAX_RAYS`].
+const PACKETS: usize = MAX_RAYS / WIDTH;
 
-type Row = [f32; WIDTH];
-
-/// The rays of one packet as structure of arrays.
-#[derive(Clone, Copy)]
-pub(super) struct Packet {
-    dx: Row,
-    dy: Row,
-    dz: Row,
-    ix: Row,
-    iy: Row,
-    iz: Row,
-}
-
-impl Packet {
-    const EMPTY: Packet = Packet {
-        dx: [1.0; WIDTH],
-        dy: [0.0; WIDTH],
-        dz: [0.0; WIDTH],
-        ix: [1.0; WIDTH],
-        iy: [f32::MAX; WIDTH],
-        iz: [f32::MAX; WIDTH],
-    };
-
-    /// Up to [`WIDTH`] directions; unused lanes repeat ray 0 (finite, never active).
-    fn new(dirs: &[Vec3]) -> Packet {
-        let n = dirs.len().min(WIDTH);
-        let mut p = Packet::EMPTY;
-        for r in 0..WIDTH {
-            let d = dirs[if r < n { r } else { 0 }];
-            p.dx[r] = d.x;
-            p.dy[r] = d.y;
-            p.dz[r] = d.z;
-            p.ix[r] = finite_recip(d.x);
-            p.iy[r] = finite_recip(d.y);
-            p.iz[r] = finite_recip(d.z);
-        }
-        p
-    }
-}
+/// A 16-ray packet.
+type Packet = Rays<WIDTH>;
 
 /// Whether this CPU runs the 16-ray stream.
 pub(super) fn available() -> bool {
     std::arch::is_x86_feature_detected!("avx512f")
 }
 
-/// Occlusion of `dirs` from `o` (any count): sets `out[k]` for each occluded ray.
+/// One pass of up to [`MAX_RAYS`] rays of `dirs` from `o`: sets `out[k]` for each occluded ray.
 ///
 /// # Safety
 /// The CPU must support AVX-512F ([`available`]).
 #[target_feature(enable = "avx512f")]
-pub(super) unsafe fn occluded_stream16(
+pub(super) unsafe fn stream_avx512(
     bvh: &Bvh,
     o: Vec3,
     dirs: &[Vec3],
@@ -79,10 +40,8 @@ pub(super) unsafe fn occluded_stream16(
     filter: &RayFilter,
     out: &mut [bool],
 ) {
-    for (d, r) in dirs.chunks(MAX_RAYS).zip(out.chunks_mut(MAX_RAYS)) {
-        // SAFETY: this function's own precondition.
-        unsafe { stream_body::<Lanes, PACKETS>(bvh, o, d, t_max, filter, r) };
-    }
+    // SAFETY: this function's own precondition.
+    unsafe { stream_body::<Lanes, PACKETS>(bvh, o, dirs, t_max, filter, out) }
 }
 
 /// The 16 rays in vector registers.
