@@ -1,5 +1,6 @@
 //! Sample directions: cosine-weighted over the hemisphere of the normal, stratified on an
-//! `rows × cols` grid of the unit square (16 × 32 for 512 rays), ordered in 2 × 4 tiles, jittered by an integer hash of
+//! `rows × cols` grid of the unit square (16 × 32 for 512 rays), ordered in 4 × 4 tiles made of
+//! two 2 × 4 halves (a 16- and an 8-ray packet), jittered by an integer hash of
 //! (seed, vertex, sample) — so a vertex's rays do not depend on threads or scheduling.
 //! With pdf cos θ / π, the DSR estimator is simply `T_i ≈ (1/N) Σ_k Y_i(s_k) V(s_k)`.
 
@@ -97,9 +98,9 @@ pub fn sin_cos_turns(x: f32) -> (f32, f32) {
 }
 
 /// Fills `out` with the `out.len()` cosine-weighted directions of vertex `vertex` about `n`:
-/// sample k lies in its own stratum of the unit square (2 × 4 tiles of strata for consecutive
-/// groups of 8, so an 8-ray packet is a narrow bundle), jittered by [`hash32`] of a per-vertex key
-/// and k, mapped by Malley's method (uniform on the disc, projected up). The loop has no branch
+/// sample k lies in its own stratum of the unit square (4 × 4 tiles of strata for consecutive
+/// groups of 16, each two 2 × 4 tiles of 8, so a 16- or 8-ray packet is a narrow bundle),
+/// jittered by [`hash32`] of a per-vertex key and k, mapped by Malley's method (uniform on the disc, projected up). The loop has no branch
 /// and no division, so it vectorises.
 pub fn cosine_directions(n: Vec3, seed: u64, vertex: u64, out: &mut [Vec3]) {
     let count = out.len();
@@ -130,8 +131,8 @@ pub fn cosine_directions(n: Vec3, seed: u64, vertex: u64, out: &mut [Vec3]) {
     });
 }
 
-/// The stratum (row, column) of each sample for one sample count, in 2 × 4 tiles when the grid
-/// allows, computed once per count and thread.
+/// The stratum (row, column) of each sample for one sample count, in 4 × 4 (else 2 × 4) tiles
+/// when the grid allows, computed once per count and thread.
 struct StrataTable {
     count: usize,
     inv_rows: f32,
@@ -142,13 +143,22 @@ struct StrataTable {
 impl StrataTable {
     fn new(count: usize) -> StrataTable {
         let (rows, cols) = strata(count);
-        let tiled = rows % 2 == 0 && cols % 4 == 0;
+        // 4 × 4 tiles (a 16-ray packet) whose halves are 2 × 4 tiles (an 8-ray packet) where
+        // the grid allows, else 2 × 4 tiles, else rows.
+        let tile_rows = if rows % 4 == 0 && cols % 4 == 0 {
+            4
+        } else if rows % 2 == 0 && cols % 4 == 0 {
+            2
+        } else {
+            0
+        };
         let cells = (0..count)
             .map(|k| {
-                let (row, col) = if tiled {
-                    let (tile, w) = (k / 8, k % 8);
+                let (row, col) = if tile_rows > 0 {
+                    let size = tile_rows * 4;
+                    let (tile, w) = (k / size, k % size);
                     (
-                        (tile / (cols / 4)) * 2 + w / 4,
+                        (tile / (cols / 4)) * tile_rows + w / 4,
                         (tile % (cols / 4)) * 4 + w % 4,
                     )
                 } else {
@@ -184,7 +194,8 @@ mod tests {
     #[test]
     fn each_sample_lies_in_its_own_stratum_in_tiles_of_eight() {
         // Invert Malley's map (u1 = sin²θ, u2 = φ / 2π in the normal's frame) and check that the
-        // samples cover every stratum once, and that samples 8j..8j+8 form a 2 × 4 block.
+        // samples cover every stratum once, and that samples 8j..8j+8 form a 2 × 4 block
+        // (and 16j..16j+16 a 4 × 4 one where the grid allows).
         let n = Vec3::new(-0.3, 0.8, 0.52).normalize();
         let (t, b) = onb(n);
         for count in [8usize, 24, 64, 512, 1000] {
@@ -213,6 +224,18 @@ mod tests {
                     let r0 = tile.iter().map(|c| c.0).min().unwrap();
                     let r1 = tile.iter().map(|c| c.0).max().unwrap();
                     assert!(r1 - r0 <= 2, "{count}: tile rows {r0}..{r1}");
+                }
+            }
+            if rows % 4 == 0 && cols % 4 == 0 {
+                // 16 consecutive samples (a 16-ray packet) form a 4 × 4 block: 4 rows, and
+                // 4 columns (6 with jitter rounding over a stratum edge).
+                for tile in cells.chunks(16) {
+                    let r0 = tile.iter().map(|c| c.0).min().unwrap();
+                    let r1 = tile.iter().map(|c| c.0).max().unwrap();
+                    let c0 = tile.iter().map(|c| c.1).min().unwrap();
+                    let c1 = tile.iter().map(|c| c.1).max().unwrap();
+                    assert!(r1 - r0 <= 4, "{count}: tile rows {r0}..{r1}");
+                    assert!(c1 - c0 <= 5, "{count}: tile columns {c0}..{c1}");
                 }
             }
         }
