@@ -100,8 +100,8 @@ pub fn sin_cos_turns(x: f32) -> (f32, f32) {
 /// Fills `out` with the `out.len()` cosine-weighted directions of vertex `vertex` about `n`:
 /// sample k lies in its own stratum of the unit square (4 × 4 tiles of strata for consecutive
 /// groups of 16, each two 2 × 4 tiles of 8, so a 16- or 8-ray packet is a narrow bundle),
-/// jittered by [`hash32`] of a per-vertex key and k, mapped by Malley's method (uniform on the disc, projected up). The loop has no branch
-/// and no division, so it vectorises.
+/// jittered by [`hash32`] of a per-vertex key and k, mapped by Malley's method (uniform on the
+/// disc, projected up). The loop has no branch and no division, so it vectorises.
 pub fn cosine_directions(n: Vec3, seed: u64, vertex: u64, out: &mut [Vec3]) {
     let count = out.len();
     if count == 0 {
