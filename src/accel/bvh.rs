@@ -401,8 +401,128 @@ impl Bvh {
 
     /// Single-ray occlusion ignoring hits at `t <= t_min` and on the triangles `exclude`.
     fn occluded_single(&self, o: Vec3, d: Vec3, t_max: f32, filter: &RayFilter) -> bool {
+        self.occluded_single_from(0, o, d, t_max, filter)
+    }
+
+    /// One ray's occlusion within the subtree of node `root` (`inv`: the finite inverse of
+    /// `d`), for the rays that a stream's packet carries alone ([`super::stream`]): the four
+    /// child slab tests as one SSE
+    /// instruction sequence (finite inverse direction, boxes widened by [`ROBUST`], as the
+    /// packets test them), hit children farthest first onto the stack so the nearest is taken
+    /// next, leaves tested at once.
+    #[cfg(target_arch = "x86_64")]
+    #[inline]
+    pub(super) fn occluded_ray_from(
+        &self,
+        root: u32,
+        o: Vec3,
+        d: Vec3,
+        inv: Vec3,
+        t_max: f32,
+        filter: &RayFilter,
+    ) -> bool {
+        use std::arch::x86_64::*;
+        // SAFETY: SSE and SSE2 are part of the x86_64 baseline; the loads read 4 f32 of a
+        // node's structure-of-arrays rows.
+        unsafe {
+            let (ox, oy, oz) = (_mm_set1_ps(o.x), _mm_set1_ps(o.y), _mm_set1_ps(o.z));
+            let (ix, iy, iz) = (_mm_set1_ps(inv.x), _mm_set1_ps(inv.y), _mm_set1_ps(inv.z));
+            let (robust, far, zero) = (_mm_set1_ps(ROBUST), _mm_set1_ps(t_max), _mm_setzero_ps());
+            // Three children per level at most stay on the stack: 64 entries cover a tree
+            // 21 levels deep (4²¹ leaves); not zero-filled, only written entries are read.
+            let mut stack = [std::mem::MaybeUninit::<u32>::uninit(); 64];
+            stack[0].write(root);
+            let mut sp = 1;
+            while sp > 0 {
+                sp -= 1;
+                let nd = &self.nodes[stack[sp].assume_init() as usize];
+                let tx0 = _mm_mul_ps(_mm_sub_ps(_mm_loadu_ps(nd.min[0].as_ptr()), ox), ix);
+                let tx1 = _mm_mul_ps(_mm_sub_ps(_mm_loadu_ps(nd.max[0].as_ptr()), ox), ix);
+                let ty0 = _mm_mul_ps(_mm_sub_ps(_mm_loadu_ps(nd.min[1].as_ptr()), oy), iy);
+                let ty1 = _mm_mul_ps(_mm_sub_ps(_mm_loadu_ps(nd.max[1].as_ptr()), oy), iy);
+                let tz0 = _mm_mul_ps(_mm_sub_ps(_mm_loadu_ps(nd.min[2].as_ptr()), oz), iz);
+                let tz1 = _mm_mul_ps(_mm_sub_ps(_mm_loadu_ps(nd.max[2].as_ptr()), oz), iz);
+                let tn = _mm_max_ps(
+                    _mm_max_ps(_mm_min_ps(tx0, tx1), _mm_min_ps(ty0, ty1)),
+                    _mm_max_ps(_mm_min_ps(tz0, tz1), zero),
+                );
+                let tf = _mm_min_ps(
+                    _mm_max_ps(tx0, tx1),
+                    _mm_min_ps(_mm_max_ps(ty0, ty1), _mm_max_ps(tz0, tz1)),
+                );
+                let tf = _mm_min_ps(_mm_mul_ps(tf, robust), far);
+                let mut mask = _mm_movemask_ps(_mm_cmple_ps(tn, tf)) as u32;
+                let mut near = [0.0f32; 4];
+                _mm_storeu_ps(near.as_mut_ptr(), tn);
+                let mut kids = [(0.0f32, 0u32); 4];
+                let mut n = 0;
+                while mask != 0 {
+                    let lane = mask.trailing_zeros() as usize;
+                    mask &= mask - 1;
+                    let code = nd.child[lane];
+                    if code != EMPTY {
+                        kids[n] = (near[lane], code);
+                        n += 1;
+                    }
+                }
+                // Farthest first.
+                for i in 1..n {
+                    let mut j = i;
+                    while j > 0 && kids[j - 1].0 < kids[j].0 {
+                        kids.swap(j - 1, j);
+                        j -= 1;
+                    }
+                }
+                for &(_, code) in &kids[..n] {
+                    if code & LEAF != 0 {
+                        for k in Self::leaf_range(code) {
+                            if !filter.exclude.is_empty() && filter.exclude.contains(&self.ids[k]) {
+                                continue;
+                            }
+                            if self.tris[k]
+                                .intersect_range(o, d, filter.t_min, t_max)
+                                .is_some()
+                            {
+                                return true;
+                            }
+                        }
+                    } else if sp < stack.len() {
+                        stack[sp].write(code);
+                        sp += 1;
+                    }
+                }
+            }
+            false
+        }
+    }
+
+    /// [`Self::occluded_single_from`] where SSE is not at hand.
+    #[cfg(not(target_arch = "x86_64"))]
+    pub(super) fn occluded_ray_from(
+        &self,
+        root: u32,
+        o: Vec3,
+        d: Vec3,
+        _inv: Vec3,
+        t_max: f32,
+        filter: &RayFilter,
+    ) -> bool {
+        self.occluded_single_from(root, o, d, t_max, filter)
+    }
+
+    /// [`Self::occluded_single`] within the subtree of node `root`.
+    #[inline]
+    pub(super) fn occluded_single_from(
+        &self,
+        root: u32,
+        o: Vec3,
+        d: Vec3,
+        t_max: f32,
+        filter: &RayFilter,
+    ) -> bool {
         let inv = d.recip();
         let mut stack = [0u32; 128];
+        stack[0] = root;
         let mut sp = 1;
         while sp > 0 {
             sp -= 1;

@@ -35,6 +35,15 @@ pub(super) struct Rays<const N: usize> {
 pub(super) type Packet = Rays<WIDTH>;
 
 impl<const N: usize> Rays<N> {
+    /// Lane `r`: its direction and its finite inverse.
+    #[inline(always)]
+    pub(super) fn ray(&self, r: usize) -> (Vec3, Vec3) {
+        (
+            Vec3::new(self.dx[r], self.dy[r], self.dz[r]),
+            Vec3::new(self.ix[r], self.iy[r], self.iz[r]),
+        )
+    }
+
     /// Up to `N` directions; unused lanes repeat ray 0 (finite arithmetic, never active).
     pub(super) fn new(dirs: &[Vec3]) -> Rays<N> {
         let n = dirs.len().min(N);

@@ -13,6 +13,16 @@
 //! AVX-512 the same traversal runs with 16-ray packets instead ([`super::stream16`]). What the stream
 //! saves is the per-node work that a packet traversal repeats for every packet: the node fetch,
 //! the box-to-origin shift, the child ordering and the stack traffic.
+//!
+//! Deep in the tree most lanes of a packet are dead (on the tier mesh 6 of 16 live per slab
+//! test on average, 3 per triangle test), and a packet test costs the same for 1 live lane as
+//! for 16. So a packet that reaches a node with at most an eighth of its lanes live (2 of 16,
+//! 1 of 8) leaves the stream there, and its rays go through that node's subtree one at a time,
+//! four child boxes per SSE test ([`Bvh::occluded_ray_from`]): the switch from packet to
+//! single-ray traversal of Benthin et al. 2012 ("Combining single and packet-ray tracing for
+//! arbitrary ray distributions on the Intel MIC architecture", IEEE TVCG 18(9)), which is
+//! Embree's hybrid traversal. The single-ray triangle test is the same Möller–Trumbore, so the
+//! answers do not change.
 
 use std::ops::{BitAnd, BitAndAssign, Not};
 
@@ -38,6 +48,8 @@ pub(super) trait LaneMask:
     fn from_u32(bits: u32) -> Self;
     /// Whether lane `r` is set.
     fn lane(self, r: usize) -> bool;
+    /// The lanes as the low bits of a `u32`.
+    fn to_u32(self) -> u32;
 }
 
 macro_rules! lane_mask {
@@ -51,6 +63,10 @@ macro_rules! lane_mask {
             #[inline(always)]
             fn lane(self, r: usize) -> bool {
                 self >> r & 1 != 0
+            }
+            #[inline(always)]
+            fn to_u32(self) -> u32 {
+                u32::from(self)
             }
         }
     )*};
@@ -70,6 +86,8 @@ pub(super) trait StreamLanes: Sized {
     type Mask: LaneMask;
     /// Up to `WIDTH` directions as a packet.
     fn rays(dirs: &[Vec3]) -> Self::Rays;
+    /// Lane `r` of a packet: its direction and its finite inverse.
+    fn ray(p: &Self::Rays, r: usize) -> (Vec3, Vec3);
     /// # Safety
     /// The CPU must support the instructions of the implementation.
     unsafe fn load_rays(p: &Self::Rays) -> Self;
@@ -93,6 +111,10 @@ impl<L: Lanes> StreamLanes for L {
     #[inline(always)]
     fn rays(dirs: &[Vec3]) -> Packet {
         Packet::new(dirs)
+    }
+    #[inline(always)]
+    fn ray(p: &Packet, r: usize) -> (Vec3, Vec3) {
+        p.ray(r)
     }
     #[inline(always)]
     unsafe fn load_rays(p: &Packet) -> Self {
@@ -215,12 +237,35 @@ pub(super) unsafe fn stream_body<L: StreamLanes, const P: usize>(
         present: live,
         mask: active,
     });
+    // Packets with at most this many live lanes at a node leave the stream there (module doc).
+    let solo = (width / 8) as u32;
     while let Some(mut e) = stack.pop() {
-        // Drop the lanes occluded since the entry was pushed.
+        // Drop the lanes occluded since the entry was pushed. A packet left with `solo` live
+        // lanes or fewer traces them one ray at a time through this node's subtree instead.
         let mut present = 0u64;
         for p in bits(e.present & live) {
-            e.mask[p] &= active[p];
-            present |= u64::from(e.mask[p] != L::Mask::ZERO) << p;
+            let lanes = e.mask[p] & active[p];
+            let n = lanes.to_u32().count_ones();
+            if n > solo {
+                e.mask[p] = lanes;
+                present |= 1u64 << p;
+                continue;
+            }
+            let mut rest = lanes.to_u32();
+            while rest != 0 {
+                let r = rest.trailing_zeros() as usize;
+                rest &= rest - 1;
+                let (d, inv) = L::ray(&packets[p], r);
+                if bvh.occluded_ray_from(e.node, o, d, inv, t_max, filter) {
+                    active[p] &= !L::Mask::from_u32(1 << r);
+                }
+            }
+            if active[p] == L::Mask::ZERO {
+                live &= !(1u64 << p);
+            }
+        }
+        if live == 0 {
+            break;
         }
         if present == 0 {
             continue;

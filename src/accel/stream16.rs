@@ -64,6 +64,11 @@ impl StreamLanes for Lanes {
         Packet::new(dirs)
     }
 
+    #[inline(always)]
+    fn ray(p: &Packet, r: usize) -> (Vec3, Vec3) {
+        p.ray(r)
+    }
+
     /// # Safety
     /// AVX-512F.
     #[inline(always)]
