@@ -72,11 +72,10 @@ fn prt(c: &mut Criterion) {
                                     vec![Vec3::ZERO; rays],
                                     vec![false; rays],
                                     vec![0.0; 9],
-                                    vec![0.0; 9],
                                     vec![0.0f32; 9],
                                 )
                             },
-                            |(d, o, y, a, t), &v| {
+                            |(d, o, a, t), &v| {
                                 vertex_transfer(
                                     caster.as_ref(),
                                     &basis,
@@ -86,7 +85,6 @@ fn prt(c: &mut Criterion) {
                                     1,
                                     d,
                                     o,
-                                    y,
                                     a,
                                     t,
                                 )

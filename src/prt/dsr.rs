@@ -1,7 +1,8 @@
 //! Diffuse shadowed transfer: `T_i ≈ (1/N) Σ_k Y_i(s_k) V(s_k)` over the vertex's
 //! cosine-weighted samples ([`super::sampling`]); the rays of a vertex go to the caster together
-//! (`occluded_from`: one ray stream through the BVH, [`crate::accel::stream`]). Vertices in parallel; each vertex's result depends on
-//! its index only, so any thread count gives the same bits.
+//! (`occluded_from`: one ray stream through the BVH, [`crate::accel::stream`]) and the visible
+//! ones are summed by [`ShBasis::accumulate`]. Vertices in parallel; each vertex's result
+//! depends on its index only, so any thread count gives the same bits.
 
 use glam::Vec3;
 use rayon::prelude::*;
@@ -24,7 +25,6 @@ pub fn vertex_transfer(
     seed: u64,
     dirs: &mut [Vec3],
     occluded: &mut [bool],
-    y: &mut [f64],
     acc: &mut [f64],
     t: &mut [f32],
 ) -> usize {
@@ -38,7 +38,6 @@ pub fn vertex_transfer(
         &RayFilter::default(),
         dirs,
         occluded,
-        y,
         acc,
         t,
     )
@@ -56,23 +55,14 @@ pub fn vertex_transfer_filtered(
     filter: &RayFilter,
     dirs: &mut [Vec3],
     occluded: &mut [bool],
-    y: &mut [f64],
     acc: &mut [f64],
     t: &mut [f32],
 ) -> usize {
     cosine_directions(normal, seed, vertex, dirs);
     caster.occluded_from_filtered(origin, dirs, f32::INFINITY, filter, occluded);
     acc.fill(0.0);
-    let mut visible = 0;
-    for (d, &o) in dirs.iter().zip(occluded.iter()) {
-        if !o {
-            visible += 1;
-            basis.eval([f64::from(d.x), f64::from(d.y), f64::from(d.z)], y);
-            for (a, v) in acc.iter_mut().zip(y.iter()) {
-                *a += v;
-            }
-        }
-    }
+    let visible = occluded.iter().filter(|&&o| !o).count();
+    basis.accumulate(dirs, occluded, acc);
     let inv = 1.0 / dirs.len() as f64;
     for (o, a) in t.iter_mut().zip(acc.iter()) {
         *o = (a * inv) as f32;
@@ -101,15 +91,8 @@ pub fn dsr_transfer(
         .zip(transfer.kind_per_vertex.par_iter_mut())
         .enumerate()
         .map_init(
-            || {
-                (
-                    vec![Vec3::ZERO; rays],
-                    vec![false; rays],
-                    vec![0.0f64; n],
-                    vec![0.0f64; n],
-                )
-            },
-            |(dirs, occ, y, acc), (v, (t, kind))| {
+            || (vec![Vec3::ZERO; rays], vec![false; rays], vec![0.0f64; n]),
+            |(dirs, occ, acc), (v, (t, kind))| {
                 if !shadowed[v] {
                     return 0;
                 }
@@ -128,7 +111,6 @@ pub fn dsr_transfer(
                     &filter,
                     dirs,
                     occ,
-                    y,
                     acc,
                     t,
                 )

@@ -109,26 +109,62 @@ pub fn cosine_directions(n: Vec3, seed: u64, vertex: u64, out: &mut [Vec3]) {
     }
     let (t, b) = onb(n);
     let key = mix(seed ^ mix(vertex.wrapping_mul(0x9E37_79B9_7F4A_7C15)));
-    let (key_r, key_c) = (key as u32, (key >> 32) as u32);
-    const UNIT: f32 = 1.0 / (1u32 << 24) as f32;
     STRATA.with(|cache| {
         let mut cache = cache.borrow_mut();
         if cache.count != count {
             *cache = StrataTable::new(count);
         }
-        let (inv_rows, inv_cols) = (cache.inv_rows, cache.inv_cols);
-        for (k, (d, cell)) in out.iter_mut().zip(&cache.cells).enumerate() {
-            let kk = k as u32;
-            let jr = (hash32(key_r ^ kk.wrapping_mul(0x9E37_79B9)) >> 8) as f32 * UNIT;
-            let jc = (hash32(key_c ^ kk.wrapping_mul(0x85EB_CA6B)) >> 8) as f32 * UNIT;
-            let u1 = ((cell[0] + jr) * inv_rows).min(1.0);
-            let u2 = (cell[1] + jc) * inv_cols;
-            let r = u1.sqrt();
-            let (s, c) = sin_cos_turns(u2);
-            let z = (1.0 - u1).sqrt();
-            *d = t * (r * c) + b * (r * s) + n * z;
+        let frame = [t, b, n];
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::arch::is_x86_feature_detected!("avx512f") {
+                // SAFETY: the CPU has AVX-512F.
+                unsafe { fill_avx512(&cache, frame, key, out) };
+                return;
+            }
+            if std::arch::is_x86_feature_detected!("avx2") {
+                // SAFETY: the CPU has AVX2.
+                unsafe { fill_avx2(&cache, frame, key, out) };
+                return;
+            }
         }
+        fill(&cache, frame, key, out);
     });
+}
+
+/// [`fill`] compiled for AVX-512 (16 samples per instruction instead of SSE's 4). No fused
+/// multiply–add is formed (Rust does not contract), so the samples are bit-identical.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+fn fill_avx512(cache: &StrataTable, frame: [Vec3; 3], key: u64, out: &mut [Vec3]) {
+    fill(cache, frame, key, out);
+}
+
+/// [`fill`] compiled for AVX2 (8 samples per instruction).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn fill_avx2(cache: &StrataTable, frame: [Vec3; 3], key: u64, out: &mut [Vec3]) {
+    fill(cache, frame, key, out);
+}
+
+/// The sample loop of [`cosine_directions`]: `frame` is (tangent, bitangent, normal).
+#[inline(always)]
+fn fill(cache: &StrataTable, frame: [Vec3; 3], key: u64, out: &mut [Vec3]) {
+    const UNIT: f32 = 1.0 / (1u32 << 24) as f32;
+    let [t, b, n] = frame;
+    let (key_r, key_c) = (key as u32, (key >> 32) as u32);
+    let (inv_rows, inv_cols) = (cache.inv_rows, cache.inv_cols);
+    for (k, (d, cell)) in out.iter_mut().zip(&cache.cells).enumerate() {
+        let kk = k as u32;
+        let jr = (hash32(key_r ^ kk.wrapping_mul(0x9E37_79B9)) >> 8) as f32 * UNIT;
+        let jc = (hash32(key_c ^ kk.wrapping_mul(0x85EB_CA6B)) >> 8) as f32 * UNIT;
+        let u1 = ((cell[0] + jr) * inv_rows).min(1.0);
+        let u2 = (cell[1] + jc) * inv_cols;
+        let r = u1.sqrt();
+        let (s, c) = sin_cos_turns(u2);
+        let z = (1.0 - u1).sqrt();
+        *d = t * (r * c) + b * (r * s) + n * z;
+    }
 }
 
 /// The stratum (row, column) of each sample for one sample count, in 4 × 4 (else 2 × 4) tiles

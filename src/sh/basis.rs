@@ -71,11 +71,10 @@ impl ShBasis {
             closed_form(self.bands, x, y, z, out);
             return;
         }
-        const Q00: f64 = 0.282_094_791_773_878_14; // 1/√(4π)
         let sqrt2 = std::f64::consts::SQRT_2;
         // (x + iy)^m, built up as m grows.
         let (mut re, mut im) = (1.0f64, 0.0f64);
-        let mut qmm = Q00;
+        let mut qmm = Y00;
         for m in 0..self.bands {
             if m > 0 {
                 qmm *= self.diag[m];
@@ -112,6 +111,40 @@ impl ShBasis {
         }
     }
 
+    /// Adds `Y_i(d_k)` to `acc[i]` for every direction `d_k` whose `skip[k]` is false (a Monte
+    /// Carlo sum such as a vertex's visible samples); the directions must be unit vectors. Up
+    /// to 3 bands this sums ten moments of the directions on eight lanes instead of evaluating
+    /// each direction (the rounding differs from a sequential sum by a few ulps of f64),
+    /// compiled for AVX-512 or AVX2 where the CPU has them.
+    pub fn accumulate(&self, dirs: &[glam::Vec3], skip: &[bool], acc: &mut [f64]) {
+        let n = coefficient_count(self.bands);
+        assert!(acc.len() >= n, "accumulator shorter than bands²");
+        if self.bands > 3 {
+            let mut y = vec![0.0; n];
+            for (d, _) in dirs.iter().zip(skip).filter(|(_, s)| !**s) {
+                self.eval([f64::from(d.x), f64::from(d.y), f64::from(d.z)], &mut y);
+                for (a, v) in acc.iter_mut().zip(&y) {
+                    *a += v;
+                }
+            }
+            return;
+        }
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::arch::is_x86_feature_detected!("avx512f") {
+                // SAFETY: the CPU has AVX-512F.
+                unsafe { accumulate_low_avx512(self.bands, dirs, skip, acc) };
+                return;
+            }
+            if std::arch::is_x86_feature_detected!("avx2") {
+                // SAFETY: the CPU has AVX2.
+                unsafe { accumulate_low_avx2(self.bands, dirs, skip, acc) };
+                return;
+            }
+        }
+        accumulate_low(self.bands, dirs, skip, acc);
+    }
+
     /// `Y_i(d)` for every `i` as a new vector.
     pub fn values(&self, d: [f64; 3]) -> Vec<f64> {
         let mut out = vec![0.0; coefficient_count(self.bands)];
@@ -120,27 +153,99 @@ impl ShBasis {
     }
 }
 
+/// [`accumulate_low`] compiled for AVX-512.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+fn accumulate_low_avx512(bands: usize, dirs: &[glam::Vec3], skip: &[bool], acc: &mut [f64]) {
+    accumulate_low(bands, dirs, skip, acc);
+}
+
+/// [`accumulate_low`] compiled for AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn accumulate_low_avx2(bands: usize, dirs: &[glam::Vec3], skip: &[bool], acc: &mut [f64]) {
+    accumulate_low(bands, dirs, skip, acc);
+}
+
+/// [`ShBasis::accumulate`] for bands ≤ 3. The closed forms of [`closed_form`] are polynomials
+/// of degree ≤ 2 in the direction, so the sum of each is a fixed combination of ten moments
+/// (Σw, Σw·x, …, Σw·z²) of the weighted directions; the moments run on eight independent lanes
+/// (weight 0 or 1, no branch), which the compiler vectorises. The directions must be unit
+/// vectors (as the samplers make them): this path does not normalise.
+#[inline(always)]
+fn accumulate_low(bands: usize, dirs: &[glam::Vec3], skip: &[bool], acc: &mut [f64]) {
+    const L: usize = 8;
+    // w, wx, wy, wz, wxy, wyz, wxz, wx², wy², wz²
+    let mut m = [[0.0f64; L]; 10];
+    for (d8, s8) in dirs.chunks(L).zip(skip.chunks(L)) {
+        let (mut x, mut y, mut z, mut w) = ([0.0f64; L], [0.0f64; L], [0.0f64; L], [0.0f64; L]);
+        for (j, (d, s)) in d8.iter().zip(s8).enumerate() {
+            x[j] = f64::from(d.x);
+            y[j] = f64::from(d.y);
+            z[j] = f64::from(d.z);
+            w[j] = f64::from(u8::from(!*s));
+        }
+        for j in 0..L {
+            let (wx, wy, wz) = (w[j] * x[j], w[j] * y[j], w[j] * z[j]);
+            m[0][j] += w[j];
+            m[1][j] += wx;
+            m[2][j] += wy;
+            m[3][j] += wz;
+            m[4][j] += wx * y[j];
+            m[5][j] += wy * z[j];
+            m[6][j] += wx * z[j];
+            m[7][j] += wx * x[j];
+            m[8][j] += wy * y[j];
+            m[9][j] += wz * z[j];
+        }
+    }
+    let [w, wx, wy, wz, wxy, wyz, wxz, wxx, wyy, wzz] = m.map(|lanes| lanes.iter().sum::<f64>());
+    let sums = [
+        Y00 * w,
+        Y1 * wy,
+        Y1 * wz,
+        Y1 * wx,
+        Y2 * wxy,
+        Y2 * wyz,
+        Y20 * (3.0 * wzz - w),
+        Y2 * wxz,
+        Y22 * (wxx - wyy),
+    ];
+    let n = coefficient_count(bands);
+    for (a, v) in acc[..n].iter_mut().zip(sums) {
+        *a += v;
+    }
+}
+
+/// 1/√(4π).
+const Y00: f64 = 0.282_094_791_773_878_14;
+/// √(3/4π).
+const Y1: f64 = 0.488_602_511_902_919_9;
+/// √(15/4π).
+const Y2: f64 = 1.092_548_430_592_079_1;
+/// √(5/16π).
+const Y20: f64 = 0.315_391_565_252_520_05;
+/// √(15/16π).
+const Y22: f64 = 0.546_274_215_296_039_6;
+
 /// The closed-form polynomials for bands ≤ 3 (unit `(x, y, z)`), three.js' order and signs.
+#[inline(always)]
 fn closed_form(bands: usize, x: f64, y: f64, z: f64, out: &mut [f64]) {
-    out[0] = 0.282_094_791_773_878_14;
+    out[0] = Y00;
     if bands < 2 {
         return;
     }
-    const C1: f64 = 0.488_602_511_902_919_9; // √(3/4π)
-    out[1] = C1 * y;
-    out[2] = C1 * z;
-    out[3] = C1 * x;
+    out[1] = Y1 * y;
+    out[2] = Y1 * z;
+    out[3] = Y1 * x;
     if bands < 3 {
         return;
     }
-    const C2: f64 = 1.092_548_430_592_079_1; // √(15/4π)
-    const C20: f64 = 0.315_391_565_252_520_05; // √(5/16π)
-    const C22: f64 = 0.546_274_215_296_039_6; // √(15/16π)
-    out[4] = C2 * x * y;
-    out[5] = C2 * y * z;
-    out[6] = C20 * (3.0 * z * z - 1.0);
-    out[7] = C2 * x * z;
-    out[8] = C22 * (x * x - y * y);
+    out[4] = Y2 * x * y;
+    out[5] = Y2 * y * z;
+    out[6] = Y20 * (3.0 * z * z - 1.0);
+    out[7] = Y2 * x * z;
+    out[8] = Y22 * (x * x - y * y);
 }
 
 /// `Y_i(d)` for `bands` bands (convenience; build an [`ShBasis`] once for many directions).
@@ -151,6 +256,46 @@ pub fn eval_basis(bands: usize, d: [f64; 3]) -> Result<Vec<f64>, ShError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The moment sums of `accumulate` equal the sum of `eval` over the kept directions, for
+    /// every band count of the fast path and one beyond it, whatever the CPU path.
+    #[test]
+    fn accumulate_equals_the_sum_of_evaluations() {
+        let dirs: Vec<glam::Vec3> = (0..203)
+            .map(|k| {
+                let a = k as f32 * 2.399_963;
+                let z = 1.0 - 2.0 * (k as f32 + 0.5) / 203.0;
+                let r = (1.0 - z * z).sqrt();
+                glam::Vec3::new(r * a.cos(), r * a.sin(), z)
+            })
+            .collect();
+        let skip: Vec<bool> = (0..203).map(|k| (k * 7919) % 5 < 2).collect();
+        for bands in 1..=4 {
+            let basis = ShBasis::new(bands).unwrap();
+            let n = bands * bands;
+            let mut fast = vec![0.5; n];
+            basis.accumulate(&dirs, &skip, &mut fast);
+            let mut slow = vec![0.5; n];
+            for (d, s) in dirs.iter().zip(&skip) {
+                if !s {
+                    let y = basis.values([d.x as f64, d.y as f64, d.z as f64]);
+                    for (a, v) in slow.iter_mut().zip(y) {
+                        *a += v;
+                    }
+                }
+            }
+            for i in 0..n {
+                // f32 directions are unit to ~1e-7, which `eval` normalises away and the
+                // moments do not.
+                assert!(
+                    (fast[i] - slow[i]).abs() < 1e-5,
+                    "{bands} {i}: {} vs {}",
+                    fast[i],
+                    slow[i]
+                );
+            }
+        }
+    }
 
     /// The recurrence (forced) and the closed forms agree.
     #[test]
