@@ -399,6 +399,17 @@ impl Bvh {
         start..start + (code & 15) as usize
     }
 
+    /// Whether the ray hits a triangle of leaf `code` that `filter` accepts.
+    #[inline(always)]
+    fn leaf_occludes(&self, code: u32, o: Vec3, d: Vec3, t_max: f32, filter: &RayFilter) -> bool {
+        Self::leaf_range(code).any(|k| {
+            (filter.exclude.is_empty() || !filter.exclude.contains(&self.ids[k]))
+                && self.tris[k]
+                    .intersect_range(o, d, filter.t_min, t_max)
+                    .is_some()
+        })
+    }
+
     /// Single-ray occlusion ignoring hits at `t <= t_min` and on the triangles `exclude`.
     fn occluded_single(&self, o: Vec3, d: Vec3, t_max: f32, filter: &RayFilter) -> bool {
         self.occluded_single_from(0, o, d, t_max, filter)
@@ -475,16 +486,8 @@ impl Bvh {
                 }
                 for &(_, code) in &kids[..n] {
                     if code & LEAF != 0 {
-                        for k in Self::leaf_range(code) {
-                            if !filter.exclude.is_empty() && filter.exclude.contains(&self.ids[k]) {
-                                continue;
-                            }
-                            if self.tris[k]
-                                .intersect_range(o, d, filter.t_min, t_max)
-                                .is_some()
-                            {
-                                return true;
-                            }
+                        if self.leaf_occludes(code, o, d, t_max, filter) {
+                            return true;
                         }
                     } else if sp < stack.len() {
                         stack[sp].write(code);
@@ -536,16 +539,8 @@ impl Bvh {
                     continue;
                 }
                 if code & LEAF != 0 {
-                    for k in Self::leaf_range(code) {
-                        if !filter.exclude.is_empty() && filter.exclude.contains(&self.ids[k]) {
-                            continue;
-                        }
-                        if self.tris[k]
-                            .intersect_range(o, d, filter.t_min, t_max)
-                            .is_some()
-                        {
-                            return true;
-                        }
+                    if self.leaf_occludes(code, o, d, t_max, filter) {
+                        return true;
                     }
                 } else if sp < stack.len() {
                     stack[sp] = code;
