@@ -417,8 +417,7 @@ impl Bvh {
 
     /// One ray's occlusion within the subtree of node `root` (`inv`: the finite inverse of
     /// `d`), for the rays that a stream's packet carries alone ([`super::stream`]): the four
-    /// child slab tests as one SSE
-    /// instruction sequence (finite inverse direction, boxes widened by [`ROBUST`], as the
+    /// child slab tests as one SSE instruction sequence (boxes widened by [`ROBUST`], as the
     /// packets test them), hit children farthest first onto the stack so the nearest is taken
     /// next, leaves tested at once.
     #[cfg(target_arch = "x86_64")]
@@ -432,6 +431,7 @@ impl Bvh {
         t_max: f32,
         filter: &RayFilter,
     ) -> bool {
+        use super::packet::sort_desc_by;
         use std::arch::x86_64::*;
         // SAFETY: SSE and SSE2 are part of the x86_64 baseline; the loads read 4 f32 of a
         // node's structure-of-arrays rows.
@@ -476,14 +476,7 @@ impl Bvh {
                         n += 1;
                     }
                 }
-                // Farthest first.
-                for i in 1..n {
-                    let mut j = i;
-                    while j > 0 && kids[j - 1].0 < kids[j].0 {
-                        kids.swap(j - 1, j);
-                        j -= 1;
-                    }
-                }
+                sort_desc_by(&mut kids[..n], |k| k.0);
                 for &(_, code) in &kids[..n] {
                     if code & LEAF != 0 {
                         if self.leaf_occludes(code, o, d, t_max, filter) {

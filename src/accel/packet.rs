@@ -188,9 +188,15 @@ fn occluded_packet_body<L: Lanes>(
 /// Insertion sort of up to 4 children by distance, farthest first.
 #[inline(always)]
 pub(super) fn sort_desc(kids: &mut [(f32, u32, u32)]) {
+    sort_desc_by(kids, |k| k.0);
+}
+
+/// Insertion sort of up to 4 children by `distance`, farthest first (ties keep their order).
+#[inline(always)]
+pub(super) fn sort_desc_by<T>(kids: &mut [T], distance: impl Fn(&T) -> f32) {
     for i in 1..kids.len() {
         let mut j = i;
-        while j > 0 && kids[j - 1].0 < kids[j].0 {
+        while j > 0 && distance(&kids[j - 1]) < distance(&kids[j]) {
             kids.swap(j - 1, j);
             j -= 1;
         }

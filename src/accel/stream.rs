@@ -245,13 +245,12 @@ pub(super) unsafe fn stream_body<L: StreamLanes, const P: usize>(
         let mut present = 0u64;
         for p in bits(e.present & live) {
             let lanes = e.mask[p] & active[p];
-            let n = lanes.to_u32().count_ones();
-            if n > solo {
+            let mut rest = lanes.to_u32();
+            if rest.count_ones() > solo {
                 e.mask[p] = lanes;
                 present |= 1u64 << p;
                 continue;
             }
-            let mut rest = lanes.to_u32();
             while rest != 0 {
                 let r = rest.trailing_zeros() as usize;
                 rest &= rest - 1;
