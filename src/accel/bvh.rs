@@ -5,11 +5,17 @@
 //! through together as one stream of 8-ray packets that share the origin ([`super::stream`],
 //! or a packet at a time, [`super::packet`]), each ray leaving once occluded; closest hits go
 //! as 8-ray packets ([`super::packet_hit`]).
+//! Each leaf (at most 8 triangles) is also one structure-of-arrays block, so a single ray tests
+//! all of its triangles with one 8-lane instruction sequence ([`super::leaf8`]). The SAH prices
+//! a node visit at [`TRAVERSAL_COST`] = 2 triangle tests, which makes leaves of 2.6 triangles
+//! on the tier mesh (1.9 at 0.3, the value while leaves were tested one triangle at a time):
+//! fewer node fetches, which is where the single-ray walks wait (BENCHMARKS.md).
 //! Boxes are tested conservatively (far distance scaled by 1 + 2γ₃, Ize 2013), so the BVH tests
 //! every triangle whose box the ray crosses, as the grid does.
 
 use glam::Vec3;
 
+use super::leaf8::{BLOCK, TriangleBlock};
 use super::packet::{WIDTH, occluded_packet};
 use super::packet_hit::closest_packet;
 use super::stream::occluded_stream;
@@ -17,10 +23,10 @@ use super::{AccelError, Hit, RayCaster, RayFilter, Triangle};
 
 pub(super) const EMPTY: u32 = u32::MAX;
 pub(super) const LEAF: u32 = 1 << 31;
-const MAX_LEAF: usize = 8;
+const MAX_LEAF: usize = BLOCK;
 const BINS: usize = 16;
-/// SAH cost of a node visit relative to one triangle test.
-const TRAVERSAL_COST: f32 = 0.3;
+/// SAH cost of a node visit relative to one triangle test (module doc).
+const TRAVERSAL_COST: f32 = 2.0;
 /// 1 + 2γ₃ with γ₃ = 3u/(1 − 3u), u = 2⁻²⁴.
 pub(super) const ROBUST: f32 =
     1.0 + 2.0 * (3.0 * f32::EPSILON * 0.5) / (1.0 - 3.0 * f32::EPSILON * 0.5);
@@ -81,8 +87,13 @@ pub struct Bvh {
     /// Whether occlusion streams use the 16-ray AVX-512 kernel ([`super::stream16`]).
     pub(super) avx512: bool,
     pub(super) nodes: Vec<Node4>,
+    /// The leaves' triangles, leaf after leaf, each leaf starting a new block of [`BLOCK`]
+    /// slots (the unused slots hold empty triangles that no leaf range reaches).
     pub(super) tris: Vec<Triangle>,
+    /// Input id of each slot of `tris` (`u32::MAX` for the unused ones).
     pub(super) ids: Vec<u32>,
+    /// Each leaf's triangles as one block, for the single-ray test ([`super::leaf8`]).
+    pub(super) blocks: Vec<TriangleBlock>,
 }
 
 enum Build {
@@ -258,14 +269,15 @@ impl Bvh {
             cent: &cent,
         }
         .build(&mut idx, 0);
-        let tris = idx.iter().map(|&i| triangles[i as usize]).collect();
+        let ordered: Vec<Triangle> = idx.iter().map(|&i| triangles[i as usize]).collect();
         let mut bvh = Bvh {
             traversal: Traversal::Stream,
             avx2: has_avx2(),
             avx512: has_avx512(),
             nodes: Vec::new(),
-            tris,
-            ids: idx,
+            tris: Vec::with_capacity(ordered.len() * 2),
+            ids: Vec::with_capacity(ordered.len() * 2),
+            blocks: Vec::new(),
         };
         let root = match root {
             leaf @ Build::Leaf { .. } => {
@@ -286,12 +298,32 @@ impl Bvh {
             }
             inner => inner,
         };
-        bvh.flatten(root);
+        bvh.flatten(root, &ordered, &idx);
         Ok(bvh)
     }
 
-    /// Writes `node` (an inner node) and its subtree; returns its index.
-    fn flatten(&mut self, node: Build) -> u32 {
+    /// Copies the leaf `tris[start..start + count]` (`ids` alike) into a new block; returns its
+    /// leaf code.
+    fn push_leaf(&mut self, tris: &[Triangle], ids: &[u32], start: usize, count: usize) -> u32 {
+        let block = self.blocks.len();
+        debug_assert_eq!(self.tris.len(), block * BLOCK);
+        let leaf = &tris[start..start + count];
+        self.blocks.push(TriangleBlock::new(leaf));
+        self.tris.extend_from_slice(leaf);
+        self.ids.extend_from_slice(&ids[start..start + count]);
+        let empty = Triangle {
+            v0: Vec3::ZERO,
+            e1: Vec3::ZERO,
+            e2: Vec3::ZERO,
+        };
+        self.tris.resize((block + 1) * BLOCK, empty);
+        self.ids.resize((block + 1) * BLOCK, u32::MAX);
+        LEAF | (block as u32) << 4 | count as u32
+    }
+
+    /// Writes `node` (an inner node) and its subtree, its leaves' triangles taken from `tris` and
+    /// `ids` (the build's order); returns its index.
+    fn flatten(&mut self, node: Build, tris: &[Triangle], ids: &[u32]) -> u32 {
         let Build::Inner { kids, .. } = node else {
             unreachable!("flatten takes inner nodes")
         };
@@ -326,8 +358,8 @@ impl Bvh {
             let (min, max) = c.bounds();
             let code = match c {
                 Build::Leaf { count: 0, .. } => continue,
-                Build::Leaf { start, count, .. } => LEAF | (start as u32) << 4 | count as u32,
-                inner => self.flatten(inner),
+                Build::Leaf { start, count, .. } => self.push_leaf(tris, ids, start, count),
+                inner => self.flatten(inner, tris, ids),
             };
             let n = &mut self.nodes[index as usize];
             for a in 0..3 {
@@ -394,14 +426,23 @@ impl Bvh {
         (mask, near)
     }
 
-    fn leaf_range(code: u32) -> std::ops::Range<usize> {
-        let start = ((code & !LEAF) >> 4) as usize;
+    /// The triangles of leaf `code` in [`Self::tris`]: block `code >> 4` (without the leaf bit)
+    /// holds `code & 15` of them.
+    #[inline(always)]
+    pub(super) fn leaf_range(code: u32) -> std::ops::Range<usize> {
+        let start = ((code & !LEAF) >> 4) as usize * BLOCK;
         start..start + (code & 15) as usize
     }
 
     /// Whether the ray hits a triangle of leaf `code` that `filter` accepts.
     #[inline(always)]
     fn leaf_occludes(&self, code: u32, o: Vec3, d: Vec3, t_max: f32, filter: &RayFilter) -> bool {
+        #[cfg(target_arch = "x86_64")]
+        if self.avx2 && filter.exclude.is_empty() {
+            let block = &self.blocks[((code & !LEAF) >> 4) as usize];
+            // SAFETY: `self.avx2` is set only when the running CPU reports AVX2.
+            return unsafe { block.occludes_avx2((code & 15) as usize, o, d, filter.t_min, t_max) };
+        }
         Self::leaf_range(code).any(|k| {
             (filter.exclude.is_empty() || !filter.exclude.contains(&self.ids[k]))
                 && self.tris[k]

@@ -8,6 +8,7 @@
 
 pub mod bvh;
 pub mod grid;
+pub mod leaf8;
 pub mod packet;
 pub mod packet_hit;
 pub mod stream;

@@ -150,8 +150,7 @@ fn occluded_packet_body<L: Lanes>(
         sort_desc(&mut kids[..count]);
         for &(_, code, hit) in &kids[..count] {
             if code & LEAF != 0 {
-                let start = ((code & !LEAF) >> 4) as usize;
-                let end = start + (code & 15) as usize;
+                let std::ops::Range { start, end } = Bvh::leaf_range(code);
                 for k in start..end {
                     if !filter.exclude.is_empty() && filter.exclude.contains(&bvh.ids[k]) {
                         continue;

@@ -97,8 +97,7 @@ fn closest_packet_body<L: HitLanes>(
         sort_desc(&mut kids[..count]);
         for &(_, code, hit) in kids[..count].iter().rev() {
             if code & LEAF != 0 {
-                let start = ((code & !LEAF) >> 4) as usize;
-                let end = start + (code & 15) as usize;
+                let std::ops::Range { start, end } = Bvh::leaf_range(code);
                 for k in start..end {
                     // SAFETY: as for `load`.
                     unsafe { lanes.triangle(&bvh.tris[k], k as u32, o, hit, &mut best) };

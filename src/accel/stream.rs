@@ -311,8 +311,7 @@ pub(super) unsafe fn stream_body<L: StreamLanes, const P: usize>(
         for &(_, code, slot) in &kids[..n_kids] {
             let slot = slot as usize;
             if code & LEAF != 0 {
-                let start = ((code & !LEAF) >> 4) as usize;
-                let end = start + (code & 15) as usize;
+                let std::ops::Range { start, end } = Bvh::leaf_range(code);
                 let mut reach = kid_present[slot] & live;
                 for k in start..end {
                     if reach == 0 {
