@@ -87,13 +87,11 @@ pub struct Bvh {
     /// Whether occlusion streams use the 16-ray AVX-512 kernel ([`super::stream16`]).
     pub(super) avx512: bool,
     pub(super) nodes: Vec<Node4>,
-    /// The leaves' triangles, leaf after leaf, each leaf starting a new block of [`BLOCK`]
-    /// slots (the unused slots hold empty triangles that no leaf range reaches).
-    pub(super) tris: Vec<Triangle>,
-    /// Input id of each slot of `tris` (`u32::MAX` for the unused ones).
-    pub(super) ids: Vec<u32>,
-    /// Each leaf's triangles as one block, for the single-ray test ([`super::leaf8`]).
+    /// The leaves' triangles, one block of [`BLOCK`] slots per leaf ([`super::leaf8`]): slot
+    /// `k` of the tree is lane `k % BLOCK` of block `k / BLOCK` ([`Self::triangle`]).
     pub(super) blocks: Vec<TriangleBlock>,
+    /// Input id of each slot (`u32::MAX` for the unused ones).
+    pub(super) ids: Vec<u32>,
 }
 
 enum Build {
@@ -275,9 +273,8 @@ impl Bvh {
             avx2: has_avx2(),
             avx512: has_avx512(),
             nodes: Vec::new(),
-            tris: Vec::with_capacity(ordered.len() * 2),
-            ids: Vec::with_capacity(ordered.len() * 2),
             blocks: Vec::new(),
+            ids: Vec::with_capacity(ordered.len() * 2),
         };
         let root = match root {
             leaf @ Build::Leaf { .. } => {
@@ -306,17 +303,9 @@ impl Bvh {
     /// leaf code.
     fn push_leaf(&mut self, tris: &[Triangle], ids: &[u32], start: usize, count: usize) -> u32 {
         let block = self.blocks.len();
-        debug_assert_eq!(self.tris.len(), block * BLOCK);
-        let leaf = &tris[start..start + count];
-        self.blocks.push(TriangleBlock::new(leaf));
-        self.tris.extend_from_slice(leaf);
+        self.blocks
+            .push(TriangleBlock::new(&tris[start..start + count]));
         self.ids.extend_from_slice(&ids[start..start + count]);
-        let empty = Triangle {
-            v0: Vec3::ZERO,
-            e1: Vec3::ZERO,
-            e2: Vec3::ZERO,
-        };
-        self.tris.resize((block + 1) * BLOCK, empty);
         self.ids.resize((block + 1) * BLOCK, u32::MAX);
         LEAF | (block as u32) << 4 | count as u32
     }
@@ -426,7 +415,13 @@ impl Bvh {
         (mask, near)
     }
 
-    /// The triangles of leaf `code` in [`Self::tris`]: block `code >> 4` (without the leaf bit)
+    /// Triangle slot `k` (of a [`Self::leaf_range`]).
+    #[inline(always)]
+    pub(super) fn triangle(&self, k: usize) -> Triangle {
+        self.blocks[k / BLOCK].triangle(k % BLOCK)
+    }
+
+    /// The triangle slots of leaf `code`: block `code >> 4` (without the leaf bit)
     /// holds `code & 15` of them.
     #[inline(always)]
     pub(super) fn leaf_range(code: u32) -> std::ops::Range<usize> {
@@ -445,7 +440,8 @@ impl Bvh {
         }
         Self::leaf_range(code).any(|k| {
             (filter.exclude.is_empty() || !filter.exclude.contains(&self.ids[k]))
-                && self.tris[k]
+                && self
+                    .triangle(k)
                     .intersect_range(o, d, filter.t_min, t_max)
                     .is_some()
         })
@@ -643,7 +639,7 @@ impl RayCaster for Bvh {
                 let code = nd.child[lane];
                 if code & LEAF != 0 {
                     for k in Self::leaf_range(code) {
-                        if let Some((t, u, v)) = self.tris[k].intersect(o, d, t_best) {
+                        if let Some((t, u, v)) = self.triangle(k).intersect(o, d, t_best) {
                             t_best = t;
                             best = Some(Hit {
                                 t,

@@ -1,4 +1,5 @@
-//! A BVH leaf's triangles (at most 8) as one structure-of-arrays block, and the single-ray
+//! A BVH leaf's triangles (at most 8) as one structure-of-arrays block (the tree's only copy
+//! of its triangles: the packet kernels read single lanes of it), and the single-ray
 //! occlusion test of all of them at once: one 8-lane AVX2 Möller–Trumbore instead of a loop
 //! over the triangles (the layout of Embree's `Triangle8` leaves, Wald et al. 2014 "Embree: a
 //! kernel framework for efficient CPU ray tracing", §4). The lanes run the operations of
@@ -43,19 +44,24 @@ impl TriangleBlock {
         b
     }
 
+    /// Lane `lane`'s triangle.
+    #[inline(always)]
+    pub fn triangle(&self, lane: usize) -> Triangle {
+        let at = |rows: &[[f32; BLOCK]; 3]| Vec3::new(rows[0][lane], rows[1][lane], rows[2][lane]);
+        Triangle {
+            v0: at(&self.v0),
+            e1: at(&self.e1),
+            e2: at(&self.e2),
+        }
+    }
+
     /// Whether the ray hits one of the first `count` triangles with `t_min < t < t_max`, one
     /// triangle at a time (what the AVX2 test must equal, and the test where AVX2 is missing).
     pub fn occludes(&self, count: usize, o: Vec3, d: Vec3, t_min: f32, t_max: f32) -> bool {
         (0..count.min(BLOCK)).any(|lane| {
-            let at =
-                |rows: &[[f32; BLOCK]; 3]| Vec3::new(rows[0][lane], rows[1][lane], rows[2][lane]);
-            Triangle {
-                v0: at(&self.v0),
-                e1: at(&self.e1),
-                e2: at(&self.e2),
-            }
-            .intersect_range(o, d, t_min, t_max)
-            .is_some()
+            self.triangle(lane)
+                .intersect_range(o, d, t_min, t_max)
+                .is_some()
         })
     }
 

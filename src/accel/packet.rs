@@ -160,7 +160,7 @@ fn occluded_packet_body<L: Lanes>(
                         break;
                     }
                     // SAFETY: as for `load`.
-                    let frame = TriangleFrame::new(&bvh.tris[k], o);
+                    let frame = TriangleFrame::new(&bvh.triangle(k), o);
                     let got = unsafe { lanes.triangle(&frame, filter.t_min, t_max) } & live;
                     active &= !got;
                 }

@@ -100,7 +100,7 @@ fn closest_packet_body<L: HitLanes>(
                 let std::ops::Range { start, end } = Bvh::leaf_range(code);
                 for k in start..end {
                     // SAFETY: as for `load`.
-                    unsafe { lanes.triangle(&bvh.tris[k], k as u32, o, hit, &mut best) };
+                    unsafe { lanes.triangle(&bvh.triangle(k), k as u32, o, hit, &mut best) };
                 }
             }
         }

@@ -320,7 +320,7 @@ pub(super) unsafe fn stream_body<L: StreamLanes, const P: usize>(
                     if !filter.exclude.is_empty() && filter.exclude.contains(&bvh.ids[k]) {
                         continue;
                     }
-                    let frame = TriangleFrame::new(&bvh.tris[k], o);
+                    let frame = TriangleFrame::new(&bvh.triangle(k), o);
                     for p in bits(reach) {
                         let lanes = kid_mask[slot][p] & active[p];
                         if lanes == L::Mask::ZERO {
