@@ -12,9 +12,11 @@
 //!   1998, "Optical Properties of Aerosols and Clouds: the software package OPAC", BAMS 79,
 //!   Table 4): single-scattering albedo ω₀ = 0.925 and asymmetry parameter ⟨cos θ⟩ = 0.703 (the
 //!   same table gives 0.892 / 0.698 for continental polluted, as an OPAC 3.1 run prints at 0.55
-//!   µm: ω₀ 0.8925, g 0.6977), inside the range of AERONET retrievals for mixed continental
-//!   aerosol around the eastern Mediterranean quoted in issue 3 (ω₀ ≈ 0.90–0.95, g ≈ 0.65–0.72,
-//!   α ≈ 1.3; no single site's climatology checked here). (Hillaire 2020's art-directed ω₀ =
+//!   µm: ω₀ 0.8925, g 0.6977). The nearest long AERONET record to Aspendos, Erdemli on the
+//!   same coast about 275 km east (36.6° N, 34.3° E, 2000–2014), averages ω₀ ≈ 0.93, with
+//!   summer the more absorbing season (Tutsak & Koçak, "Optical and microphysical properties
+//!   of the columnar aerosol burden over the Eastern Mediterranean: discrimination of aerosol
+//!   types", METU open archive 11511/32341); its seasonal values are not checked here. (Hillaire 2020's art-directed ω₀ =
 //!   0.9 with a Cornette–Shanks parameter 0.8, used here before, is a mean cosine of 0.844: far
 //!   more forward than any of these.) The phase is Cornette–Shanks 1992, whose *parameter* g is
 //!   not its asymmetry: its mean cosine is `3g(4 + g²) / (5(2 + g²))`, so [`MIE_G`] = 0.6403 is
