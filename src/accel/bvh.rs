@@ -267,14 +267,13 @@ impl Bvh {
             cent: &cent,
         }
         .build(&mut idx, 0);
-        let ordered: Vec<Triangle> = idx.iter().map(|&i| triangles[i as usize]).collect();
         let mut bvh = Bvh {
             traversal: Traversal::Stream,
             avx2: has_avx2(),
             avx512: has_avx512(),
             nodes: Vec::new(),
             blocks: Vec::new(),
-            ids: Vec::with_capacity(ordered.len() * 2),
+            ids: Vec::new(),
         };
         let root = match root {
             leaf @ Build::Leaf { .. } => {
@@ -295,24 +294,25 @@ impl Bvh {
             }
             inner => inner,
         };
-        bvh.flatten(root, &ordered, &idx);
+        bvh.flatten(root, &triangles, &idx);
         Ok(bvh)
     }
 
-    /// Copies the leaf `tris[start..start + count]` (`ids` alike) into a new block; returns its
-    /// leaf code.
-    fn push_leaf(&mut self, tris: &[Triangle], ids: &[u32], start: usize, count: usize) -> u32 {
+    /// Copies the leaf `order[start..start + count]` (input ids, indices into `tris`) into a new
+    /// block; returns its leaf code.
+    fn push_leaf(&mut self, tris: &[Triangle], order: &[u32], start: usize, count: usize) -> u32 {
         let block = self.blocks.len();
+        let ids = &order[start..start + count];
         self.blocks
-            .push(TriangleBlock::new(&tris[start..start + count]));
-        self.ids.extend_from_slice(&ids[start..start + count]);
+            .push(TriangleBlock::new(ids.iter().map(|&i| tris[i as usize])));
+        self.ids.extend_from_slice(ids);
         self.ids.resize((block + 1) * BLOCK, u32::MAX);
         LEAF | (block as u32) << 4 | count as u32
     }
 
-    /// Writes `node` (an inner node) and its subtree, its leaves' triangles taken from `tris` and
-    /// `ids` (the build's order); returns its index.
-    fn flatten(&mut self, node: Build, tris: &[Triangle], ids: &[u32]) -> u32 {
+    /// Writes `node` (an inner node) and its subtree, its leaves' triangles taken from `tris` in
+    /// the build's `order`; returns its index.
+    fn flatten(&mut self, node: Build, tris: &[Triangle], order: &[u32]) -> u32 {
         let Build::Inner { kids, .. } = node else {
             unreachable!("flatten takes inner nodes")
         };
@@ -347,8 +347,8 @@ impl Bvh {
             let (min, max) = c.bounds();
             let code = match c {
                 Build::Leaf { count: 0, .. } => continue,
-                Build::Leaf { start, count, .. } => self.push_leaf(tris, ids, start, count),
-                inner => self.flatten(inner, tris, ids),
+                Build::Leaf { start, count, .. } => self.push_leaf(tris, order, start, count),
+                inner => self.flatten(inner, tris, order),
             };
             let n = &mut self.nodes[index as usize];
             for a in 0..3 {
@@ -421,12 +421,18 @@ impl Bvh {
         self.blocks[k / BLOCK].triangle(k % BLOCK)
     }
 
-    /// The triangle slots of leaf `code`: block `code >> 4` (without the leaf bit)
-    /// holds `code & 15` of them.
+    /// Leaf `code`'s block and triangle count: block `code >> 4` (without the leaf bit) holds
+    /// `code & 15` triangles.
+    #[inline(always)]
+    fn leaf_block(code: u32) -> (usize, usize) {
+        (((code & !LEAF) >> 4) as usize, (code & 15) as usize)
+    }
+
+    /// The triangle slots of leaf `code`.
     #[inline(always)]
     pub(super) fn leaf_range(code: u32) -> std::ops::Range<usize> {
-        let start = ((code & !LEAF) >> 4) as usize * BLOCK;
-        start..start + (code & 15) as usize
+        let (block, count) = Self::leaf_block(code);
+        block * BLOCK..block * BLOCK + count
     }
 
     /// Whether the ray hits a triangle of leaf `code` that `filter` accepts.
@@ -434,9 +440,9 @@ impl Bvh {
     fn leaf_occludes(&self, code: u32, o: Vec3, d: Vec3, t_max: f32, filter: &RayFilter) -> bool {
         #[cfg(target_arch = "x86_64")]
         if self.avx2 && filter.exclude.is_empty() {
-            let block = &self.blocks[((code & !LEAF) >> 4) as usize];
+            let (block, count) = Self::leaf_block(code);
             // SAFETY: `self.avx2` is set only when the running CPU reports AVX2.
-            return unsafe { block.occludes_avx2((code & 15) as usize, o, d, filter.t_min, t_max) };
+            return unsafe { self.blocks[block].occludes_avx2(count, o, d, filter.t_min, t_max) };
         }
         Self::leaf_range(code).any(|k| {
             (filter.exclude.is_empty() || !filter.exclude.contains(&self.ids[k]))

@@ -26,15 +26,14 @@ pub struct TriangleBlock {
 }
 
 impl TriangleBlock {
-    /// The block of `tris` (at most [`BLOCK`] of them).
-    pub fn new(tris: &[Triangle]) -> TriangleBlock {
-        debug_assert!(tris.len() <= BLOCK);
+    /// The block of `tris` (at most [`BLOCK`] of them; more are left out).
+    pub fn new(tris: impl IntoIterator<Item = Triangle>) -> TriangleBlock {
         let mut b = TriangleBlock {
             v0: [[0.0; BLOCK]; 3],
             e1: [[0.0; BLOCK]; 3],
             e2: [[0.0; BLOCK]; 3],
         };
-        for (lane, t) in tris.iter().enumerate().take(BLOCK) {
+        for (lane, t) in tris.into_iter().enumerate().take(BLOCK) {
             for a in 0..3 {
                 b.v0[a][lane] = t.v0[a];
                 b.e1[a][lane] = t.e1[a];
@@ -156,7 +155,7 @@ mod tests {
                     Triangle::new(c, c + a, c + b)
                 })
                 .collect();
-            let block = TriangleBlock::new(&tris);
+            let block = TriangleBlock::new(tris.iter().copied());
             let o = Vec3::new(next(), next(), next()) * 6.0 - 3.0;
             for ray in 0..64 {
                 // Aim at a vertex, an edge's midpoint or inside a triangle of the leaf (or of
@@ -194,7 +193,7 @@ mod tests {
         );
         // The loop itself equals the triangles' own test, taken from the input.
         let tris = [Triangle::new(Vec3::ZERO, Vec3::X, Vec3::Y)];
-        let block = TriangleBlock::new(&tris);
+        let block = TriangleBlock::new(tris.iter().copied());
         let (o, d) = (Vec3::new(0.25, 0.25, 1.0), Vec3::NEG_Z);
         assert!(block.occludes(1, o, d, 0.0, 2.0));
         assert!(!block.occludes(1, o, d, 0.0, 0.5));
