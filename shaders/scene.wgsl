@@ -1,4 +1,4 @@
-// The studio's scene shader: DESIGN.md's lighting terms, multitextured as in the paper.
+// The studio's scene shader: docs/ARCHITECTURE.md, "Lighting terms", multitextured as in the paper.
 //
 //   exit radiance = albedo · ( sky + (E_sun + E_bounce) / π )
 //   sky           = Σ_i T_i L_i   per vertex (transfer vector · the sky's radiance SH, RGB)

@@ -1,5 +1,5 @@
 // The probe as the viewport's background: the sky panorama (without its disc, ground below the
-// horizon) sampled from an equirectangular Rgba16Float texture in DESIGN.md's mapping, with the
+// horizon) sampled from an equirectangular Rgba16Float texture (docs/ARCHITECTURE.md, "Panorama mapping"), with the
 // sun disc drawn analytically at its mean radiance (a 0.53° disc would be a few texels of a
 // preview panorama, and 1.6·10⁹ cd/m² overflows half floats). Exposed like the scene.
 

@@ -1,10 +1,10 @@
 //! Colour spaces shared by every stage: CIE 1931 XYZ and scene-linear Rec.709 (sRGB primaries,
-//! D65 white), with Y in cd/m² (DESIGN.md), and the sRGB transfer function for 8-bit output.
+//! D65 white), with Y in cd/m² (docs/ARCHITECTURE.md, "Units"), and the sRGB transfer function for 8-bit output.
 
 /// Rec.709 luminance weights: Y = 0.2126 R + 0.7152 G + 0.0722 B.
 pub const LUMINANCE_WEIGHTS: [f32; 3] = [0.2126, 0.7152, 0.0722];
 
-/// Luminous efficacy of radiation at 555 nm, lm/W (the 683 of DESIGN.md).
+/// Luminous efficacy of radiation at 555 nm, lm/W (the 683 of docs/ARCHITECTURE.md, "Units").
 pub const KM_LM_PER_W: f64 = 683.0;
 
 /// CIE XYZ → linear Rec.709 (IEC 61966-2-1), row-major.

@@ -3,7 +3,7 @@
 //! Given a site, a date and hour and a weather, Velum computes the sun's position, renders a
 //! physically based HDR sky in absolute units (cd/m²), and lights 3D scenes with it. Every stage
 //! is a library module first; the `velum` binary and the studio call the same code.
-//! Conventions (world frame, panorama mapping, units, SH basis) are those of DESIGN.md.
+//! Conventions (world frame, panorama mapping, units, SH basis) and the module map: docs/ARCHITECTURE.md.
 
 // Numeric kernels index several arrays with one channel or band index; iterator chains there
 // read worse than the formula they implement.

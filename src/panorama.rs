@@ -1,4 +1,4 @@
-//! The equirectangular HDR panorama every stage exchanges (DESIGN.md's mapping).
+//! The equirectangular HDR panorama every stage exchanges (docs/ARCHITECTURE.md, "Panorama mapping").
 //!
 //! Width = 2 × height. Pixel `(i, j)` has centre `u = (i + ½)/W`, `v = (j + ½)/H`; azimuth
 //! `A = 360°·u` clockwise from north (left edge north, a quarter in east, centre south), elevation

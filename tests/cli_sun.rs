@@ -183,7 +183,7 @@ fn bad_arguments_are_refused_with_the_value_named() {
                 "--utc",
                 "2025-01-01T00:00:00Z",
             ],
-            "latitude 91",
+            "--lat 91",
         ),
         (
             &[
@@ -195,7 +195,7 @@ fn bad_arguments_are_refused_with_the_value_named() {
                 "--utc",
                 "2025-01-01T00:00:00Z",
             ],
-            "longitude -181",
+            "--lon -181",
         ),
         (
             &[

@@ -116,7 +116,7 @@ fn basis_is_orthonormal_by_exact_quadrature() {
 
 #[test]
 fn basis_follows_design_signs() {
-    // DESIGN.md: Y1 = 0.488603 y, Y2 = 0.488603 z, Y3 = 0.488603 x (no Condon–Shortley phase).
+    // docs/ARCHITECTURE.md, "SH basis": Y1 = 0.488603 y, Y2 = 0.488603 z, Y3 = 0.488603 x (no Condon–Shortley phase).
     let b = ShBasis::new(3).unwrap();
     let at = |d| b.values(d);
     assert!((at([0.0, 1.0, 0.0])[1] - 0.488603).abs() < 1e-6);

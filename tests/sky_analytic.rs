@@ -584,7 +584,7 @@ fn morning_panoramas_put_the_sun_where_it_is_and_look_like_skies() {
     let (w, h) = (512usize, 256usize);
     for m in all_models(&c) {
         let p = render_panorama(m.as_ref(), w, 0.2, DiscMode::Burn).unwrap();
-        // The brightest pixel is the burnt-in disc: in the sun's column and row (DESIGN.md: left
+        // The brightest pixel is the burnt-in disc: in the sun's column and row (docs/ARCHITECTURE.md, "Panorama mapping": left
         // edge north, a quarter east).
         let (mut best, mut at) = (0.0f32, (0usize, 0usize));
         for j in 0..h {

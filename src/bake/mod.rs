@@ -3,7 +3,7 @@
 //! coarser texel layout ([`bounce_grid`]),
 //! dilation ([`dilate`]), the files ([`output`]) and the `.glb` ([`glb`]) with the re-indexed
 //! mesh's lightmap UVs ([`lightmap_mesh`]); [`bake_mesh`] does it all for a library caller. Layers are irradiance (linear RGB, Y in
-//! lux): direct sun, direct sky, bounced, and their sum (DESIGN.md, lighting terms).
+//! lux): direct sun, direct sky, bounced, and their sum (docs/ARCHITECTURE.md, "Lighting terms").
 //! [`BakeScene`] caches the atlas, texels, BVH and bounce layouts, so a sun-only re-bake
 //! reuses them; a hypothesis that only adds parts is derived from its base's bake
 //! ([`incremental`]).
@@ -331,17 +331,81 @@ impl Lightmaps {
     }
 }
 
-fn check(options: &BakeOptions) -> Result<(), BakeError> {
-    if options.sun_samples > 1 << 16
-        || options.sky_samples > 1 << 16
-        || options.bounce_samples > 1 << 16
-        || options.bounces > 64
-    {
-        return Err(BakeError::Options(
-            "samples ≤ 65536 and bounces ≤ 64 expected".into(),
-        ));
+/// Most samples per texel of any layer.
+pub const MAX_SAMPLES: usize = 1 << 16;
+
+/// Most bounce iterations.
+pub const MAX_BOUNCES: usize = 64;
+
+impl BakeOptions {
+    /// Refuses options that give an all-zero or meaningless layer (no sky or bounce samples,
+    /// a sparse stride of 0, a non-finite or negative noise allowance or tolerance) or an
+    /// unbounded amount of work, naming the option and its value. `sun_samples` 0 is allowed:
+    /// it leaves the sun out (a sky-only bake).
+    pub fn check(&self) -> Result<(), BakeError> {
+        for (name, n) in [
+            ("sun_samples", self.sun_samples),
+            ("sky_samples", self.sky_samples),
+            ("bounce_samples", self.bounce_samples),
+        ] {
+            let needed = match name {
+                "sun_samples" => false,
+                "bounce_samples" => self.bounces > 0,
+                _ => true,
+            };
+            if (needed && n == 0) || n > MAX_SAMPLES {
+                return Err(BakeError::Options(format!(
+                    "{name} {n}: expected 1 to {MAX_SAMPLES} samples per texel (0 gives an all-zero layer)"
+                )));
+            }
+        }
+        if self.bounces > MAX_BOUNCES {
+            return Err(BakeError::Options(format!(
+                "bounces {}: expected 0 to {MAX_BOUNCES}",
+                self.bounces
+            )));
+        }
+        if !(self.tolerance.is_finite() && self.tolerance >= 0.0) {
+            return Err(BakeError::Options(format!(
+                "tolerance {}: expected a finite fraction ≥ 0",
+                self.tolerance
+            )));
+        }
+        for (name, sp) in [
+            ("sky_sparsity", self.sky_sparsity),
+            ("bounce_sparsity", self.bounce_sparsity),
+        ] {
+            if sp.stride == 0 || sp.stride > 64 {
+                return Err(BakeError::Options(format!(
+                    "{name} stride {}: expected 1 (every texel) to 64 texels",
+                    sp.stride
+                )));
+            }
+            if !(sp.noise.is_finite() && sp.noise >= 0.0) {
+                return Err(BakeError::Options(format!(
+                    "{name} noise {}: expected a finite allowance ≥ 0 (standard errors)",
+                    sp.noise
+                )));
+            }
+            if !(sp.tolerance.is_finite() && sp.tolerance >= 0.0) {
+                return Err(BakeError::Options(format!(
+                    "{name} tolerance {}: expected a finite fraction ≥ 0",
+                    sp.tolerance
+                )));
+            }
+        }
+        if !(self.bounce_resolution.is_finite() && self.bounce_resolution > 0.0) {
+            return Err(BakeError::Options(format!(
+                "bounce resolution {}: expected a positive fraction of the texel density",
+                self.bounce_resolution
+            )));
+        }
+        Ok(())
     }
-    Ok(())
+}
+
+fn check(options: &BakeOptions) -> Result<(), BakeError> {
+    options.check()
 }
 
 /// `f` per texel of a layout (sparsely), `units` rays per texel for the tracker: the values in

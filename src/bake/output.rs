@@ -5,6 +5,8 @@
 
 use std::path::{Path, PathBuf};
 
+use anyhow::Context;
+
 use super::Lightmaps;
 use super::glb::{GlbOptions, write_glb};
 use super::lightmap_mesh::LightmapMesh;
@@ -31,6 +33,21 @@ pub fn preview_scale_per_lux(total: &[[f32; 3]]) -> f32 {
     1.5 / p99
 }
 
+/// The layers written into a bake's directory.
+pub const LAYER_NAMES: [&str; 4] = ["sun", "sky", "bounce", "total"];
+
+/// Every file a bake writes into its directory: each layer's EXR and PNG preview,
+/// `lightmaps.json` and `scene.glb`.
+pub fn bake_file_names() -> Vec<String> {
+    let mut names: Vec<String> = LAYER_NAMES
+        .iter()
+        .flat_map(|n| [format!("{n}.exr"), format!("{n}.png")])
+        .collect();
+    names.push("lightmaps.json".into());
+    names.push("scene.glb".into());
+    names
+}
+
 /// Writes the layers into `dir`; returns the files written.
 pub fn write_lightmaps(
     dir: &Path,
@@ -38,7 +55,8 @@ pub fn write_lightmaps(
     metadata: &Metadata,
     report: &serde_json::Value,
 ) -> anyhow::Result<Vec<PathBuf>> {
-    std::fs::create_dir_all(dir)?;
+    std::fs::create_dir_all(dir)
+        .with_context(|| format!("cannot create the output folder {}", dir.display()))?;
     let total = maps.total();
     let scale = preview_scale_per_lux(&total);
     let mut written = Vec::new();
@@ -95,7 +113,8 @@ pub fn write_scene_glb(
     name: &str,
 ) -> anyhow::Result<PathBuf> {
     use image::ImageEncoder;
-    std::fs::create_dir_all(dir)?;
+    std::fs::create_dir_all(dir)
+        .with_context(|| format!("cannot create the output folder {}", dir.display()))?;
     let total = maps.total();
     let scale = preview_scale_per_lux(&total);
     let rgb = tonemap_to_srgb8(&total, scale, Operator::Aces);

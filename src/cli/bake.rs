@@ -11,13 +11,14 @@ use serde_json::json;
 
 use super::probe::SkyArgs;
 use super::progress::progress_bar;
-use crate::bake::output::{write_lightmaps, write_scene_glb};
+use crate::bake::output::{bake_file_names, write_lightmaps, write_scene_glb};
 use crate::bake::{
     Addition, AtlasOptions, BakeControl, BakeOptions, BakeScene, Point, SkyLight, Sparsity, bake,
     bake_hypothesis, bake_with, irradiance_at_points, lightmap_mesh,
 };
 use crate::color::luminance;
-use crate::io::atomic::write_bytes_atomically;
+use crate::io::atomic::{OutputSet, write_bytes_atomically};
+use crate::io::clobber::Outputs;
 use crate::io::metadata::Metadata;
 use crate::scene::Role;
 use crate::scene::preset::{load_scene, theatre_preset};
@@ -75,6 +76,7 @@ pub struct LightingArgs {
 impl LightingArgs {
     /// The sky light (sun and disc-less panorama) these flags describe, and its metadata.
     pub fn light(&self) -> Result<(SkyLight, Metadata)> {
+        crate::sky::probe::check_width(self.sky_width, "--sky-width")?;
         let resolved = self.sky.resolve()?;
         let probe = make_probe(&ProbeRequest {
             conditions: resolved.conditions.clone(),
@@ -92,6 +94,68 @@ impl LightingArgs {
             },
             meta,
         ))
+    }
+
+    /// Refuses sample counts, strides, noise allowances and sky widths that would give an
+    /// all-zero layer, a meaningless one or unbounded work, naming the flag; then the
+    /// library's own check of the options.
+    pub fn check(&self) -> Result<()> {
+        let max = crate::bake::MAX_SAMPLES;
+        for (flag, n) in [
+            ("--sun-samples", self.sun_samples),
+            ("--sky-samples", self.sky_samples),
+            ("--bounce-samples", self.bounce_samples),
+        ] {
+            if n == 0 || n > max {
+                bail!(
+                    "{flag} {n}: expected 1 to {max} samples per texel (0 gives an all-zero layer)"
+                );
+            }
+        }
+        if self.bounces > crate::bake::MAX_BOUNCES {
+            bail!(
+                "--bounces {}: expected 0 to {}",
+                self.bounces,
+                crate::bake::MAX_BOUNCES
+            );
+        }
+        for (flag, stride) in [
+            ("--sky-stride", self.sky_stride),
+            ("--bounce-stride", self.bounce_stride),
+        ] {
+            if stride == 0 || stride > 64 {
+                bail!("{flag} {stride}: expected 1 (every texel) to 64 texels");
+            }
+        }
+        for (flag, noise) in [
+            ("--sky-noise", self.sky_noise),
+            ("--bounce-noise", self.bounce_noise),
+        ] {
+            if !(noise.is_finite() && noise >= 0.0) {
+                bail!("{flag} {noise}: expected a finite allowance ≥ 0 (relative standard errors)");
+            }
+        }
+        if !(self.bounce_resolution.is_finite() && self.bounce_resolution > 0.0) {
+            bail!(
+                "--bounce-resolution {}: expected a positive fraction of --texels-per-m",
+                self.bounce_resolution
+            );
+        }
+        let max_width = crate::sky::probe::MAX_PROBE_WIDTH;
+        if self.sky_width < 8 || !self.sky_width.is_multiple_of(2) || self.sky_width > max_width {
+            bail!(
+                "--sky-width {}: expected an even number of pixels from 8 to {max_width}",
+                self.sky_width
+            );
+        }
+        if !(self.texels_per_m.is_finite() && self.texels_per_m > 0.0) {
+            bail!(
+                "--texels-per-m {}: expected a positive texel density",
+                self.texels_per_m
+            );
+        }
+        self.options().check()?;
+        Ok(())
     }
 
     /// The bake options these flags describe.
@@ -170,8 +234,22 @@ fn hypotheses(l: &LightingArgs) -> Result<Vec<Option<String>>> {
 /// bake where it is that plus parts (`bake::incremental`; the same layers as a full bake).
 pub fn run_bake(args: &BakeArgs) -> Result<()> {
     let l = &args.lighting;
+    l.check()?;
     let names = hypotheses(l)?;
     let single = names.len() == 1;
+    let dirs: Vec<std::path::PathBuf> = if single {
+        vec![args.output.clone()]
+    } else {
+        names
+            .iter()
+            .map(|h| args.output.join(h.as_deref().unwrap_or("scene")))
+            .collect()
+    };
+    let mut planned = Outputs::new();
+    for dir in &dirs {
+        planned.in_dir("-o", dir, bake_file_names());
+    }
+    planned.check(&lighting_inputs(l))?;
     let base_mesh = load_scene(&l.scene, if single { names[0].as_deref() } else { None })?;
     let meshes = if single {
         Vec::new()
@@ -204,9 +282,11 @@ pub fn run_bake(args: &BakeArgs) -> Result<()> {
         setup_s,
         bake_s,
     };
+    // Every hypothesis's files are one set: written all, or (on an error or a signal) none.
+    let set = OutputSet::open();
     if single {
         let done = own(names[0].clone());
-        return write_bake(
+        write_bake(
             &args.output,
             l,
             &base_mesh,
@@ -215,7 +295,9 @@ pub fn run_bake(args: &BakeArgs) -> Result<()> {
             &meta,
             sky_s,
             &done,
-        );
+        )?;
+        set.commit()?;
+        return Ok(());
     }
     eprintln!(
         "present state (the base): {} texels baked in {bake_s:.2} s (setup {setup_s:.2} s)",
@@ -244,7 +326,16 @@ pub fn run_bake(args: &BakeArgs) -> Result<()> {
         }
         write_bake(&dir, l, mesh, &hb.scene, &hb.maps, &meta, sky_s, &done)?;
     }
+    set.commit()?;
     Ok(())
+}
+
+/// The files the scene and sky flags read: the scene file when it names one (a preset name
+/// reads only bundled data), --epw, and --site/--weather files.
+pub fn lighting_inputs(l: &LightingArgs) -> Vec<std::path::PathBuf> {
+    let mut inputs = super::named_files([Some(l.scene.as_str())]);
+    inputs.extend(super::probe::sky_inputs(&l.sky));
+    inputs
 }
 
 /// How one bake of `velum bake` was made.
@@ -404,12 +495,31 @@ pub fn read_points(path: &std::path::Path) -> Result<Vec<(String, Point)>> {
             },
         ));
     }
+    if out.is_empty() {
+        bail!(
+            "{}: no points: expected a header point_id,x,y,z,nx,ny,nz and at least one row",
+            path.display()
+        );
+    }
     Ok(out)
 }
 
 /// Runs `velum illuminance`.
 pub fn run_illuminance(args: &IlluminanceArgs) -> Result<()> {
     let l = &args.lighting;
+    l.check()?;
+    if args.source_samples == 0 || args.source_samples > crate::bake::MAX_SAMPLES {
+        bail!(
+            "--source-samples {}: expected 1 to {} rays per texel",
+            args.source_samples,
+            crate::bake::MAX_SAMPLES
+        );
+    }
+    let mut inputs = lighting_inputs(l);
+    inputs.push(args.points.clone());
+    Outputs::new()
+        .maybe("-o", args.output.as_ref())
+        .check(&inputs)?;
     let points = read_points(&args.points)?;
     let mesh = load_scene(&l.scene, l.hypothesis.as_deref())?;
     let (light, _) = l.light()?;
@@ -462,7 +572,7 @@ pub fn run_illuminance(args: &IlluminanceArgs) -> Result<()> {
     match &args.output {
         Some(path) => write_bytes_atomically(path, text.as_bytes())
             .with_context(|| format!("writing {}", path.display()))?,
-        None => print!("{text}"),
+        None => super::stdout::write_all(text.as_bytes())?,
     }
     Ok(())
 }

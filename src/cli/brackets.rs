@@ -5,12 +5,15 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
 
-use crate::hdr::brackets::{parse_ev_range, render_bracket, shutter_time_s};
+use crate::hdr::brackets::{
+    checked_shutter_time_s, parse_ev_range, render_bracket, shutter_time_s,
+};
 use crate::hdr::exif::{CameraSettings, insert_exif_into_jpeg};
-use crate::hdr::exposure::auto_ev100;
+use crate::hdr::exposure::{auto_ev100, check_ev100};
 use crate::hdr::response::Response;
 use crate::hdr::sidecar::{BracketEntry, FORMAT, Sidecar};
-use crate::io::atomic::write_bytes_atomically;
+use crate::io::atomic::{OutputSet, write_bytes_atomically};
+use crate::io::clobber::Outputs;
 use crate::io::ldr::write_png_rgb8;
 
 /// Image format of the brackets.
@@ -108,8 +111,9 @@ fn shutter_text(t: f64) -> String {
 
 /// Runs `velum brackets`.
 pub fn run(args: &BracketsArgs) -> Result<()> {
-    let offsets = parse_ev_range(&args.ev)?;
-    let response = Response::from_name_or_file(&args.response)?;
+    let offsets = parse_ev_range(&args.ev).with_context(|| format!("--ev {}", args.ev))?;
+    let response = Response::from_name_or_file(&args.response)
+        .with_context(|| format!("--response {}", args.response))?;
     if !(args.f_number > 0.0 && args.iso > 0.0) {
         bail!(
             "--f-number {} and --iso {} must be positive",
@@ -117,17 +121,59 @@ pub fn run(args: &BracketsArgs) -> Result<()> {
             args.iso
         );
     }
+    if !(args.f_number.is_finite()
+        && args.f_number <= 1e4
+        && args.iso.is_finite()
+        && args.iso < 1e7)
+    {
+        bail!(
+            "--f-number {} and --iso {}: expected an f-number up to 10000 and an ISO below 1e7",
+            args.f_number,
+            args.iso
+        );
+    }
+    if let Some(ev) = args.base_ev100
+        && check_ev100(ev).is_err()
+    {
+        bail!("--base-ev100 {ev}: expected a finite EV100 in [-20, 40]");
+    }
     let (w, h, pixels) = read_hdr(&args.probe)?;
     let base = match args.base_ev100 {
         Some(ev) => ev,
         None => auto_ev100(&pixels, w),
     };
-    std::fs::create_dir_all(&args.output)
-        .with_context(|| format!("{}: cannot create the output folder", args.output.display()))?;
+    // Every bracket's EV100 and shutter time must be usable before anything is written.
+    for &offset in &offsets {
+        let ev100 = base - offset;
+        if let Err(e) = checked_shutter_time_s(ev100, args.f_number, args.iso) {
+            bail!(
+                "--ev {}: the bracket at offset {offset:+} has EV100 {ev100} (base {base} − offset) at f/{} ISO {}: {e}",
+                args.ev,
+                args.f_number,
+                args.iso
+            );
+        }
+    }
     let ext = match args.format {
         BracketFormat::Png => "png",
         BracketFormat::Jpeg => "jpg",
     };
+    let mut planned = Outputs::new();
+    planned.in_dir(
+        "-o",
+        &args.output,
+        offsets
+            .iter()
+            .map(|&o| format!("{}.{ext}", name_of(o)))
+            .chain(["brackets.json".to_string()]),
+    );
+    let mut inputs = vec![args.probe.clone()];
+    inputs.extend(super::named_files([Some(args.response.as_str())]));
+    planned.check(&inputs)?;
+    std::fs::create_dir_all(&args.output)
+        .with_context(|| format!("{}: cannot create the output folder", args.output.display()))?;
+    // The brackets and their side-car are one set: all written, or none.
+    let set = OutputSet::open();
     let mut entries = Vec::new();
     for &offset in &offsets {
         // +1 stop of exposure = one EV100 lower.
@@ -155,13 +201,13 @@ pub fn run(args: &BracketsArgs) -> Result<()> {
             }
         }
         let saturated = codes.iter().filter(|c| **c == 255).count() as f64 / codes.len() as f64;
-        println!(
+        super::stdout::print_line(&format!(
             "{file}: EV100 {ev100:.2}, {} at f/{} ISO {}, {:.1} % of samples at 255",
             shutter_text(t),
             args.f_number,
             args.iso,
             100.0 * saturated
-        );
+        ))?;
         entries.push(BracketEntry {
             file,
             exposure_time_s: t,
@@ -182,12 +228,13 @@ pub fn run(args: &BracketsArgs) -> Result<()> {
     };
     let sc_path = args.output.join("brackets.json");
     sidecar.write(&sc_path)?;
-    println!(
+    set.commit()?;
+    super::stdout::print_line(&format!(
         "{} brackets of {} (base EV100 {base:.2}, response {}) → {}",
         offsets.len(),
         args.probe.display(),
         args.response,
         sc_path.display()
-    );
+    ))?;
     Ok(())
 }

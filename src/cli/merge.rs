@@ -15,6 +15,8 @@ use crate::hdr::response::{RecoverOptions, Response, ResponseCurve, recover_debe
 use crate::hdr::robertson::{RobertsonOptions, recover_robertson};
 use crate::hdr::sidecar::Sidecar;
 use crate::hdr::tonemap::{Operator, tonemap_to_srgb8};
+use crate::io::atomic::OutputSet;
+use crate::io::clobber::Outputs;
 use crate::io::exr::{ExrPrecision, write_rgb};
 use crate::io::ldr::write_png_rgb8;
 use crate::io::metadata::Metadata;
@@ -113,6 +115,9 @@ pub fn parse_seconds(text: &str) -> Result<f64> {
     if !(v.is_finite() && v > 0.0) {
         bail!("exposure {text:?} must be a positive number of seconds");
     }
+    if crate::hdr::exposure::check_exposure_time(v).is_err() {
+        bail!("exposure {text:?} ({v} s): expected a time from 1e-12 s to 1e6 s");
+    }
     Ok(v)
 }
 
@@ -192,8 +197,50 @@ fn exposures(
     })
 }
 
+/// Refuses flag values the merge cannot use, before anything is read or written.
+fn check_args(args: &MergeArgs) -> Result<()> {
+    use crate::hdr::response::{MAX_SAMPLES, MIN_SAMPLES};
+    if args.response_in.is_none() && !(MIN_SAMPLES..=MAX_SAMPLES).contains(&args.samples) {
+        let bytes = args.samples.saturating_mul(std::mem::size_of::<usize>());
+        bail!(
+            "--samples {}: expected {MIN_SAMPLES} to {MAX_SAMPLES} sample pixels per channel (the recovery needs at least {MIN_SAMPLES} for its solve and draws from at most {MAX_SAMPLES} candidate pixels; {} samples would need {bytes} bytes, the limit is {} bytes)",
+            args.samples,
+            args.samples,
+            MAX_SAMPLES * std::mem::size_of::<usize>()
+        );
+    }
+    if let Some(ev) = args.absolute_ev100
+        && crate::hdr::exposure::check_ev100(ev).is_err()
+    {
+        bail!("--absolute-ev100 {ev}: expected a finite EV100 in [-20, 40]");
+    }
+    if let Some(l) = args.absolute_ref_cdm2
+        && !(l.is_finite() && l > 0.0)
+    {
+        bail!("--absolute-ref-cdm2 {l}: expected a finite luminance > 0 cd/m²");
+    }
+    super::require_extension(
+        "-o",
+        &args.output,
+        &["exr"],
+        "OpenEXR",
+        " (--png writes the PNG preview)",
+    )?;
+    if let Some(p) = &args.png {
+        super::require_extension("--png", p, &["png"], "a PNG preview", "")?;
+    }
+    if let Some(p) = &args.mask {
+        super::require_extension("--mask", p, &["png"], "a PNG mask", "")?;
+    }
+    if let Some(p) = &args.response_out {
+        super::require_extension("--response-out", p, &["csv"], "a CSV curve", "")?;
+    }
+    Ok(())
+}
+
 /// Runs `velum merge`.
 pub fn run(args: &MergeArgs) -> Result<()> {
+    check_args(args)?;
     let sidecar = args.sidecar.as_deref().map(Sidecar::read).transpose()?;
     let paths: Vec<PathBuf> = if !args.images.is_empty() {
         args.images.clone()
@@ -205,11 +252,33 @@ pub fn run(args: &MergeArgs) -> Result<()> {
     if paths.is_empty() {
         bail!("no bracket images: the side-car lists none");
     }
+    let mut inputs = paths.clone();
+    inputs.extend(args.sidecar.iter().cloned());
+    Outputs::new()
+        .file("-o", &args.output)
+        .maybe("--png", args.png.as_ref())
+        .maybe("--mask", args.mask.as_ref())
+        .maybe("--response-out", args.response_out.as_ref())
+        .check(&inputs)?;
     let mut images = paths
         .iter()
         .map(|p| LdrImage::read(p).map_err(anyhow::Error::from))
         .collect::<Result<Vec<_>>>()?;
     let exp = exposures(args, &paths, &images, sidecar.as_ref())?;
+    if args.absolute_ev100.is_none()
+        && args.absolute_ref_cdm2.is_none()
+        && let Some((p, ev)) = paths
+            .iter()
+            .zip(&exp.ev100)
+            .find(|(_, ev)| ev.is_some_and(|e| crate::hdr::exposure::check_ev100(e).is_err()))
+    {
+        bail!(
+            "{}: EV100 {} (from {}): expected a finite EV100 in [-20, 40]",
+            p.display(),
+            ev.expect("found"),
+            exp.source
+        );
+    }
     let times = &exp.times_s;
     // Sort-independent checks with file names.
     let refs: Vec<&LdrImage> = images.iter().collect();
@@ -227,7 +296,8 @@ pub fn run(args: &MergeArgs) -> Result<()> {
         let mut order: Vec<usize> = (0..images.len()).collect();
         order.sort_by(|a, b| times[*a].total_cmp(&times[*b]));
         let reference = order[order.len() / 2];
-        let (aligned, shifts) = align_all(&images, reference, 6);
+        let (aligned, shifts) = align_all(&images, reference, 6)
+            .map_err(|e| anyhow!("--align: {}: {e}", paths[0].display()))?;
         for (p, s) in paths.iter().zip(&shifts) {
             if *s != (0, 0) {
                 eprintln!("aligned {}: shifted by ({}, {}) px", p.display(), s.0, s.1);
@@ -237,7 +307,8 @@ pub fn run(args: &MergeArgs) -> Result<()> {
     }
     let (curve, response_name): (ResponseCurve, String) = match &args.response_in {
         Some(name) => {
-            let r = Response::from_name_or_file(name)?;
+            let r = Response::from_name_or_file(name)
+                .with_context(|| format!("--response-in {name}"))?;
             (r.table(), name.clone())
         }
         None => {
@@ -294,6 +365,8 @@ pub fn run(args: &MergeArgs) -> Result<()> {
             }
         }
     };
+    // The merge's files (response, EXR, preview, mask) are one set: all, or none.
+    let set = OutputSet::open();
     if let Some(out) = &args.response_out {
         curve.write_csv(out)?;
     }
@@ -378,16 +451,17 @@ pub fn run(args: &MergeArgs) -> Result<()> {
         .iter()
         .flatten()
         .fold(0.0f32, |m, v| m.max(*v));
-    println!(
+    set.commit()?;
+    super::stdout::print_line(&format!(
         "merged {} brackets ({w}×{h}, {}-bit, exposures from {}) → {}",
         images.len(),
         images[0].bits(),
         exp.source,
         args.output.display()
-    );
-    println!("response: {response_name}");
-    println!("units: {units}; largest value {max:.4e}");
-    println!(
+    ))?;
+    super::stdout::print_line(&format!("response: {response_name}"))?;
+    super::stdout::print_line(&format!("units: {units}; largest value {max:.4e}"))?;
+    super::stdout::print_line(&format!(
         "saturated in every bracket: {} pixels; black in every bracket: {} pixels{}",
         merged.saturated_pixels,
         merged.black_pixels,
@@ -396,7 +470,7 @@ pub fn run(args: &MergeArgs) -> Result<()> {
         } else {
             ""
         }
-    );
+    ))?;
     Ok(())
 }
 

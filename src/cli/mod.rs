@@ -12,12 +12,14 @@ pub mod render;
 pub mod sequence;
 pub mod sh;
 pub mod shade;
+pub mod signals;
 pub mod sites;
+pub mod stdout;
 pub mod sun;
 pub mod tonemap;
 pub mod tradeoff;
 
-use anyhow::{Result, bail};
+use anyhow::{Context, Result, bail};
 use chrono::{DateTime, NaiveDate, Utc};
 use chrono_tz::Tz;
 use clap::{Args, Parser, Subcommand};
@@ -94,6 +96,7 @@ pub struct PlaceArgs {
 impl PlaceArgs {
     /// Resolves the site: the preset with overrides, or a custom one from --lat/--lon.
     pub fn resolve(&self) -> Result<Site> {
+        self.check_flags()?;
         let mut site = match &self.site {
             Some(name) => find_site(name)?,
             None => {
@@ -127,11 +130,41 @@ impl PlaceArgs {
             }
         }
         if let Some(tz) = &self.tz {
-            parse_zone(tz)?;
+            parse_zone(tz).with_context(|| format!("--tz {tz}"))?;
             site.time_zone = tz.clone();
         }
         site.observer().validate()?;
         Ok(site)
+    }
+
+    /// Refuses NaN and out-of-range overrides by their flag, before any site is read.
+    pub fn check_flags(&self) -> Result<()> {
+        let ranges = [
+            ("--lat", self.lat, -90.0, 90.0, "degrees"),
+            ("--lon", self.lon, -180.0, 180.0, "degrees"),
+            ("--elevation-m", self.elevation_m, -1000.0, 100_000.0, "m"),
+        ];
+        for (flag, value, lo, hi, unit) in ranges {
+            if let Some(v) = value
+                && !(v.is_finite() && (lo..=hi).contains(&v))
+            {
+                bail!("{flag} {v}: expected a number in [{lo}, {hi}] {unit}");
+            }
+        }
+        Ok(())
+    }
+
+    /// The first flag of the place that was given, if any (`--elevation-m` aside: it is also
+    /// the observer's height when the sun is given by angle).
+    pub fn any_given(&self) -> Option<&'static str> {
+        [
+            ("--site", self.site.is_some()),
+            ("--lat", self.lat.is_some()),
+            ("--lon", self.lon.is_some()),
+            ("--tz", self.tz.is_some()),
+        ]
+        .into_iter()
+        .find_map(|(flag, given)| given.then_some(flag))
     }
 }
 
@@ -153,6 +186,17 @@ pub struct WhenArgs {
 }
 
 impl WhenArgs {
+    /// The first flag of the instant that was given, if any.
+    pub fn any_given(&self) -> Option<&'static str> {
+        [
+            ("--utc", self.utc.is_some()),
+            ("--date", self.date.is_some()),
+            ("--time", self.time.is_some()),
+        ]
+        .into_iter()
+        .find_map(|(flag, given)| given.then_some(flag))
+    }
+
     /// The instant named, if any.
     pub fn instant(&self, zone: &Tz) -> Result<Option<DateTime<Utc>>> {
         if let Some(utc) = &self.utc {
@@ -180,6 +224,19 @@ impl WhenArgs {
     }
 }
 
+/// The arguments among `specs` that name existing files (a `--site`, `--weather` or scene
+/// argument may be a preset name or a path): a command's inputs, for its clobber check.
+pub fn named_files<'a>(
+    specs: impl IntoIterator<Item = Option<&'a str>>,
+) -> Vec<std::path::PathBuf> {
+    specs
+        .into_iter()
+        .flatten()
+        .map(std::path::PathBuf::from)
+        .filter(|p| p.is_file())
+        .collect()
+}
+
 /// Parses the process arguments and runs the command.
 pub fn run() -> Result<()> {
     let cli = Cli::parse();
@@ -202,4 +259,37 @@ pub fn run() -> Result<()> {
 
         Command::Tradeoff(args) => tradeoff::run(&args),
     }
+}
+
+/// Refuses an output path for `flag` whose extension is not one of `allowed` (lower case,
+/// without the dot): the file would hold another format than its name says. `writes` names
+/// the format; `hint` (may be empty) says which flag writes the format the name asks for.
+pub fn require_extension(
+    flag: &str,
+    path: &std::path::Path,
+    allowed: &[&str],
+    writes: &str,
+    hint: &str,
+) -> Result<()> {
+    let ext = path
+        .extension()
+        .map(|e| e.to_string_lossy().to_ascii_lowercase())
+        .unwrap_or_default();
+    if allowed.contains(&ext.as_str()) {
+        return Ok(());
+    }
+    let got = if ext.is_empty() {
+        "no extension".to_string()
+    } else {
+        format!("extension .{ext}")
+    };
+    let list = allowed
+        .iter()
+        .map(|a| format!(".{a}"))
+        .collect::<Vec<_>>()
+        .join(" or ");
+    bail!(
+        "{flag} {}: {got}, but {flag} writes {writes}: expected a {list} file name{hint}",
+        path.display()
+    )
 }

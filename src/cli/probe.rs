@@ -13,7 +13,8 @@ use super::{PlaceArgs, WhenArgs};
 use crate::color::luminance;
 use crate::hdr::exposure::{ev100_from_average_luminance, exposure_scale};
 use crate::hdr::tonemap::{Operator, tonemap_to_srgb8};
-use crate::io::atomic::write_bytes_atomically;
+use crate::io::atomic::{OutputSet, write_bytes_atomically};
+use crate::io::clobber::Outputs;
 use crate::io::epw::EpwFile;
 use crate::io::exr::{ExrPrecision, write_rgb};
 use crate::io::ldr::{write_png_rgb8, write_radiance_hdr};
@@ -25,7 +26,9 @@ use crate::sky::ozone::{DEFAULT_OZONE_DU, climatological_ozone_du};
 use crate::sky::perez::MeasuredSky;
 use crate::sky::physical::PhysicalQuality;
 use crate::sky::probe::{Probe, ProbeQuality, ProbeRequest, make_probe, make_probe_with_progress};
-use crate::sky::weather::find_weather;
+use crate::sky::weather::{
+    ALBEDO_RANGE, AOD_RANGE, CIE_TYPE_RANGE, CLOUD_COVER_RANGE, TURBIDITY_RANGE, find_weather,
+};
 use crate::sky::{DiscMode, SkyConditions};
 use crate::sun::{Refraction, SunOptions, solar_position, world_direction};
 use crate::time::{format_utc_iso, parse_date, parse_time_of_day};
@@ -153,7 +156,9 @@ impl SkyArgs {
         epw: Option<&EpwFile>,
         at: Option<DateTime<Utc>>,
     ) -> Result<ResolvedSky> {
-        let weather = find_weather(&self.weather)?;
+        let weather =
+            find_weather(&self.weather).with_context(|| format!("--weather {}", self.weather))?;
+        self.check_flags()?;
         let mut metadata = Metadata::default();
         metadata.text("weather", weather.name.clone());
         let mut measured = self.measured_from_flags()?;
@@ -162,9 +167,27 @@ impl SkyArgs {
             self.sun_azimuth_deg,
         ) {
             (Some(el), Some(az)) => {
-                if !(-90.0..=90.0).contains(&el) || !az.is_finite() {
-                    bail!("--sun-elevation-deg {el}: expected [-90, 90]");
+                if !(-90.0..=90.0).contains(&el) {
+                    bail!("--sun-elevation-deg {el}: expected a number in [-90, 90]");
                 }
+                if !az.is_finite() {
+                    bail!(
+                        "--sun-azimuth-deg {az}: expected a finite number of degrees clockwise from north"
+                    );
+                }
+                // The sun's place replaces the site and the instant: a flag of either would be
+                // silently ignored, so it is refused (--elevation-m, the observer's height, stays).
+                let unused = self
+                    .place
+                    .any_given()
+                    .or(self.when.any_given())
+                    .or(self.epw.as_ref().map(|_| "--epw"));
+                if let Some(flag) = unused {
+                    bail!(
+                        "{flag} has no effect when the sun is given by --sun-elevation-deg and --sun-azimuth-deg: leave out one or the other"
+                    );
+                }
+                self.place.check_flags()?;
                 metadata.text("sun_source", "given on the command line");
                 let altitude = self.place.elevation_m.unwrap_or(0.0);
                 (el, az.rem_euclid(360.0), 1.0, altitude, None)
@@ -266,19 +289,8 @@ impl SkyArgs {
                 .unwrap_or(crate::sky::atmosphere::TURBIDITY_WATER_VAPOUR_CM),
             ..SkyConditions::default()
         };
-        check_range("--turbidity", conditions.turbidity, 1.0, 10.0)?;
-        check_range(
-            "--precipitable-water-cm",
-            conditions.precipitable_water_cm,
-            0.0,
-            10.0,
-        )?;
-        check_range("--albedo", conditions.ground_albedo, 0.0, 1.0)?;
-        check_range("--ozone-du", conditions.ozone_du, 0.0, 1000.0)?;
-        check_range("--cloud-cover", conditions.cloud_cover, 0.0, 1.0)?;
-        if let Some(aod) = conditions.aod_550 {
-            check_range("--aod", aod, 0.0, 5.0)?;
-        }
+        // Flags were checked by `check_flags` and the preset's keys by `find_weather`, each
+        // naming its source; the climatology and the defaults are in range.
         // Measured weather (flags or --epw) means the Perez sky unless --model says otherwise.
         let preset_model = if conditions.measured.is_some() {
             Some("perez".to_string())
@@ -305,6 +317,43 @@ impl SkyArgs {
 }
 
 impl SkyArgs {
+    /// Checks each numeric sky flag that is given against its range, naming the flag (the
+    /// weather file's keys are checked, naming the file and key, when it is read).
+    fn check_flags(&self) -> Result<()> {
+        let ranges = [
+            ("--turbidity", self.turbidity, TURBIDITY_RANGE),
+            ("--aod", self.aod, AOD_RANGE),
+            ("--albedo", self.albedo, ALBEDO_RANGE),
+            ("--cloud-cover", self.cloud_cover, CLOUD_COVER_RANGE),
+            (
+                "--precipitable-water-cm",
+                self.precipitable_water_cm,
+                (0.0, 10.0),
+            ),
+            ("--ozone-du", self.ozone_du, (0.0, 1000.0)),
+        ];
+        for (flag, value, (lo, hi)) in ranges {
+            if let Some(v) = value {
+                check_range(flag, v, lo, hi)?;
+            }
+        }
+        if let Some(t) = self.cie_type
+            && !(CIE_TYPE_RANGE.0..=CIE_TYPE_RANGE.1).contains(&t)
+        {
+            bail!(
+                "--cie-type {t} is outside [{}, {}]",
+                CIE_TYPE_RANGE.0,
+                CIE_TYPE_RANGE.1
+            );
+        }
+        if let Some(e) = self.horizontal_illuminance_lux
+            && !(e.is_finite() && e > 0.0)
+        {
+            bail!("--horizontal-illuminance-lux {e}: expected a positive number of lux");
+        }
+        Ok(())
+    }
+
     fn measured_from_flags(&self) -> Result<Option<MeasuredSky>> {
         if self.dni_wm2.is_none() && self.dni_lux.is_none() {
             return Ok(None);
@@ -373,10 +422,10 @@ pub struct ProbeArgs {
     #[arg(long, requires = "from", allow_hyphen_values = true)]
     pub to: Option<String>,
     /// Sequence mode: step, e.g. 1h, 30m, 1d.
-    #[arg(long, default_value = "1h")]
+    #[arg(long, default_value = "1h", requires = "from")]
     pub every: String,
     /// Sequence mode: do only shard i of n (0-based; step k belongs to shard k mod n).
-    #[arg(long)]
+    #[arg(long, requires = "from")]
     pub shard: Option<String>,
 }
 
@@ -409,9 +458,30 @@ pub struct SampleArgs {
 
 /// Runs `velum probe`.
 pub fn run_probe(args: &ProbeArgs) -> Result<()> {
+    if let Some(ev) = args.ev100
+        && crate::hdr::exposure::check_ev100(ev).is_err()
+    {
+        bail!("--ev100 {ev}: expected a finite EV100 in [-20, 40]");
+    }
+    if args.from.is_none() {
+        super::require_extension(
+            "-o",
+            &args.output,
+            &["exr"],
+            "the OpenEXR probe",
+            " (other formats: --png FILE.png for a preview, --hdr FILE.hdr for Radiance, --cube DIR for cube faces)",
+        )?;
+        if let Some(p) = &args.png {
+            super::require_extension("--png", p, &["png"], "a PNG preview", "")?;
+        }
+        if let Some(p) = &args.hdr {
+            super::require_extension("--hdr", p, &["hdr"], "a Radiance HDR copy", "")?;
+        }
+    }
     if args.from.is_some() {
         return super::sequence::run_sequence(args);
     }
+    planned_outputs(args).check(&sky_inputs(&args.sky))?;
     let epw = args.sky.read_epw()?;
     render_and_write(args, epw.as_ref(), None)
 }
@@ -422,8 +492,17 @@ pub fn render_and_write(
     epw: Option<&EpwFile>,
     at: Option<DateTime<Utc>>,
 ) -> Result<()> {
+    let (resolved, request) = resolve_request(args, epw, at)?;
+    render_request(args, &resolved, &request)
+}
+
+/// The sky and the probe request that `args` (at the instant `at`, if given) ask for.
+pub fn resolve_request(
+    args: &ProbeArgs,
+    epw: Option<&EpwFile>,
+    at: Option<DateTime<Utc>>,
+) -> Result<(ResolvedSky, ProbeRequest)> {
     let resolved = args.sky.resolve_at(epw, at)?;
-    let started = std::time::Instant::now();
     let request = ProbeRequest {
         conditions: resolved.conditions.clone(),
         model: resolved.model.clone(),
@@ -431,6 +510,16 @@ pub fn render_and_write(
         width: args.width,
         disc: args.sun_disc,
     };
+    Ok((resolved, request))
+}
+
+/// Renders a resolved request and writes the outputs `args` name.
+pub fn render_request(
+    args: &ProbeArgs,
+    resolved: &ResolvedSky,
+    request: &ProbeRequest,
+) -> Result<()> {
+    let started = std::time::Instant::now();
     // The reference path tracer takes minutes: a bar over its rows (the other qualities take
     // seconds and render without one).
     let mut probe = if args.sky.quality == ProbeQuality::Reference {
@@ -440,14 +529,14 @@ pub fn render_and_write(
             "reference sky {bar:40} {pos}/{len} rows, {elapsed} elapsed, ETA {eta}",
         );
         // Rows finish out of order on several threads: count calls, not the `done` they report.
-        let probe = make_probe_with_progress(&request, &|_, rows| {
+        let probe = make_probe_with_progress(request, &|_, rows| {
             bar.set_length(rows as u64);
             bar.inc(1);
         });
         bar.finish_and_clear();
         probe
     } else {
-        make_probe(&request)
+        make_probe(request)
     }?;
     probe.metadata.extend(&resolved.metadata);
     let render_s = started.elapsed().as_secs_f64();
@@ -508,7 +597,38 @@ fn preview_ev100(probe: &Probe, given: Option<f64>) -> f64 {
     })
 }
 
+/// The files `velum probe` writes, by flag (the cube's six faces in their directory).
+fn planned_outputs(args: &ProbeArgs) -> Outputs {
+    let mut out = Outputs::new();
+    out.file("-o", &args.output)
+        .maybe("--hdr", args.hdr.as_ref())
+        .maybe("--png", args.png.as_ref())
+        .maybe("--json", args.json.as_ref());
+    if let Some(dir) = &args.cube {
+        out.in_dir("--cube", dir, FACE_NAMES.iter().map(|n| format!("{n}.exr")));
+    }
+    out
+}
+
+/// The files the sky's flags read: --epw, and --site/--weather when they name files.
+pub fn sky_inputs(sky: &SkyArgs) -> Vec<PathBuf> {
+    let mut inputs: Vec<PathBuf> = sky.epw.iter().cloned().collect();
+    inputs.extend(super::named_files([
+        sky.place.site.as_deref(),
+        Some(&sky.weather),
+    ]));
+    inputs
+}
+
+/// Writes the probe's files as one set: all of them, or (on any error) none.
 fn write_outputs(args: &ProbeArgs, probe: &Probe) -> Result<()> {
+    let set = OutputSet::open();
+    write_output_files(args, probe)?;
+    set.commit()?;
+    Ok(())
+}
+
+fn write_output_files(args: &ProbeArgs, probe: &Probe) -> Result<()> {
     let p = &probe.panorama;
     let (w, h) = (p.width(), p.height());
     write_rgb(
@@ -587,6 +707,11 @@ pub fn run_sky(command: &SkyCommand) -> Result<()> {
 }
 
 fn sample(args: &SampleArgs) -> Result<()> {
+    let mut inputs = sky_inputs(&args.sky);
+    inputs.push(args.dirs.clone());
+    Outputs::new()
+        .maybe("-o", args.output.as_ref())
+        .check(&inputs)?;
     let resolved = args.sky.resolve()?;
     let quality = if args.sky.quality == ProbeQuality::High {
         PhysicalQuality::Quality
@@ -599,7 +724,10 @@ fn sample(args: &SampleArgs) -> Result<()> {
         .trim(csv::Trim::All)
         .from_path(&args.dirs)
         .with_context(|| format!("cannot read {name}"))?;
-    let header = reader.headers()?.clone();
+    let header = reader
+        .headers()
+        .with_context(|| format!("cannot read {name}"))?
+        .clone();
     let col = |c: &str| header.iter().position(|h| h == c);
     let (Some(az_col), Some(el_col)) = (col("az_deg"), col("el_deg")) else {
         bail!("{name}: the header must contain az_deg and el_deg");
@@ -646,7 +774,7 @@ fn sample(args: &SampleArgs) -> Result<()> {
     }
     match &args.output {
         Some(path) => write_bytes_atomically(Path::new(path), &buffer)?,
-        None => std::io::Write::write_all(&mut std::io::stdout().lock(), &buffer)?,
+        None => super::stdout::write_all(&buffer)?,
     }
     Ok(())
 }

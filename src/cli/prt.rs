@@ -7,6 +7,7 @@ use anyhow::{Context, Result, anyhow, bail};
 use clap::Args;
 
 use crate::accel::AccelKind;
+use crate::io::clobber::Outputs;
 use crate::prt::format::PrtFile;
 use crate::prt::offset::OffsetMode;
 use crate::prt::relight::{relight as relight_vertices, write_colours};
@@ -63,6 +64,28 @@ pub struct PrtArgs {
 
 /// Runs `velum prt`.
 pub fn run(args: &PrtArgs) -> Result<()> {
+    if args.transfer != crate::prt::TransferKind::Duo
+        && (args.rays == 0 || args.rays > crate::prt::MAX_RAYS)
+    {
+        bail!(
+            "--rays {}: expected 1 to {} rays per vertex ({} rays would need {} bytes per thread, the limit is {} bytes)",
+            args.rays,
+            crate::prt::MAX_RAYS,
+            args.rays,
+            args.rays
+                .saturating_mul(std::mem::size_of::<glam::Vec3>() + 1),
+            crate::prt::MAX_RAYS * (std::mem::size_of::<glam::Vec3>() + 1)
+        );
+    }
+    Outputs::new()
+        .file("-o", &args.output)
+        .check(&super::named_files([Some(args.scene.as_str())]))?;
+    if !(args.min_hit_rel.is_finite() && (0.0..0.5).contains(&args.min_hit_rel)) {
+        bail!(
+            "--min-hit-rel {}: expected a fraction of the scene size from 0 to below 0.5",
+            args.min_hit_rel
+        );
+    }
     let t0 = std::time::Instant::now();
     let mesh = load_scene(&args.scene, args.hypothesis.as_deref())?;
     let load_s = t0.elapsed().as_secs_f64();
@@ -104,7 +127,7 @@ pub fn run(args: &PrtArgs) -> Result<()> {
         v["load_s"] = serde_json::json!(load_s);
         v["output"] = serde_json::json!(args.output.display().to_string());
         v["channels"] = serde_json::json!(file.channels);
-        println!("{}", serde_json::to_string_pretty(&v)?);
+        super::stdout::print_line(&serde_json::to_string_pretty(&v)?)?;
     } else {
         eprintln!(
             "{} vertices ({} receivers), {} triangles: {} rays in {:.3} s ({:.2} M rays/s, {}), total {:.3} s → {}",
@@ -137,6 +160,16 @@ pub struct RelightArgs {
 
 /// Runs `velum relight`.
 pub fn relight(args: &RelightArgs) -> Result<()> {
+    super::require_extension(
+        "-o",
+        &args.output,
+        &["ply", "csv"],
+        "vertex colours as PLY (with faces) or CSV",
+        "",
+    )?;
+    Outputs::new()
+        .file("-o", &args.output)
+        .check(&[&args.prt, &args.sh])?;
     let prt = PrtFile::read(&args.prt)?;
     let text = std::fs::read_to_string(&args.sh)
         .with_context(|| format!("reading {}", args.sh.display()))?;

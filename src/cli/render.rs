@@ -6,6 +6,7 @@ use anyhow::{Context, Result, bail};
 use clap::Args;
 
 use crate::hdr::tonemap::Operator;
+use crate::io::clobber::Outputs;
 use crate::io::ldr::write_png_rgb8;
 use crate::studio::camera::Camera;
 use crate::studio::headless::{RenderRequest, render, rgb8};
@@ -142,6 +143,9 @@ impl ViewArgs {
         s.albedo = self.albedo.or(s.albedo);
         s.cloud_cover = self.cloud_cover.or(s.cloud_cover);
         if let Some(ev) = self.ev100 {
+            if crate::hdr::exposure::check_ev100(ev).is_err() {
+                bail!("--ev100 {ev}: expected a finite EV100 in [-20, 40]");
+            }
             s.exposure = Exposure::Manual(ev);
         }
         if let Some(op) = &self.operator {
@@ -158,6 +162,13 @@ impl ViewArgs {
             });
         }
         if let Some(r) = self.prt_rays {
+            if r > crate::prt::MAX_RAYS {
+                bail!(
+                    "--prt-rays {r}: expected 0 (DUO only) to {} rays per vertex ({r} rays would need {} bytes per thread)",
+                    crate::prt::MAX_RAYS,
+                    r.saturating_mul(std::mem::size_of::<glam::Vec3>() + 1)
+                );
+            }
             s.prt_rays = r;
         }
         if let Some(t) = self.texels_per_m {
@@ -190,13 +201,25 @@ pub struct RenderArgs {
     /// Also time this many frames after the first and print the mean frame time.
     #[arg(long, default_value_t = 0)]
     pub bench: usize,
-    /// Output PNG.
+    /// Output PNG (needed unless `--camera list`).
     #[arg(short = 'o', long)]
-    pub output: PathBuf,
+    pub output: Option<PathBuf>,
 }
 
 /// Runs `velum render`.
 pub fn run_render(args: &RenderArgs) -> Result<()> {
+    if args.view.camera.as_deref() == Some("list") {
+        return list_cameras(args);
+    }
+    let Some(output) = &args.output else {
+        bail!("velum render needs -o FILE.png, the image to write (or --camera list)");
+    };
+    super::require_extension("-o", output, &["png"], "an 8-bit PNG", "")?;
+    let v = &args.view;
+    let mut inputs =
+        super::named_files([v.scene.as_deref(), v.site.as_deref(), v.weather.as_deref()]);
+    inputs.extend(args.view.settings.iter().cloned());
+    Outputs::new().file("-o", output).check(&inputs)?;
     let mut settings = args.view.settings()?;
     if !(1..=8).contains(&args.bands) {
         bail!("--bands {}: expected 1 to 8", args.bands);
@@ -237,25 +260,41 @@ pub fn run_render(args: &RenderArgs) -> Result<()> {
     })?;
     eprintln!("adapter: {}", shot.adapter);
     write_png_rgb8(
-        &args.output,
+        output,
         shot.width as usize,
         shot.height as usize,
         &rgb8(&shot.rgba8),
     )?;
-    println!(
+    super::stdout::print_line(&format!(
         "wrote {} ({}×{}, {} triangles)",
-        args.output.display(),
+        output.display(),
         shot.width,
         shot.height,
         shot.triangles
-    );
+    ))?;
     if let Some(ms) = shot.frame_ms {
-        println!(
+        super::stdout::print_line(&format!(
             "frame: {ms:.2} ms mean over {} frames ({:.1} fps)",
             args.bench,
             1e3 / ms
-        );
+        ))?;
     }
+    Ok(())
+}
+
+/// `velum render --camera list`: the scene's camera presets, one name a line on standard
+/// output (a listing, so success).
+fn list_cameras(args: &RenderArgs) -> Result<()> {
+    let settings = args.view.settings()?;
+    let variant =
+        crate::studio::session::SceneVariant::load(&settings.scene, settings.hypothesis_arg(), 1)?;
+    let presets = camera_presets(&settings.scene, &variant.render);
+    let mut text = String::new();
+    for p in &presets {
+        text.push_str(&p.name);
+        text.push('\n');
+    }
+    super::stdout::write_all(text.as_bytes())?;
     Ok(())
 }
 

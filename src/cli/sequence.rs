@@ -10,9 +10,10 @@ use chrono::{DateTime, Utc};
 use rayon::prelude::*;
 use serde_json::{Value, json};
 
-use super::probe::{ProbeArgs, render_and_write};
+use super::probe::{ProbeArgs, render_request, resolve_request};
 use crate::hdr::exposure::{ev100_from_average_luminance, exposure_scale, log_average_luminance};
 use crate::io::atomic::write_bytes_atomically;
+use crate::io::clobber::Outputs;
 use crate::io::epw::EpwFile;
 use crate::io::exr::read_rgb;
 use crate::io::ldr::write_png_rgb8;
@@ -55,21 +56,28 @@ fn parse_bound(text: &str, args: &ProbeArgs, epw: Option<&EpwFile>) -> Result<Da
     })
 }
 
-/// Whether a step's files are there and whole: the EXR reads, has the width asked and the
-/// step's instant, and the side-car parses.
-fn valid_step(exr: &Path, json: &Path, width: usize, utc: &str) -> Option<Value> {
+/// Whether a step's files are there, whole and made from the same inputs: the EXR reads, has
+/// the width asked, the step's instant and the request's fingerprint (sun, weather, EPW record,
+/// model, quality, size: see `ProbeRequest::fingerprint`), and the side-car parses and agrees.
+fn valid_step(
+    exr: &Path,
+    json: &Path,
+    width: usize,
+    utc: &str,
+    fingerprint: &str,
+) -> Option<Value> {
     let value: Value = serde_json::from_slice(&std::fs::read(json).ok()?).ok()?;
-    if value.get("utc").and_then(Value::as_str) != Some(utc) {
+    if value.get("utc").and_then(Value::as_str) != Some(utc)
+        || value.get("inputs_fingerprint").and_then(Value::as_str) != Some(fingerprint)
+    {
         return None;
     }
     let image = read_rgb(exr).ok()?;
     if image.width != width || image.height != width / 2 {
         return None;
     }
-    match image.metadata.get("utc") {
-        Some(MetaValue::Text(t)) if t == utc => Some(value),
-        _ => None,
-    }
+    let same = |key: &str, wanted: &str| matches!(image.metadata.get(key), Some(MetaValue::Text(t)) if t == wanted);
+    (same("utc", utc) && same("inputs_fingerprint", fingerprint)).then_some(value)
 }
 
 fn row_of(value: &Value, utc: &str, file: &str, status: &str) -> Vec<String> {
@@ -109,6 +117,22 @@ pub fn run_sequence(args: &ProbeArgs) -> Result<()> {
         .map(|(k, t)| (k, *t))
         .collect();
     let dir = args.output.clone();
+    let suffix = shard.suffix();
+    let mut planned = Outputs::new();
+    planned.in_dir(
+        "-o",
+        &dir,
+        [
+            format!("index{suffix}.csv"),
+            format!("index{suffix}.json"),
+            format!("contact{suffix}.png"),
+        ],
+    );
+    for (_, t) in &mine {
+        let stem = step_stem(t);
+        planned.in_dir("-o", &dir, [format!("{stem}.exr"), format!("{stem}.json")]);
+    }
+    planned.check(&super::probe::sky_inputs(&args.sky))?;
     std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
     let bar = progress_bar(
         args.quiet,
@@ -123,20 +147,28 @@ pub fn run_sequence(args: &ProbeArgs) -> Result<()> {
             let exr = dir.join(format!("{stem}.exr"));
             let json = dir.join(format!("{stem}.json"));
             let file = format!("{stem}.exr");
-            let out = if let Some(value) = valid_step(&exr, &json, args.width, &utc) {
+            let mut step = args.clone();
+            step.output = exr.clone();
+            step.json = Some(json.clone());
+            step.png = None;
+            step.hdr = None;
+            step.cube = None;
+            step.quiet = true;
+            let resolved = resolve_request(&step, epw.as_ref(), Some(*t));
+            let fingerprint = resolved.as_ref().map(|(_, r)| r.fingerprint()).ok();
+            let valid = fingerprint
+                .as_deref()
+                .and_then(|f| valid_step(&exr, &json, args.width, &utc, f));
+            let out = if let Some(value) = valid {
                 (*k, row_of(&value, &utc, &file, "skipped (valid)"), None)
             } else {
-                let mut step = args.clone();
-                step.output = exr.clone();
-                step.json = Some(json.clone());
-                step.png = None;
-                step.hdr = None;
-                step.cube = None;
-                step.quiet = true;
-                match render_and_write(&step, epw.as_ref(), Some(*t)).and_then(|_| {
-                    let bytes = std::fs::read(&json)?;
-                    Ok(serde_json::from_slice::<Value>(&bytes)?)
-                }) {
+                match resolved
+                    .and_then(|(sky, request)| render_request(&step, &sky, &request))
+                    .and_then(|_| {
+                        let bytes = std::fs::read(&json)
+                            .with_context(|| format!("cannot read {}", json.display()))?;
+                        Ok(serde_json::from_slice::<Value>(&bytes)?)
+                    }) {
                     Ok(value) => (*k, row_of(&value, &utc, &file, "written"), None),
                     Err(e) => {
                         let msg = format!("{e:#}");
@@ -156,7 +188,6 @@ pub fn run_sequence(args: &ProbeArgs) -> Result<()> {
     let mut results = results;
     results.sort_by_key(|r| r.0);
     // Index: CSV and JSON.
-    let suffix = shard.suffix();
     let mut csv_bytes = Vec::new();
     {
         let mut w = csv::Writer::from_writer(&mut csv_bytes);

@@ -10,6 +10,7 @@ use glam::Vec3;
 use serde_json::{Value, json};
 
 use crate::io::atomic::write_atomically;
+use crate::io::clobber::Outputs;
 use crate::io::exr::read_rgb;
 use crate::io::metadata::MetaValue;
 use crate::panorama::Panorama;
@@ -45,7 +46,7 @@ pub enum WindowChoice {
 /// `velum sh project`.
 #[derive(Debug, Args)]
 pub struct ProjectArgs {
-    /// Equirect probe (OpenEXR, width = 2 × height, DESIGN.md mapping).
+    /// Equirect probe (OpenEXR, width = 2 × height; docs/ARCHITECTURE.md, "Panorama mapping").
     pub probe: PathBuf,
     /// Number of SH bands (coefficients = bands²).
     #[arg(long, default_value_t = 3)]
@@ -80,10 +81,17 @@ fn project(args: &ProjectArgs) -> Result<()> {
     if args.bands == 0 || args.bands > 64 {
         bail!("--bands {} is out of range: expected 1 to 64", args.bands);
     }
+    Outputs::new()
+        .maybe("--json", args.json.as_ref())
+        .check(&[&args.probe])?;
+    if let Some(p) = &args.json {
+        super::require_extension("--json", p, &["json"], "the coefficients as JSON", "")?;
+    }
     let image = read_rgb(&args.probe)?;
     let file = args.probe.display();
     let mut panorama = Panorama::from_pixels(image.width, image.height, image.pixels)
         .with_context(|| format!("{file}: not an equirect probe"))?;
+    crate::sh::project::check_radiance(&panorama).map_err(|e| anyhow!("{file}: {e}"))?;
     let mut sun_json = Value::Null;
     if args.exclude_sun {
         let az = number(&image.metadata, "sun_azimuth_deg").ok_or_else(|| {
@@ -154,7 +162,7 @@ fn project(args: &ProjectArgs) -> Result<()> {
             write_atomically(path, |w| writeln!(w, "{text}"))
                 .with_context(|| format!("writing {}", path.display()))?;
         }
-        None => println!("{text}"),
+        None => super::stdout::print_line(&text)?,
     }
     Ok(())
 }

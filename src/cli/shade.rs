@@ -18,7 +18,8 @@ use super::bake::LightingArgs;
 use crate::bake::irradiance::{sky_sum, sun_irradiance, sun_visible_fraction};
 use crate::bake::{Addition, AtlasOptions, BakeScene, SkyLight};
 use crate::color::luminance;
-use crate::io::atomic::write_bytes_atomically;
+use crate::io::atomic::{OutputSet, write_bytes_atomically};
+use crate::io::clobber::Outputs;
 use crate::io::ldr::write_png_rgb8;
 use crate::io::line_chart::{LineChart, Series, render};
 use crate::prt::sampling::cosine_directions;
@@ -198,6 +199,34 @@ fn sky_blocked(scene: &BakeScene, region: &[usize], samples: usize) -> Vec<Vec<b
 /// Runs `velum shade-study`.
 pub fn run(args: &ShadeArgs) -> Result<()> {
     let l = &args.lighting;
+    let when = &l.sky.when;
+    if let Some(flag) = [
+        ("--utc", when.utc.is_some()),
+        ("--time", when.time.is_some()),
+    ]
+    .into_iter()
+    .find_map(|(flag, given)| given.then_some(flag))
+    {
+        bail!(
+            "{flag} has no effect in a shade study: give the day with --date and the hours with --from/--to/--step"
+        );
+    }
+    l.check()?;
+    let png = args
+        .png
+        .clone()
+        .or_else(|| args.output.as_ref().map(|p| p.with_extension("png")));
+    Outputs::new()
+        .maybe("-o", args.output.as_ref())
+        .maybe(
+            if args.png.is_some() {
+                "--png"
+            } else {
+                "-o's chart"
+            },
+            png.as_ref(),
+        )
+        .check(&super::bake::lighting_inputs(l))?;
     let (from, to, step) = (
         minutes(&args.from)?,
         minutes(&args.to)?,
@@ -337,10 +366,12 @@ pub fn run(args: &ShadeArgs) -> Result<()> {
             }
         }
     }
+    // The CSV and its chart are one set.
+    let set = OutputSet::open();
     match &args.output {
         Some(p) => write_bytes_atomically(p, text.as_bytes())
             .with_context(|| format!("writing {}", p.display()))?,
-        None => print!("{text}"),
+        None => super::stdout::write_all(text.as_bytes())?,
     }
     let png = args
         .png
@@ -352,5 +383,6 @@ pub fn run(args: &ShadeArgs) -> Result<()> {
         let rgb = render(&chart(args, &names, &chart_rows, from, to), w, h);
         write_png_rgb8(&p, w, h, &rgb).with_context(|| format!("writing {}", p.display()))?;
     }
+    set.commit()?;
     Ok(())
 }

@@ -18,7 +18,7 @@ pub struct SitesArgs {
 
 pub fn run(args: &SitesArgs) -> Result<()> {
     let all = bundled_sites();
-    let mut out = std::io::stdout().lock();
+    let mut out = super::stdout::stdout();
     if args.json {
         let list: Vec<Value> = all
             .iter()

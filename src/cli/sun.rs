@@ -11,7 +11,7 @@ use serde_json::{Value, json};
 
 use super::{PlaceArgs, WhenArgs};
 use crate::io::atomic::write_atomically;
-use crate::io::sun_batch::{BatchRefraction, run_batch};
+use crate::io::sun_batch::{BatchRefraction, run_batch, run_batch_to};
 use crate::site::Site;
 use crate::sun::{
     Algorithm, DayEvents, DayType, EventOptions, Refraction, SunOptions, SunPosition, day_events,
@@ -65,7 +65,8 @@ pub struct SunArgs {
     #[arg(
         long = "horizon-deg",
         default_value_t = 0.0,
-        allow_negative_numbers = true
+        allow_negative_numbers = true,
+        requires = "rise_set"
     )]
     pub horizon_deg: f64,
     /// CSV of instants and sites to compute (see README for the columns).
@@ -93,6 +94,14 @@ fn refraction_for(args: &SunArgs, site: &Site) -> Refraction {
 }
 
 pub fn run(args: &SunArgs) -> Result<()> {
+    if let Some(dt) = args.delta_t_s
+        && crate::sun::check_delta_t(dt).is_err()
+    {
+        bail!(
+            "--delta-t-s {dt}: expected a finite ΔT within ±{} s (about ±11.6 days; today's is about 69 s)",
+            crate::sun::MAX_ABS_DELTA_T_S
+        );
+    }
     if let Some(p) = args.pressure_hpa
         && !(0.0..=1100.0).contains(&p)
     {
@@ -135,8 +144,11 @@ pub fn run(args: &SunArgs) -> Result<()> {
 }
 
 fn sun_batch(args: &SunArgs, batch: &std::path::Path) -> Result<()> {
+    crate::io::clobber::Outputs::new()
+        .maybe("-o", args.output.as_ref())
+        .check(&[batch])?;
     let name = batch.display().to_string();
-    let input = std::fs::File::open(batch).with_context(|| format!("cannot open {name}"))?;
+    let input = std::fs::File::open(batch).with_context(|| format!("cannot read {name}"))?;
     let refraction = match (args.no_refraction, args.refraction) {
         (true, _) | (_, RefractionChoice::None) => BatchRefraction::None,
         (_, RefractionChoice::Spa) => BatchRefraction::Spa,
@@ -146,7 +158,14 @@ fn sun_batch(args: &SunArgs, batch: &std::path::Path) -> Result<()> {
         Some(out) => {
             let mut rows = 0;
             write_atomically(out, |w| -> Result<()> {
-                rows = run_batch(input, &name, w, refraction, args.algorithm)?;
+                rows = run_batch_to(
+                    input,
+                    &name,
+                    w,
+                    &out.display().to_string(),
+                    refraction,
+                    args.algorithm,
+                )?;
                 Ok(())
             })?;
             eprintln!("{rows} positions written to {}", out.display());
@@ -155,7 +174,7 @@ fn sun_batch(args: &SunArgs, batch: &std::path::Path) -> Result<()> {
             // Computed in full before the first byte goes out, so errors print alone.
             let mut buffer = Vec::new();
             run_batch(input, &name, &mut buffer, refraction, args.algorithm)?;
-            std::io::stdout().lock().write_all(&buffer)?;
+            super::stdout::write_all(&buffer)?;
         }
     }
     Ok(())
@@ -175,7 +194,7 @@ fn print_position(
     p: &SunPosition,
     as_json: bool,
 ) -> Result<()> {
-    let mut out = std::io::stdout().lock();
+    let mut out = super::stdout::stdout();
     if as_json {
         let value = json!({
             "utc": format_utc_iso(instant),
@@ -264,7 +283,7 @@ fn print_events(site: &Site, zone: &Tz, e: &DayEvents, as_json: bool) -> Result<
         DayType::PolarDay => "polar_day",
         DayType::PolarNight => "polar_night",
     };
-    let mut out = std::io::stdout().lock();
+    let mut out = super::stdout::stdout();
     if as_json {
         let mut map = serde_json::Map::new();
         map.insert("site".into(), json!(site.name));

@@ -4,15 +4,16 @@
 
 use std::path::PathBuf;
 
-use anyhow::{Result, bail};
+use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
 
 use super::brackets::read_hdr;
 use crate::hdr::brackets::render_bracket;
-use crate::hdr::exif::read_camera_settings;
+use crate::hdr::exif::read_exif;
 use crate::hdr::exposure::{auto_ev100, exposure_scale};
 use crate::hdr::response::Response;
 use crate::hdr::tonemap::{Operator, tonemap_to_srgb8};
+use crate::io::clobber::Outputs;
 use crate::io::ldr::write_png_rgb8;
 
 /// Operators on the command line.
@@ -62,11 +63,35 @@ pub struct TonemapArgs {
 
 /// Runs `velum tonemap`.
 pub fn run(args: &TonemapArgs) -> Result<()> {
+    let mut inputs = vec![args.input.clone()];
+    inputs.extend(args.exif.iter().cloned());
+    inputs.extend(super::named_files([Some(args.response.as_str())]));
+    Outputs::new().file("-o", &args.output).check(&inputs)?;
+    super::require_extension("-o", &args.output, &["png"], "an 8-bit PNG", "")?;
+    // Flags of one operator are checked whatever the operator, so a bad value is never
+    // silently ignored.
+    if let Some(white) = args.white
+        && !(white.is_finite() && white > 0.0)
+    {
+        bail!("--white {white}: expected a positive number (the luminance that maps to white)");
+    }
+    let response = Response::from_name_or_file(&args.response)
+        .with_context(|| format!("--response {}", args.response))?;
+    if let Some(ev) = args.ev100
+        && crate::hdr::exposure::check_ev100(ev).is_err()
+    {
+        bail!("--ev100 {ev}: expected a finite EV100 in [-20, 40]");
+    }
     let (w, h, pixels) = read_hdr(&args.input)?;
     let (ev100, how) = if let Some(ev) = args.ev100 {
         (ev, "--ev100".to_string())
     } else if let Some(photo) = &args.exif {
-        let cam = read_camera_settings(photo);
+        let Some(cam) = read_exif(photo)? else {
+            bail!(
+                "{}: no EXIF block (ExposureTime, FNumber, ISO): give --ev100",
+                photo.display()
+            );
+        };
         match cam.ev100() {
             Some(ev) => (ev, format!("EXIF of {}", photo.display())),
             None => bail!(
@@ -86,15 +111,12 @@ pub fn run(args: &TonemapArgs) -> Result<()> {
     } else {
         (auto_ev100(&pixels, w), "metered (log-average)".to_string())
     };
-    if !ev100.is_finite() {
-        bail!("EV100 {ev100} is not finite");
+    if crate::hdr::exposure::check_ev100(ev100).is_err() {
+        bail!("EV100 {ev100} ({how}): expected a finite EV100 in [-20, 40]");
     }
     let scale = exposure_scale(ev100) as f32;
     let rgb = match args.operator {
-        OperatorChoice::Camera => {
-            let response = Response::from_name_or_file(&args.response)?;
-            render_bracket(&pixels, ev100, &response)
-        }
+        OperatorChoice::Camera => render_bracket(&pixels, ev100, &response),
         choice => {
             let op = match choice {
                 OperatorChoice::Linear => Operator::Linear,
@@ -119,11 +141,11 @@ pub fn run(args: &TonemapArgs) -> Result<()> {
         }
     };
     write_png_rgb8(&args.output, w, h, &rgb)?;
-    println!(
+    super::stdout::print_line(&format!(
         "{} → {}: EV100 {ev100:.2} ({how}), operator {:?}",
         args.input.display(),
         args.output.display(),
         args.operator
-    );
+    ))?;
     Ok(())
 }

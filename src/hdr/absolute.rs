@@ -1,5 +1,5 @@
 //! Absolute calibration of a merged radiance map: from relative `E` (the response curve's own
-//! units) to luminance in cd/m² (DESIGN.md), either from the camera's exposure or from a known
+//! units) to luminance in cd/m² (docs/ARCHITECTURE.md, "Units"), either from the camera's exposure or from a known
 //! reference luminance.
 //!
 //! From the camera: a bracket of shutter `t` at `EV100` saturates (top code, curve signal

@@ -168,12 +168,39 @@ pub fn shift(image: &LdrImage, dx: i64, dy: i64) -> LdrImage {
     }
 }
 
-/// Aligns every image to `images[reference]`; returns the aligned images and their shifts.
+/// Smallest width and height alignment accepts, pixels: below, the ±1-pixel search and the
+/// median threshold have too few pixels to mean anything (a 1 × 1 image "aligns" anywhere).
+pub const MIN_ALIGN_SIZE: usize = 8;
+
+/// Why brackets could not be aligned.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum AlignError {
+    /// An image is too small to align.
+    #[error(
+        "{width}×{height} images are too small to align: expected at least {MIN_ALIGN_SIZE}×{MIN_ALIGN_SIZE} pixels"
+    )]
+    TooSmall { width: usize, height: usize },
+}
+
+/// Aligned images and the shift `(dx, dy)` applied to each.
+pub type Aligned = (Vec<LdrImage>, Vec<(i64, i64)>);
+
+/// Aligns every image to `images[reference]`; returns the aligned images and their shifts, or
+/// an error for images under [`MIN_ALIGN_SIZE`] on a side.
 pub fn align_all(
     images: &[LdrImage],
     reference: usize,
     levels: u32,
-) -> (Vec<LdrImage>, Vec<(i64, i64)>) {
+) -> Result<Aligned, AlignError> {
+    if let Some(img) = images
+        .iter()
+        .find(|i| i.width < MIN_ALIGN_SIZE || i.height < MIN_ALIGN_SIZE)
+    {
+        return Err(AlignError::TooSmall {
+            width: img.width,
+            height: img.height,
+        });
+    }
     let mut out = Vec::with_capacity(images.len());
     let mut shifts = Vec::with_capacity(images.len());
     for (j, img) in images.iter().enumerate() {
@@ -186,7 +213,7 @@ pub fn align_all(
         out.push(shift(img, dx, dy));
         shifts.push((dx, dy));
     }
-    (out, shifts)
+    Ok((out, shifts))
 }
 
 #[cfg(test)]
@@ -209,11 +236,23 @@ mod tests {
     }
 
     #[test]
+    fn images_too_small_to_align_are_refused() {
+        let tiny = scene(4, 4, 0, 0, 1.0);
+        assert_eq!(
+            align_all(&[tiny.clone(), tiny], 0, 6).unwrap_err(),
+            AlignError::TooSmall {
+                width: 4,
+                height: 4
+            }
+        );
+    }
+
+    #[test]
     fn recovers_a_known_shift_across_exposures() {
         let a = scene(160, 120, 0, 0, 1.0);
         let b = scene(160, 120, 7, -5, 0.6);
         assert_eq!(mtb_offset(&a, &b, 5), (-7, 5));
-        let (aligned, shifts) = align_all(&[a, b], 0, 5);
+        let (aligned, shifts) = align_all(&[a, b], 0, 5).unwrap();
         assert_eq!(shifts[1], (-7, 5));
         assert_eq!(aligned.len(), 2);
     }

@@ -69,6 +69,18 @@ pub fn shutter_time_s(ev100: f64, f_number: f64, iso: f64) -> f64 {
     f_number * f_number * 100.0 / (iso * 2f64.powf(ev100))
 }
 
+/// The shutter time of a bracket at `ev100`, refused (with the value) where `ev100` is outside
+/// [`super::exposure::EV100_RANGE`] or the time outside
+/// [`super::exposure::EXPOSURE_TIME_RANGE_S`] (a side-car `merge` could not read).
+pub fn checked_shutter_time_s(
+    ev100: f64,
+    f_number: f64,
+    iso: f64,
+) -> Result<f64, super::exposure::ExposureError> {
+    super::exposure::check_ev100(ev100)?;
+    super::exposure::check_exposure_time(shutter_time_s(ev100, f_number, iso))
+}
+
 /// Renders one 8-bit bracket (interleaved RGB) of linear RGB `pixels` (cd/m²) at `ev100`.
 pub fn render_bracket(pixels: &[[f32; 3]], ev100: f64, response: &Response) -> Vec<u8> {
     let scale = exposure_scale(ev100);

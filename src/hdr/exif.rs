@@ -41,21 +41,48 @@ fn number(field: Option<&exif::Field>) -> Option<f64> {
     (v.is_finite() && v > 0.0).then_some(v)
 }
 
-/// Reads ExposureTime, FNumber and ISO from a file's EXIF; a file without EXIF gives all `None`.
+/// Reads ExposureTime, FNumber and ISO from a file's EXIF; a file without EXIF (or one that
+/// cannot be read) gives all `None`. See [`read_exif`] to tell those apart.
 pub fn read_camera_settings(path: &Path) -> CameraSettings {
-    let Ok(file) = std::fs::File::open(path) else {
-        return CameraSettings::default();
+    read_exif(path).ok().flatten().unwrap_or_default()
+}
+
+/// Why a photo's EXIF could not be read.
+#[derive(Debug, thiserror::Error)]
+pub enum ExifError {
+    /// The file could not be opened or read (the OS error is in the message, not chained
+    /// as a source, so that it is not printed twice).
+    #[error("cannot read {file}: {error}")]
+    Io { file: String, error: std::io::Error },
+}
+
+/// Reads ExposureTime, FNumber and ISO from a file's EXIF: an error when the file cannot be
+/// opened or read, `None` when it holds no (readable) EXIF block.
+pub fn read_exif(path: &Path) -> Result<Option<CameraSettings>, ExifError> {
+    let io = |error| ExifError::Io {
+        file: path.display().to_string(),
+        error,
     };
+    let file = std::fs::File::open(path).map_err(io)?;
+    if file.metadata().map_err(io)?.is_dir() {
+        return Err(io(std::io::Error::other(
+            "is a directory, expected a photo",
+        )));
+    }
     let mut reader = std::io::BufReader::new(file);
-    let Ok(exif) = exif::Reader::new().read_from_container(&mut reader) else {
-        return CameraSettings::default();
+    let exif = match exif::Reader::new().read_from_container(&mut reader) {
+        Ok(exif) => exif,
+        Err(exif::Error::Io(error)) if error.kind() != std::io::ErrorKind::UnexpectedEof => {
+            return Err(io(error));
+        }
+        Err(_) => return Ok(None),
     };
     let get = |tag| number(exif.get_field(tag, In::PRIMARY));
-    CameraSettings {
+    Ok(Some(CameraSettings {
         exposure_time_s: get(Tag::ExposureTime),
         f_number: get(Tag::FNumber),
         iso: get(Tag::PhotographicSensitivity).or_else(|| get(Tag::ISOSpeed)),
-    }
+    }))
 }
 
 fn rational(x: f64) -> exif::Rational {

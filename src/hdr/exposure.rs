@@ -11,6 +11,43 @@
 /// Reflected-light meter calibration constant K.
 pub const METER_K: f64 = 12.5;
 
+/// EV100 accepted from the user: −20 (a starless night is about −10) to 40 (the sun's disc
+/// is about 33); beyond, `2^EV100` scales f32 pixels to 0 or infinity.
+pub const EV100_RANGE: (f64, f64) = (-20.0, 40.0);
+
+/// Exposure times accepted, seconds: 1e-12 s to 1e6 s (11.6 days); shorter times make every
+/// merged pixel overflow f32.
+pub const EXPOSURE_TIME_RANGE_S: (f64, f64) = (1e-12, 1e6);
+
+/// An exposure value refused.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+pub enum ExposureError {
+    /// EV100 outside [`EV100_RANGE`] or not finite.
+    #[error("EV100 {0}: expected a finite value in [-20, 40]")]
+    Ev100(f64),
+    /// Exposure time outside [`EXPOSURE_TIME_RANGE_S`] or not finite.
+    #[error("exposure time {0} s: expected a finite time from 1e-12 s to 1e6 s")]
+    Time(f64),
+}
+
+/// `ev100` if it is finite and within [`EV100_RANGE`].
+pub fn check_ev100(ev100: f64) -> Result<f64, ExposureError> {
+    if ev100.is_finite() && (EV100_RANGE.0..=EV100_RANGE.1).contains(&ev100) {
+        Ok(ev100)
+    } else {
+        Err(ExposureError::Ev100(ev100))
+    }
+}
+
+/// `time_s` if it is finite and within [`EXPOSURE_TIME_RANGE_S`].
+pub fn check_exposure_time(time_s: f64) -> Result<f64, ExposureError> {
+    if time_s.is_finite() && (EXPOSURE_TIME_RANGE_S.0..=EXPOSURE_TIME_RANGE_S.1).contains(&time_s) {
+        Ok(time_s)
+    } else {
+        Err(ExposureError::Time(time_s))
+    }
+}
+
 /// EV100 of a camera setting.
 pub fn ev100_from_camera(f_number: f64, shutter_s: f64, iso: f64) -> f64 {
     (f_number * f_number / shutter_s * 100.0 / iso).log2()
@@ -67,6 +104,18 @@ pub fn auto_ev100(pixels: &[[f32; 3]], width: usize) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn absurd_ev100_and_times_are_refused() {
+        assert_eq!(check_ev100(14.0), Ok(14.0));
+        for ev in [f64::NAN, f64::INFINITY, -21.0, 40.5, 1e6] {
+            assert!(check_ev100(ev).is_err(), "{ev}");
+        }
+        assert_eq!(check_exposure_time(1.0 / 250.0), Ok(0.004));
+        for t in [0.0, -1.0, 1e-300, 1e300, f64::NAN] {
+            assert!(check_exposure_time(t).is_err(), "{t}");
+        }
+    }
 
     #[test]
     fn sunny_sixteen() {

@@ -44,6 +44,14 @@ pub enum LdrError {
     /// Decoding failed (corrupt or unsupported file).
     #[error("{file}: cannot decode image: {message}")]
     Decode { file: String, message: String },
+    /// The file ends before its image does (a JPEG without its end-of-image marker after the
+    /// last scan, a PNG without its IEND chunk): decoders fill the rest in silently.
+    #[error("{file}: the {format} file is truncated: {what}")]
+    Truncated {
+        file: String,
+        format: &'static str,
+        what: &'static str,
+    },
     /// The file holds floating-point data: not a bracket.
     #[error(
         "{file}: holds {kind} samples; a bracket must be 8- or 16-bit integer codes (PNG, JPEG, TIFF)"
@@ -88,11 +96,11 @@ impl LdrImage {
     /// Reads a PNG, JPEG or TIFF bracket, keeping its integer codes and its EXIF settings.
     pub fn read(path: &Path) -> Result<LdrImage, LdrError> {
         let file = path.display().to_string();
-        let img = image::ImageReader::open(path)
-            .map_err(|source| LdrError::Io {
-                file: file.clone(),
-                source,
-            })?
+        let bytes = std::fs::read(path).map_err(|source| LdrError::Io {
+            file: file.clone(),
+            source,
+        })?;
+        let img = image::ImageReader::new(std::io::Cursor::new(&bytes))
             .with_guessed_format()
             .map_err(|source| LdrError::Io {
                 file: file.clone(),
@@ -103,6 +111,9 @@ impl LdrImage {
                 file: file.clone(),
                 message: e.to_string(),
             })?;
+        if let Some((format, what)) = truncation(&bytes) {
+            return Err(LdrError::Truncated { file, format, what });
+        }
         use image::DynamicImage as D;
         let (width, height) = (img.width() as usize, img.height() as usize);
         let channels = img.color().channel_count();
@@ -129,5 +140,47 @@ impl LdrImage {
             channels,
             camera,
         })
+    }
+}
+
+/// Whether a JPEG or PNG ends before its image does: (format, what is missing).
+fn truncation(bytes: &[u8]) -> Option<(&'static str, &'static str)> {
+    if bytes.starts_with(&[0xFF, 0xD8]) {
+        // In entropy-coded data 0xFF is always followed by 0x00 or a restart marker, so the
+        // last start-of-scan marker is the last scan's, and its end-of-image must follow.
+        let sos = bytes.windows(2).rposition(|w| w == [0xFF, 0xDA])?;
+        let ended = bytes[sos..].windows(2).any(|w| w == [0xFF, 0xD9]);
+        return (!ended).then_some(("JPEG", "no end-of-image marker after the last scan"));
+    }
+    if bytes.starts_with(b"\x89PNG\r\n\x1a\n") {
+        let ended = bytes.len() >= 12 && bytes[bytes.len() - 12..].windows(4).any(|w| w == b"IEND");
+        return (!ended).then_some(("PNG", "no IEND chunk at the end"));
+    }
+    None
+}
+
+#[cfg(test)]
+mod tests {
+    use super::truncation;
+
+    #[test]
+    fn a_cut_jpeg_or_png_is_truncated_and_a_whole_one_is_not() {
+        let mut jpeg = Vec::new();
+        image::codecs::jpeg::JpegEncoder::new_with_quality(&mut jpeg, 90)
+            .encode(&[100u8; 8 * 8 * 3], 8, 8, image::ExtendedColorType::Rgb8)
+            .unwrap();
+        assert_eq!(truncation(&jpeg), None);
+        assert!(truncation(&jpeg[..jpeg.len() - 2]).is_some());
+        let mut png = Vec::new();
+        image::ImageEncoder::write_image(
+            image::codecs::png::PngEncoder::new(&mut png),
+            &[100u8; 8 * 8 * 3],
+            8,
+            8,
+            image::ExtendedColorType::Rgb8,
+        )
+        .unwrap();
+        assert_eq!(truncation(&png), None);
+        assert!(truncation(&png[..png.len() - 8]).is_some());
     }
 }

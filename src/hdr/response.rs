@@ -39,7 +39,18 @@ pub enum ResponseError {
     /// The brackets carry too little information to fix the curve.
     #[error("response recovery: {0}")]
     Underdetermined(String),
+    /// The number of sample pixels asked for is outside what the recovery can use.
+    #[error(
+        "response recovery: {samples} sample pixels per channel: expected {MIN_SAMPLES} to {MAX_SAMPLES} (the samples come from at most {MAX_SAMPLES} candidate pixels)"
+    )]
+    Samples { samples: usize },
 }
+
+/// Fewest sample pixels per channel the Debevec–Malik solve is given.
+pub const MIN_SAMPLES: usize = 16;
+
+/// Most sample pixels per channel: the candidates are a subsample of at most this many pixels.
+pub const MAX_SAMPLES: usize = 1 << 18;
 
 impl From<std::io::Error> for ResponseError {
     fn from(source: std::io::Error) -> Self {
@@ -388,7 +399,8 @@ pub fn select_samples(codes: &[&[u8]], times_order: &[usize], c: usize, n: usize
         bin.sort_unstable();
     }
     // Round-robin over bins so sparse bins give all they have and dense bins share the rest.
-    let mut out = Vec::with_capacity(n);
+    let candidates: usize = by_bin.iter().map(Vec::len).sum();
+    let mut out = Vec::with_capacity(n.min(candidates));
     let mut round = 0;
     while out.len() < n {
         let mut took = false;
@@ -443,11 +455,16 @@ pub fn recover_debevec(
     times_s: &[f64],
     options: &RecoverOptions,
 ) -> Result<ResponseCurve, ResponseError> {
+    if !(MIN_SAMPLES..=MAX_SAMPLES).contains(&options.samples) {
+        return Err(ResponseError::Samples {
+            samples: options.samples,
+        });
+    }
     let order = exposure_order(codes.len(), times_s)?;
     let ln_t: Vec<f64> = times_s.iter().map(|t| t.ln()).collect();
     let mut g: [Vec<f64>; 3] = Default::default();
     for c in 0..3 {
-        let samples = select_samples(codes, &order, c, options.samples.max(16));
+        let samples = select_samples(codes, &order, c, options.samples);
         if samples.len() < 8 {
             return Err(ResponseError::Underdetermined(format!(
                 "channel {}: only {} pixels are neither black nor saturated in every bracket",

@@ -10,6 +10,7 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
+use super::exposure::{check_ev100, check_exposure_time};
 use crate::io::atomic::write_atomically;
 
 /// The format tag written into every side-car.
@@ -65,13 +66,34 @@ pub enum SidecarError {
     Parse { file: String, message: String },
     /// A bracket's exposure time is not a positive number.
     #[error(
-        "{file}: bracket {entry:?} has exposure_time_s {value}: expected a positive number of seconds"
+        "{file}: bracket {entry:?} has exposure_time_s {v}: expected a positive number of seconds from 1e-12 to 1e6",
+        v = short_number(*value)
     )]
     BadTime {
         file: String,
         entry: String,
         value: f64,
     },
+    /// A bracket's (or the side-car's) EV100, f-number or ISO is not usable.
+    #[error("{file}: bracket {entry:?} has {key} {v}: expected {expected}", v = short_number(*value))]
+    BadValue {
+        file: String,
+        entry: String,
+        key: &'static str,
+        value: f64,
+        expected: &'static str,
+    },
+}
+
+/// A number as written: plain where that is short, else in exponent form (1e-300, not 300
+/// zeros).
+fn short_number(v: f64) -> String {
+    let plain = v.to_string();
+    if plain.len() > 12 {
+        format!("{v:e}")
+    } else {
+        plain
+    }
 }
 
 impl Sidecar {
@@ -93,11 +115,35 @@ impl Sidecar {
             });
         }
         for b in &sidecar.brackets {
-            if !(b.exposure_time_s.is_finite() && b.exposure_time_s > 0.0) {
+            if check_exposure_time(b.exposure_time_s).is_err() {
                 return Err(SidecarError::BadTime {
                     file,
                     entry: b.file.clone(),
                     value: b.exposure_time_s,
+                });
+            }
+            if let Some(ev) = b.ev100
+                && check_ev100(ev).is_err()
+            {
+                return Err(SidecarError::BadValue {
+                    file,
+                    entry: b.file.clone(),
+                    key: "ev100",
+                    value: ev,
+                    expected: "a finite EV100 in [-20, 40]",
+                });
+            }
+        }
+        for (key, value) in [("f_number", sidecar.f_number), ("iso", sidecar.iso)] {
+            if let Some(v) = value
+                && !(v.is_finite() && v > 0.0 && v < 1e7)
+            {
+                return Err(SidecarError::BadValue {
+                    file,
+                    entry: "(all)".into(),
+                    key,
+                    value: v,
+                    expected: "a positive number below 1e7",
                 });
             }
         }

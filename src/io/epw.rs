@@ -10,7 +10,10 @@
 //! 14–16 global horizontal, direct normal, diffuse horizontal irradiance (Wh/m² over the hour,
 //! i.e. mean W/m²); 17–19 the same as illuminances (lux); 23–24 total and opaque sky cover
 //! (tenths). Missing values are the format's sentinels: 99.9 for temperatures, 999999 for
-//! pressure and illuminances, 9999 for irradiances, 99 for sky cover.
+//! pressure and illuminances, 9999 for irradiances, 99 for sky cover (a value from the
+//! sentinel up to 100 times it reads as missing; any other value outside the field's range,
+//! 1e30 say, is an error naming the line, field and range). Each month/day/hour may appear
+//! once: a second record for an hour is an error naming both lines.
 //!
 //! **Time.** Hour `h` (1–24) is the hour *ending* at `h`:00 local standard time (the file's
 //! fixed offset, never daylight saving): the interval `(h−1, h]`. An instant is looked up by
@@ -49,6 +52,33 @@ pub enum EpwError {
         name: &'static str,
         text: String,
         message: &'static str,
+    },
+    /// A field's value is a number outside its accepted range (and not the format's
+    /// missing-value marker).
+    #[error(
+        "{file}: line {line}, field {field} ({name}): `{text}` is outside the physical range [{lo}, {hi}] and is not the missing-value marker ({missing})"
+    )]
+    OutOfRange {
+        file: String,
+        line: usize,
+        field: usize,
+        name: &'static str,
+        text: String,
+        lo: f64,
+        hi: f64,
+        missing: f64,
+    },
+    /// Two records for the same month, day and hour.
+    #[error(
+        "{file}: line {line}: a second record for {month:02}-{day:02} hour {hour} (the first is line {first_line}); each hour may appear once"
+    )]
+    Duplicate {
+        file: String,
+        line: usize,
+        first_line: usize,
+        month: u32,
+        day: u32,
+        hour: u32,
     },
     /// A field needed for the sky is missing (the format's sentinel).
     #[error(
@@ -145,7 +175,8 @@ pub struct EpwFile {
     pub records: Vec<EpwRecord>,
 }
 
-/// (1-based field, name, sentinel: a value ≥ it is missing, valid range).
+/// (1-based field, name, sentinel: a value from it up to [`SENTINEL_SPAN`] times it is
+/// missing, valid range).
 struct FieldSpec {
     field: usize,
     name: &'static str,
@@ -219,6 +250,11 @@ const OPAQUE_COVER: FieldSpec = FieldSpec {
     missing_at: 99.0,
     range: (0.0, 10.0),
 };
+
+/// How far above a field's missing-value marker a value still reads as the marker (files
+/// write 9999, 99999 or 999999 for a missing irradiance); a value beyond it (1e30) is out of
+/// range, not missing.
+const SENTINEL_SPAN: f64 = 100.0;
 
 /// Fewest fields a data row may have (up to the opaque sky cover).
 pub const MIN_FIELDS: usize = 24;
@@ -297,11 +333,26 @@ impl EpwFile {
                 )
             })?;
         let mut records = Vec::with_capacity(8784);
+        let mut seen = std::collections::HashMap::with_capacity(8784);
         for (k, raw) in lines.iter().enumerate().skip(data_periods + 1) {
             if raw.trim().is_empty() {
                 continue;
             }
-            records.push(parse_record(raw, k + 1, file)?);
+            let record = parse_record(raw, k + 1, file)?;
+            // Lookups match month, day and hour (not the year): a second record for an hour
+            // would be silently shadowed by the first.
+            if let Some(&first_line) = seen.get(&(record.month, record.day, record.hour)) {
+                return Err(EpwError::Duplicate {
+                    file: file.to_string(),
+                    line: record.line,
+                    first_line,
+                    month: record.month,
+                    day: record.day,
+                    hour: record.hour,
+                });
+            }
+            seen.insert((record.month, record.day, record.hour), record.line);
+            records.push(record);
         }
         if records.is_empty() {
             return Err(header(
@@ -451,16 +502,20 @@ fn parse_record(raw: &str, line: usize, file: &str) -> Result<EpwRecord, EpwErro
         if !v.is_finite() {
             return Err(err(spec.field, spec.name, t, "is not a number"));
         }
-        if v >= spec.missing_at {
+        if v >= spec.missing_at && v <= spec.missing_at * SENTINEL_SPAN {
             return Ok(None);
         }
         if v < spec.range.0 || v > spec.range.1 {
-            return Err(err(
-                spec.field,
-                spec.name,
-                t,
-                "is outside the physical range",
-            ));
+            return Err(EpwError::OutOfRange {
+                file: file.to_string(),
+                line,
+                field: spec.field,
+                name: spec.name,
+                text: t.to_string(),
+                lo: spec.range.0,
+                hi: spec.range.1,
+                missing: spec.missing_at,
+            });
         }
         Ok(Some(v))
     };

@@ -1,5 +1,5 @@
 //! What made a file: key/value metadata that travels with every exported probe and lightmap
-//! (DESIGN.md "Metadata travels"), as EXR header attributes (`velum:<key>`) or a JSON side-car.
+//! (docs/ARCHITECTURE.md, "Metadata"), as EXR header attributes (`velum:<key>`) or a JSON side-car.
 
 use serde_json::{Map, Value};
 

@@ -4,6 +4,7 @@
 //! Nothing here knows what the pixels mean beyond the format; stages hand over finished data.
 
 pub mod atomic;
+pub mod clobber;
 pub mod epw;
 pub mod exr;
 pub mod ldr;

@@ -72,6 +72,9 @@ pub enum BatchError {
     /// Writing the output failed.
     #[error("writing output: {0}")]
     Io(#[from] std::io::Error),
+    /// Writing the output failed (named: a file, or standard output).
+    #[error("cannot write {output}: {message}")]
+    Write { output: String, message: String },
 }
 
 struct Row {
@@ -88,9 +91,30 @@ pub fn run_batch(
     refraction: BatchRefraction,
     algorithm: Algorithm,
 ) -> Result<usize, BatchError> {
+    run_batch_to(input, file, output, "the output", refraction, algorithm)
+}
+
+/// As [`run_batch`], with the output named `output_name` in messages (errors reading name the
+/// input `file`, errors writing the output: a full disk is never blamed on the input).
+pub fn run_batch_to(
+    input: impl Read,
+    file: &str,
+    output: impl Write,
+    output_name: &str,
+    refraction: BatchRefraction,
+    algorithm: Algorithm,
+) -> Result<usize, BatchError> {
     let csv_error = |e: csv::Error| BatchError::Csv {
         file: file.to_string(),
-        message: e.to_string(),
+        message: if e.is_io_error() {
+            format!("cannot read: {e}")
+        } else {
+            e.to_string()
+        },
+    };
+    let write_error = |message: String| BatchError::Write {
+        output: output_name.to_string(),
+        message,
     };
     let mut reader = csv::ReaderBuilder::new()
         .trim(csv::Trim::All)
@@ -130,15 +154,19 @@ pub fn run_batch(
     for c in OUTPUT_COLUMNS {
         out_header.push_field(c);
     }
-    writer.write_record(&out_header).map_err(csv_error)?;
+    writer
+        .write_record(&out_header)
+        .map_err(|e| write_error(e.to_string()))?;
     for (row, v) in rows.iter().zip(values) {
         let mut record = row.fields.clone();
         for x in v {
             record.push_field(&x.to_string());
         }
-        writer.write_record(&record).map_err(csv_error)?;
+        writer
+            .write_record(&record)
+            .map_err(|e| write_error(e.to_string()))?;
     }
-    writer.flush()?;
+    writer.flush().map_err(|e| write_error(e.to_string()))?;
     Ok(rows.len())
 }
 

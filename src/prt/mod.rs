@@ -1,5 +1,5 @@
 //! Precomputed radiance transfer per vertex (Sloan, Kautz & Snyder 2002; Papagiannakis et al.):
-//! `T_i = (1/π) ∫ Y_i(s) max(0, n·s) V(s) ds`, excluding the vertex's own albedo (DESIGN.md), so
+//! `T_i = (1/π) ∫ Y_i(s) max(0, n·s) V(s) ds`, excluding the vertex's own albedo (docs/ARCHITECTURE.md, "Lighting terms"), so
 //! exit radiance is `albedo · Σ_i T_i L_i` for sky radiance coefficients `L_i`.
 //!
 //! * [`duo`]: unshadowed, closed form (no rays): occluders, and the reference.
@@ -45,6 +45,9 @@ pub enum TransferKind {
     /// Shadowed plus interreflections for every receiver.
     Dsi,
 }
+
+/// Most rays per vertex a transfer may cast (each thread holds a vertex's rays: 12 MiB here).
+pub const MAX_RAYS: usize = 1 << 20;
 
 /// Options of a PRT run.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -159,7 +162,7 @@ pub fn compute(mesh: &Mesh, options: &PrtOptions) -> Result<(Transfer, PrtReport
         )));
     }
     let needs_rays = options.transfer != TransferKind::Duo;
-    if needs_rays && (options.rays == 0 || options.rays > 1 << 20) {
+    if needs_rays && (options.rays == 0 || options.rays > MAX_RAYS) {
         return Err(PrtError::Option(format!(
             "rays {}: expected 1 to 1048576 per vertex",
             options.rays

@@ -38,7 +38,32 @@ impl Default for TierOptions {
 impl TierOptions {
     /// Triangles the mesh will have: 4 per segment per tier, floor (2 rings) and wall (2 rows).
     pub fn triangle_count(&self) -> usize {
-        4 * self.segments * (self.tiers + 2)
+        self.segments
+            .saturating_mul(self.tiers.saturating_add(2))
+            .saturating_mul(4)
+    }
+
+    /// Vertices the mesh will have: 2 rows of `segments + 1` per riser and per tread, 3 for
+    /// the floor and 3 for the wall.
+    pub fn vertex_count(&self) -> usize {
+        self.segments
+            .saturating_add(1)
+            .saturating_mul(self.tiers.saturating_mul(4).saturating_add(6))
+    }
+
+    /// Refuses a size whose mesh would need more than [`super::mesh::MAX_MESH_BYTES`], naming
+    /// `segments` and `tiers` and the bytes.
+    pub fn check_size(&self) -> Result<(), String> {
+        let bytes = Mesh::bytes_for(self.vertex_count(), self.triangle_count());
+        if bytes > super::mesh::MAX_MESH_BYTES {
+            return Err(format!(
+                "tier mesh of segments = {} and tiers = {} would need {bytes} bytes: expected at most {} bytes (4 GiB)",
+                self.segments,
+                self.tiers,
+                super::mesh::MAX_MESH_BYTES
+            ));
+        }
+        Ok(())
     }
 }
 
@@ -109,7 +134,8 @@ pub fn stepped_tiers(o: &TierOptions) -> Result<Mesh, String> {
             "tier mesh {o:?}: expected ≥ 1 tier, ≥ 2 segments and positive sizes"
         ));
     }
-    let mut m = Mesh::default();
+    o.check_size()?;
+    let mut m = Mesh::with_room(o.vertex_count(), o.triangle_count(), "tier mesh")?;
     let pi = std::f32::consts::PI;
     let at = |r: f32, y: f32, a: f32| Vec3::new(r * (pi * a).cos(), y, r * (pi * a).sin());
     let inward = |p: Vec3| -Vec3::new(p.x, 0.0, p.z).normalize_or_zero();
@@ -249,6 +275,23 @@ pub fn corner(size_m: f32, n: usize) -> Mesh {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn huge_tier_meshes_are_refused_before_allocating() {
+        for (tiers, segments) in [(3, 100_000_000), (100_000_000, 8), (3, usize::MAX)] {
+            let o = TierOptions {
+                tiers,
+                segments,
+                ..TierOptions::default()
+            };
+            let e = stepped_tiers(&o).unwrap_err();
+            assert!(
+                e.contains("bytes") && e.contains(&segments.to_string()),
+                "{e}"
+            );
+        }
+        assert!(TierOptions::default().check_size().is_ok());
+    }
 
     #[test]
     fn default_tier_mesh_has_76800_triangles() {

@@ -50,12 +50,66 @@ fn role_from_extras(extras: &gltf::json::Extras) -> Option<Role> {
     }
 }
 
+/// The first external buffer or image (relative or `file:` URI) of a `.gltf` that cannot be
+/// opened: its kind, its path and why; `None` when the file itself does not parse or every
+/// resource opens.
+fn unreadable_resource(path: &Path) -> Option<(&'static str, std::path::PathBuf, std::io::Error)> {
+    let doc = gltf::Gltf::open(path).ok()?;
+    let base = path.parent().unwrap_or(Path::new(""));
+    let buffers = doc.buffers().filter_map(|b| match b.source() {
+        gltf::buffer::Source::Uri(uri) => Some(("buffer", uri)),
+        gltf::buffer::Source::Bin => None,
+    });
+    let images = doc.images().filter_map(|i| match i.source() {
+        gltf::image::Source::Uri { uri, .. } => Some(("image", uri)),
+        gltf::image::Source::View { .. } => None,
+    });
+    buffers.chain(images).find_map(|(kind, uri)| {
+        if uri.starts_with("data:") {
+            return None;
+        }
+        let local = uri.strip_prefix("file://").unwrap_or(uri);
+        let resource = base.join(percent_decoded(local));
+        std::fs::File::open(&resource)
+            .err()
+            .map(|why| (kind, resource, why))
+    })
+}
+
+/// `%20` and the like decoded, as the crate does for relative URIs.
+fn percent_decoded(uri: &str) -> String {
+    let bytes = uri.as_bytes();
+    let mut out = Vec::with_capacity(bytes.len());
+    let mut k = 0;
+    while k < bytes.len() {
+        let hex = |b: u8| (b as char).to_digit(16);
+        if bytes[k] == b'%'
+            && k + 2 < bytes.len()
+            && let (Some(h), Some(l)) = (hex(bytes[k + 1]), hex(bytes[k + 2]))
+        {
+            out.push((h * 16 + l) as u8);
+            k += 3;
+        } else {
+            out.push(bytes[k]);
+            k += 1;
+        }
+    }
+    String::from_utf8_lossy(&out).into_owned()
+}
+
 /// Loads a glTF 2.0 file.
 pub fn load(path: &Path, options: &LoadOptions) -> Result<Mesh, SceneError> {
     let file = path.display().to_string();
     let (doc, buffers, _images) = gltf::import(path).map_err(|e| SceneError::Read {
         file: file.clone(),
-        message: e.to_string(),
+        message: match (&e, unreadable_resource(path)) {
+            // The crate's I/O error names neither file: say which buffer or image it was.
+            (gltf::Error::Io(_), Some((kind, resource, why))) => {
+                format!("cannot read {kind} {}: {why}", resource.display())
+            }
+            (gltf::Error::Io(io), None) => format!("cannot read: {io}"),
+            _ => e.to_string(),
+        },
     })?;
     let mut mesh = Mesh::default();
     let scene = doc.default_scene().or_else(|| doc.scenes().next());

@@ -5,7 +5,7 @@ use serde::{Deserialize, Serialize};
 
 use super::SceneError;
 
-/// What a part does in the transfer (DESIGN.md; Papagiannakis et al.).
+/// What a part does in the transfer (docs/ARCHITECTURE.md, "Lighting terms"; Papagiannakis et al.).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "lowercase")]
 pub enum Role {
@@ -44,6 +44,10 @@ pub struct Mesh {
     pub parts: Vec<Part>,
 }
 
+/// Largest mesh a generator or preset may ask for, bytes ([`Mesh::bytes_for`]): 4 GiB, some
+/// 100 million vertices, far beyond any scene Velum traces in reasonable time.
+pub const MAX_MESH_BYTES: usize = 4 << 30;
+
 /// Counts from [`Mesh::finish`].
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct MeshStats {
@@ -67,6 +71,38 @@ pub fn smooth_normals(positions: &[Vec3], triangles: &[[u32; 3]]) -> Vec<Vec3> {
 }
 
 impl Mesh {
+    /// Bytes a mesh of `vertices` and `triangles` needs while it is built and finished
+    /// (position, normal, part and the smooth-normal scratch per vertex; indices per
+    /// triangle), saturating instead of overflowing.
+    pub fn bytes_for(vertices: usize, triangles: usize) -> usize {
+        vertices
+            .saturating_mul(3 * std::mem::size_of::<Vec3>() + std::mem::size_of::<u32>())
+            .saturating_add(triangles.saturating_mul(std::mem::size_of::<[u32; 3]>()))
+    }
+
+    /// An empty mesh with room for `vertices` and `triangles`, or an error naming `what` (the
+    /// generator or key that asked) when that is above [`MAX_MESH_BYTES`] or the allocator
+    /// refuses it.
+    pub fn with_room(vertices: usize, triangles: usize, what: &str) -> Result<Mesh, String> {
+        let bytes = Mesh::bytes_for(vertices, triangles);
+        if bytes > MAX_MESH_BYTES {
+            return Err(format!(
+                "{what}: {vertices} vertices and {triangles} triangles would need {bytes} bytes: expected at most {MAX_MESH_BYTES} bytes (4 GiB)"
+            ));
+        }
+        let mut m = Mesh::default();
+        let refused = |_| {
+            format!(
+                "{what}: {vertices} vertices and {triangles} triangles need {bytes} bytes and the system would not give them"
+            )
+        };
+        m.positions.try_reserve_exact(vertices).map_err(refused)?;
+        m.normals.try_reserve_exact(vertices).map_err(refused)?;
+        m.vertex_part.try_reserve_exact(vertices).map_err(refused)?;
+        m.triangles.try_reserve_exact(triangles).map_err(refused)?;
+        Ok(m)
+    }
+
     /// Appends one part (positions, optional normals and UVs, triangles in local indices).
     #[allow(clippy::too_many_arguments)]
     pub fn push_part(
@@ -80,6 +116,15 @@ impl Mesh {
     ) -> Result<(), SceneError> {
         let base = self.positions.len() as u32;
         let nv = positions.len();
+        if let Some(bad) = part.albedo.iter().find(|c| !(0.0..=1.0).contains(*c)) {
+            return Err(SceneError::Invalid {
+                file: file.into(),
+                what: format!(
+                    "part '{}' has albedo {:?} (channel {bad}): expected [0, 1] per channel",
+                    part.name, part.albedo
+                ),
+            });
+        }
         if let Some((i, p)) = positions.iter().enumerate().find(|(_, p)| !p.is_finite()) {
             return Err(SceneError::Invalid {
                 file: file.into(),

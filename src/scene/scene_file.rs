@@ -13,7 +13,7 @@
 //! ```
 
 use std::collections::HashMap;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use glam::{Mat4, Vec3};
 use serde::Deserialize;
@@ -47,8 +47,59 @@ struct PartToml {
     tiers: Option<usize>,
 }
 
+/// Deepest nesting of scene TOMLs naming scene TOMLs (a.toml → b.toml → …).
+pub const MAX_INCLUDE_DEPTH: usize = 16;
+
 /// Loads a scene TOML.
 pub fn load(path: &Path) -> Result<Mesh, SceneError> {
+    load_nested(path, &mut Vec::new())
+}
+
+/// The chain of TOMLs being loaded, as `a.toml → b.toml → …`.
+fn chain_text(chain: &[PathBuf], last: &Path) -> String {
+    chain
+        .iter()
+        .map(|p| p.display().to_string())
+        .chain([last.display().to_string()])
+        .collect::<Vec<_>>()
+        .join(" → ")
+}
+
+/// Loads a scene TOML that `chain` (the canonical paths of the TOMLs including it, outermost
+/// first) is loading: an include cycle or nesting deeper than [`MAX_INCLUDE_DEPTH`] is an
+/// error naming the chain, not a stack overflow.
+fn load_nested(path: &Path, chain: &mut Vec<PathBuf>) -> Result<Mesh, SceneError> {
+    let file = path.display().to_string();
+    let canonical = std::fs::canonicalize(path).map_err(|e| SceneError::Read {
+        file: file.clone(),
+        message: e.to_string(),
+    })?;
+    if chain.contains(&canonical) {
+        return Err(SceneError::Invalid {
+            file: file.clone(),
+            what: format!(
+                "scene files include each other in a cycle ({}): expected each TOML to be loaded once per chain",
+                chain_text(chain, &canonical)
+            ),
+        });
+    }
+    if chain.len() >= MAX_INCLUDE_DEPTH {
+        return Err(SceneError::Invalid {
+            file: file.clone(),
+            what: format!(
+                "scene files nested {} deep ({}): expected at most {MAX_INCLUDE_DEPTH}",
+                chain.len() + 1,
+                chain_text(chain, &canonical)
+            ),
+        });
+    }
+    chain.push(canonical);
+    let result = load_one(path, chain);
+    chain.pop();
+    result
+}
+
+fn load_one(path: &Path, chain: &mut Vec<PathBuf>) -> Result<Mesh, SceneError> {
     let file = path.display().to_string();
     let text = std::fs::read_to_string(path).map_err(|e| SceneError::Read {
         file: file.clone(),
@@ -77,6 +128,14 @@ pub fn load(path: &Path) -> Result<Mesh, SceneError> {
                 ),
             });
         }
+        if let Some(a) = p.albedo
+            && !a.iter().all(|c| (0.0..=1.0).contains(c))
+        {
+            return Err(SceneError::Invalid {
+                file,
+                what: format!("part {k}: albedo {a:?}: expected [0, 1] per channel"),
+            });
+        }
         let transform =
             Mat4::from_translation(Vec3::from(p.translate)) * Mat4::from_scale(Vec3::splat(scale));
         let options = LoadOptions {
@@ -88,7 +147,14 @@ pub fn load(path: &Path) -> Result<Mesh, SceneError> {
         let mesh = match (&p.file, &p.generate) {
             (Some(f), None) => {
                 let sub = dir.join(f);
-                super::load_with(&sub, &options)?
+                let is_toml = sub
+                    .extension()
+                    .is_some_and(|e| e.eq_ignore_ascii_case("toml"));
+                if is_toml {
+                    load_nested(&sub, chain)?
+                } else {
+                    super::load_with(&sub, &options)?
+                }
             }
             (None, Some(g)) if g == "tiers" => {
                 let mut o = TierOptions::default();
@@ -98,6 +164,10 @@ pub fn load(path: &Path) -> Result<Mesh, SceneError> {
                 if let Some(t) = p.tiers {
                     o.tiers = t;
                 }
+                o.check_size().map_err(|what| SceneError::Invalid {
+                    file: file.clone(),
+                    what: format!("part {k}: {what}"),
+                })?;
                 let mut m = stepped_tiers(&o).map_err(|what| SceneError::Invalid {
                     file: file.clone(),
                     what,
@@ -145,4 +215,33 @@ pub fn append(out: &mut Mesh, m: Mesh) {
     out.parts.extend(m.parts);
     out.triangles
         .extend(m.triangles.into_iter().map(|t| t.map(|i| i + base)));
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn include_cycles_and_deep_nesting_are_errors_naming_the_chain() {
+        let dir = tempfile::tempdir().unwrap();
+        let write = |name: &str, file: &str| {
+            std::fs::write(
+                dir.path().join(name),
+                format!("[[part]]\nfile = \"{file}\"\n"),
+            )
+            .unwrap();
+        };
+        write("a.toml", "b.toml");
+        write("b.toml", "a.toml");
+        let e = load(&dir.path().join("a.toml")).unwrap_err().to_string();
+        assert!(
+            e.contains("cycle") && e.contains("a.toml → ") && e.contains("b.toml"),
+            "{e}"
+        );
+        for k in 0..=MAX_INCLUDE_DEPTH {
+            write(&format!("d{k}.toml"), &format!("d{}.toml", k + 1));
+        }
+        let e = load(&dir.path().join("d0.toml")).unwrap_err().to_string();
+        assert!(e.contains("nested") && e.contains("at most 16"), "{e}");
+    }
 }

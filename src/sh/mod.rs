@@ -1,6 +1,6 @@
 //! Spherical harmonics: the sky's light as a few numbers.
 //!
-//! Owns the real orthonormal SH basis of DESIGN.md (index `i = l(l+1)+m`, no Condon–Shortley
+//! Owns the real orthonormal SH basis (docs/ARCHITECTURE.md, "SH basis": index `i = l(l+1)+m`, no Condon–Shortley
 //! phase, world `z` as the polar axis), its stable evaluation at any band count ([`basis`]),
 //! projection of panoramas and cube faces ([`project`]), rotation ([`rotation`]), windowing
 //! ([`window`]), the Ramamoorthi–Hanrahan irradiance convolution ([`irradiance`]), removal of the
@@ -69,4 +69,7 @@ pub enum ShError {
     /// A value is not finite.
     #[error("{what} is {value}: expected a finite number")]
     NonFinite { what: &'static str, value: f64 },
+    /// A pixel of a radiance map is negative or not finite ([`project::check_radiance`]).
+    #[error("pixel ({x}, {y}) is {value:?}: expected finite non-negative radiance")]
+    BadRadiance { x: usize, y: usize, value: [f32; 3] },
 }

@@ -12,6 +12,24 @@ use rayon::prelude::*;
 use super::{ShBasis, ShCoefficients, ShError, coefficient_count};
 use crate::panorama::Panorama;
 
+/// The first pixel (row-major from the zenith) of `p` that is negative or not finite, as an
+/// error: a radiance map has none (a signed function may still be projected).
+pub fn check_radiance(p: &Panorama) -> Result<(), ShError> {
+    let w = p.width();
+    match p
+        .pixels()
+        .iter()
+        .position(|px| px.iter().any(|v| !(v.is_finite() && *v >= 0.0)))
+    {
+        Some(k) => Err(ShError::BadRadiance {
+            x: k % w,
+            y: k / w,
+            value: p.pixels()[k],
+        }),
+        None => Ok(()),
+    }
+}
+
 /// Projects an equirect panorama onto `bands` bands.
 pub fn project_panorama(p: &Panorama, bands: usize) -> Result<ShCoefficients, ShError> {
     let basis = ShBasis::new(bands)?;

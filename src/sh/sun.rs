@@ -1,4 +1,4 @@
-//! Removing the solar disc from a panorama before projection (DESIGN.md: the sky's SH exclude
+//! Removing the solar disc from a panorama before projection (docs/ARCHITECTURE.md, "Lighting terms": the sky's SH exclude
 //! the sun, which is its own term). Pixels whose centres lie within the disc's angular radius
 //! plus one pixel diagonal (so every pixel a burnt-in disc touched) are replaced by the mean of
 //! the surrounding ring of sky, two pixel sizes wide.

@@ -2,7 +2,7 @@
 //! and a weather, in absolute units (linear Rec.709, Y in cd/m²), and the sun as its own light.
 //!
 //! Every model implements [`SkyModel`]; [`render::render_panorama`] turns any model into the
-//! equirect [`crate::panorama::Panorama`] of DESIGN.md, with the lower hemisphere filled by the
+//! equirect [`crate::panorama::Panorama`] (docs/ARCHITECTURE.md, "Panorama mapping"), with the lower hemisphere filled by the
 //! ground model ([`render`]) and the solar disc burnt in or left out. Knows nothing of meshes,
 //! SH or egui.
 

@@ -43,6 +43,22 @@ pub struct ProbeRequest {
     pub disc: DiscMode,
 }
 
+impl ProbeRequest {
+    /// A fingerprint of everything that makes the probe's pixels: the request (sun, atmosphere,
+    /// measured weather, model, quality, size, disc) and Velum's version, as 16 hex digits
+    /// (FNV-1a over the request's exact `Debug` text: floats print their shortest round-trip
+    /// form). A resumed sequence re-renders a step whose recorded fingerprint differs.
+    pub fn fingerprint(&self) -> String {
+        let text = format!("velum {} {self:?}", env!("CARGO_PKG_VERSION"));
+        let mut hash: u64 = 0xcbf2_9ce4_8422_2325;
+        for byte in text.bytes() {
+            hash ^= u64::from(byte);
+            hash = hash.wrapping_mul(0x0100_0000_01b3);
+        }
+        format!("{hash:016x}")
+    }
+}
+
 /// Horizontal and direct illuminances of a probe, lux, and two luminances, cd/m².
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Illuminance {
@@ -77,12 +93,27 @@ pub fn make_probe(request: &ProbeRequest) -> Result<Probe, SkyError> {
     make_probe_with_progress(request, &|_, _| {})
 }
 
+/// Checks a probe width (even, 8 to [`MAX_PROBE_WIDTH`]); `flag` names it in the message
+/// (`--width` for `velum probe`, `--sky-width` for `velum bake`).
+pub fn check_width(width: usize, flag: &str) -> Result<(), SkyError> {
+    if width < 8 || !width.is_multiple_of(2) || width > MAX_PROBE_WIDTH {
+        return Err(SkyError::Other(format!(
+            "{flag} {width}: expected an even number from 8 to {MAX_PROBE_WIDTH} (a {MAX_PROBE_WIDTH} × {} probe is {:.1} GiB of f32 RGB)",
+            MAX_PROBE_WIDTH / 2,
+            (MAX_PROBE_WIDTH * MAX_PROBE_WIDTH / 2 * std::mem::size_of::<[f32; 3]>()) as f64
+                / f64::from(1u32 << 30)
+        )));
+    }
+    Ok(())
+}
+
 /// [`make_probe`], calling `progress(rows_done, rows)` as the sky's rows are rendered (the
 /// reference path tracer takes minutes: this is what a progress bar follows).
 pub fn make_probe_with_progress(
     request: &ProbeRequest,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<Probe, SkyError> {
+    check_width(request.width, "--width")?;
     let physical_quality = match request.quality {
         ProbeQuality::High => PhysicalQuality::Quality,
         _ => PhysicalQuality::Lut,
@@ -102,14 +133,6 @@ pub fn make_probe_with_progress(
         build_model(&request.model, &request.conditions, physical_quality)?
     };
     let width = request.width;
-    if width < 8 || !width.is_multiple_of(2) || width > MAX_PROBE_WIDTH {
-        return Err(SkyError::Other(format!(
-            "--width {width}: expected an even number from 8 to {MAX_PROBE_WIDTH} (a {MAX_PROBE_WIDTH} × {} probe is {:.1} GiB of f32 RGB)",
-            MAX_PROBE_WIDTH / 2,
-            (MAX_PROBE_WIDTH * MAX_PROBE_WIDTH / 2 * std::mem::size_of::<[f32; 3]>()) as f64
-                / f64::from(1u32 << 30)
-        )));
-    }
     let sky_only = match request.quality {
         ProbeQuality::Draft => {
             let half =
@@ -155,6 +178,7 @@ pub fn make_probe_with_progress(
             },
         )
         .text("quality", format!("{:?}", request.quality).to_lowercase())
+        .text("inputs_fingerprint", request.fingerprint())
         .text("units", "scene-linear Rec.709 RGB, CIE Y in cd/m2 (683 lm/W)")
         .text(
             "mapping",

@@ -1,4 +1,4 @@
-//! The sun as a light of its own (DESIGN.md: the sun is always its own term): direction, disc
+//! The sun as a light of its own (always its own term: docs/ARCHITECTURE.md, "Lighting terms"): direction, disc
 //! size, radiance after the atmosphere, and the irradiance it delivers.
 
 use glam::Vec3;

@@ -58,9 +58,92 @@ pub enum WeatherError {
     /// Unknown name.
     #[error("no weather preset named `{name}`; known: {known} (or give a path to a .toml file)")]
     Unknown { name: String, known: String },
+    /// The file could not be read (the OS error is in the message, not chained as a source,
+    /// so that it is not printed twice).
+    #[error("cannot read weather file {file}: {error}")]
+    Io { file: String, error: std::io::Error },
     /// Bad file.
     #[error("weather file {file}: {message}")]
     Parse { file: String, message: String },
+    /// A key's value is out of range (or not a number).
+    #[error("weather file {file}: `{key}` = {value} is invalid: expected {expected}")]
+    Invalid {
+        file: String,
+        key: &'static str,
+        value: String,
+        expected: String,
+    },
+}
+
+/// Turbidity's valid range (the key `turbidity` and `--turbidity`).
+pub const TURBIDITY_RANGE: (f64, f64) = (1.0, 10.0);
+/// Aerosol optical depth's valid range (`aod`, `--aod`).
+pub const AOD_RANGE: (f64, f64) = (0.0, 5.0);
+/// Ground albedo's valid range (`albedo`, `--albedo`).
+pub const ALBEDO_RANGE: (f64, f64) = (0.0, 1.0);
+/// Cloud cover's valid range (`cloud_cover`, `--cloud-cover`).
+pub const CLOUD_COVER_RANGE: (f64, f64) = (0.0, 1.0);
+/// The CIE standard general sky types (`cie_type`, `--cie-type`).
+pub const CIE_TYPE_RANGE: (u8, u8) = (1, 15);
+
+impl Weather {
+    /// Checks every key against its valid range; `file` names the preset in messages.
+    pub fn validate(&self, file: &str) -> Result<(), WeatherError> {
+        let invalid = |key, value: String, expected: String| WeatherError::Invalid {
+            file: file.to_string(),
+            key,
+            value,
+            expected,
+        };
+        let ranges = [
+            ("turbidity", self.turbidity, TURBIDITY_RANGE),
+            ("aod", self.aod, AOD_RANGE),
+            ("albedo", self.albedo, ALBEDO_RANGE),
+            ("cloud_cover", self.cloud_cover, CLOUD_COVER_RANGE),
+        ];
+        for (key, value, (lo, hi)) in ranges {
+            if let Some(v) = value
+                && !(v.is_finite() && (lo..=hi).contains(&v))
+            {
+                return Err(invalid(
+                    key,
+                    v.to_string(),
+                    format!("a number in [{lo}, {hi}]"),
+                ));
+            }
+        }
+        if let Some(t) = self.cie_type
+            && !(CIE_TYPE_RANGE.0..=CIE_TYPE_RANGE.1).contains(&t)
+        {
+            return Err(invalid(
+                "cie_type",
+                t.to_string(),
+                format!(
+                    "a CIE standard sky type from {} to {}",
+                    CIE_TYPE_RANGE.0, CIE_TYPE_RANGE.1
+                ),
+            ));
+        }
+        if let Some(e) = self.horizontal_illuminance_lux
+            && !(e.is_finite() && e > 0.0)
+        {
+            return Err(invalid(
+                "horizontal_illuminance_lux",
+                e.to_string(),
+                "a positive number of lux".into(),
+            ));
+        }
+        if let Some(m) = &self.model
+            && !super::models::MODEL_NAMES.contains(&m.as_str())
+        {
+            return Err(invalid(
+                "model",
+                format!("\"{m}\""),
+                format!("one of {}", super::models::MODEL_NAMES.join(", ")),
+            ));
+        }
+        Ok(())
+    }
 }
 
 /// All bundled presets.
@@ -72,18 +155,20 @@ pub fn bundled_weather() -> Vec<Weather> {
 }
 
 fn parse(text: &str, file: &str) -> Result<Weather, WeatherError> {
-    toml::from_str(text).map_err(|e| WeatherError::Parse {
+    let weather: Weather = toml::from_str(text).map_err(|e| WeatherError::Parse {
         file: file.to_string(),
         message: e.to_string(),
-    })
+    })?;
+    weather.validate(file)?;
+    Ok(weather)
 }
 
 /// A preset by name, or from a `.toml` path.
 pub fn find_weather(name_or_path: &str) -> Result<Weather, WeatherError> {
     if name_or_path.ends_with(".toml") {
-        let text = std::fs::read_to_string(name_or_path).map_err(|e| WeatherError::Parse {
+        let text = std::fs::read_to_string(name_or_path).map_err(|error| WeatherError::Io {
             file: name_or_path.to_string(),
-            message: e.to_string(),
+            error,
         })?;
         return parse(&text, name_or_path);
     }

@@ -138,13 +138,20 @@ impl<T: Send + 'static> Job<T> {
 /// Vertices per DSR chunk (progress and cancellation granularity).
 const DSR_CHUNK: usize = 4096;
 
-/// The studio's transfer: DUO for every vertex, then DSR for the receivers (DESIGN.md's rule;
+/// The studio's transfer: DUO for every vertex, then DSR for the receivers (docs/ARCHITECTURE.md, "Lighting terms";
 /// occluders keep DUO), chunk by chunk. Returns `Err("cancelled")` when cancelled.
 pub fn progressive_dsr(
     mesh: &Mesh,
     options: &PrtOptions,
     progress: &Progress,
 ) -> Result<Transfer, String> {
+    if options.rays == 0 || options.rays > crate::prt::MAX_RAYS {
+        return Err(format!(
+            "DSR rays {}: expected 1 to {} per vertex",
+            options.rays,
+            crate::prt::MAX_RAYS
+        ));
+    }
     let mut transfer = duo::duo_transfer(&mesh.normals, options.bands);
     let receivers: Vec<usize> = (0..mesh.positions.len())
         .filter(|&v| mesh.role(v) == Role::Receiver)

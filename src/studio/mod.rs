@@ -1,5 +1,5 @@
 //! The studio: an egui/eframe window over a wgpu renderer that shows a scene under the sky of a
-//! site, date, hour and weather, lit as DESIGN.md's lighting terms say —
+//! site, date, hour and weather, lit as docs/ARCHITECTURE.md, "Lighting terms", says —
 //! `albedo · (Σ T_i L_i + (E_sun + E_bounce) / π)` — with PRT for the sky light per vertex and
 //! lightmap layers (sun, bounce) per texel, multitextured in `shaders/scene.wgsl`.
 //!

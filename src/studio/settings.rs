@@ -150,7 +150,28 @@ impl StudioSettings {
     /// Reads settings from a TOML file; unknown keys and bad values are errors naming the file.
     pub fn load(path: &Path) -> Result<StudioSettings, String> {
         let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
-        toml::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))
+        let settings: StudioSettings =
+            toml::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
+        settings
+            .check()
+            .map_err(|e| format!("{}: {e}", path.display()))?;
+        Ok(settings)
+    }
+
+    /// Refuses an exposure outside [`crate::hdr::exposure::EV100_RANGE`] and more DSR rays
+    /// than [`crate::prt::MAX_RAYS`].
+    pub fn check(&self) -> Result<(), String> {
+        if let Exposure::Manual(ev) = self.exposure {
+            crate::hdr::exposure::check_ev100(ev).map_err(|e| format!("exposure: {e}"))?;
+        }
+        if self.prt_rays > crate::prt::MAX_RAYS {
+            return Err(format!(
+                "prt_rays = {}: expected 0 to {}",
+                self.prt_rays,
+                crate::prt::MAX_RAYS
+            ));
+        }
+        Ok(())
     }
 
     /// Writes the settings as TOML, atomically.

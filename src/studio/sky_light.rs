@@ -1,5 +1,5 @@
 //! The sky as the studio lights with it, for one instant: a preview probe without its sun disc
-//! (the background), its radiance SH (the PRT term; DESIGN.md: the sun is always its own term)
+//! (the background), its radiance SH (the PRT term; the sun is always its own term: docs/ARCHITECTURE.md, "Lighting terms")
 //! and the sun as a light. Built by the same library calls as `velum probe` and
 //! `velum sh project`; this is what a drag of the time slider recomputes.
 

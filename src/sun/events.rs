@@ -105,9 +105,10 @@ pub fn day_events(
         .and_hms_opt(12, 0, 0)
         .map(|t| t.and_utc())
         .ok_or_else(|| SunError::Engine(format!("no noon on {date}")))?;
-    let delta_t_s = options
-        .delta_t_s
-        .unwrap_or_else(|| delta_t::estimate_at(&noon_utc));
+    let delta_t_s = match options.delta_t_s {
+        Some(dt) => super::check_delta_t(dt)?,
+        None => delta_t::estimate_at(&noon_utc),
+    };
     let location = Location {
         latitude: observer.latitude_deg,
         longitude: observer.longitude_deg,

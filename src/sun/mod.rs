@@ -48,6 +48,18 @@ impl Observer {
     }
 }
 
+/// Largest |ΔT| accepted, seconds (the batch CSV's bound too).
+pub const MAX_ABS_DELTA_T_S: f64 = 1e6;
+
+/// `delta_t_s` if it is finite and within ±[`MAX_ABS_DELTA_T_S`], else [`SunError::DeltaT`].
+pub fn check_delta_t(delta_t_s: f64) -> Result<f64, SunError> {
+    if delta_t_s.is_finite() && delta_t_s.abs() <= MAX_ABS_DELTA_T_S {
+        Ok(delta_t_s)
+    } else {
+        Err(SunError::DeltaT(delta_t_s))
+    }
+}
+
 /// Why a sun computation was refused.
 #[derive(Debug, Error, Clone, PartialEq)]
 pub enum SunError {
@@ -78,6 +90,10 @@ pub enum SunError {
         first: i32,
         last: i32,
     },
+    /// ΔT not finite or beyond ±[`MAX_ABS_DELTA_T_S`] (the date arithmetic overflows far
+    /// beyond; real values are under a day across the algorithms' years).
+    #[error("ΔT {0} s: expected a finite number of seconds within ±1e6 s (about ±11.6 days)")]
+    DeltaT(f64),
     /// A non-finite numeric input.
     #[error("{what} must be a finite number, got {value}")]
     NonFinite { what: &'static str, value: f64 },

@@ -4,7 +4,7 @@
 //! SPA itself is `solar-positioning`'s full implementation (Reda & Andreas 2004/2008, years
 //! −2000…6000, ±0.0003°). Velum adds the ΔT default ([`super::delta_t`]), the refraction models
 //! ([`super::refraction`]), the equation of time ([`super::equation_of_time`]), the world-frame
-//! direction of DESIGN.md, and input checks with messages that name the value.
+//! direction (docs/ARCHITECTURE.md, "World frame"), and input checks with messages that name the value.
 //!
 //! Azimuth at the poles: at latitude ±90° every direction is south (north), so azimuth has no
 //! meaning of its own. Velum reports SPA's value, which is the limit of the azimuth as the pole is
@@ -96,7 +96,7 @@ impl SunPosition {
     }
 }
 
-/// World-frame unit direction for an elevation and azimuth (DESIGN.md:
+/// World-frame unit direction for an elevation and azimuth (docs/ARCHITECTURE.md, "World frame":
 /// `d = (cos h · sin A, sin h, −cos h · cos A)`).
 pub fn world_direction(elevation_deg: f64, azimuth_deg: f64) -> DVec3 {
     let (sh, ch) = elevation_deg.to_radians().sin_cos();
@@ -122,13 +122,7 @@ pub fn solar_position(
         });
     }
     let delta_t_s = match options.delta_t_s {
-        Some(dt) if dt.is_finite() => dt,
-        Some(dt) => {
-            return Err(SunError::NonFinite {
-                what: "ΔT",
-                value: dt,
-            });
-        }
+        Some(dt) => super::check_delta_t(dt)?,
         None => delta_t::estimate_at(instant),
     };
     let tt = *instant + chrono::Duration::milliseconds((delta_t_s * 1000.0) as i64);

@@ -2,7 +2,7 @@
 //! what each transfer kind leaves out (DUO: shadows; DSR: interreflections) against DSI.
 //!
 //! Score: the relit exit luminance of every receiver vertex, `albedo · Σ_i T_i L_i` under the
-//! physical sky's 3-band SH (disc-less, DESIGN.md), relative RMS against the reference
+//! physical sky's 3-band SH (disc-less: docs/ARCHITECTURE.md, "Lighting terms"), relative RMS against the reference
 //! transfer's. Time: [`crate::prt::compute`] end to end (structure build and casting).
 //! The fitted Monte Carlo constant `k` (error ≈ k/√rays) feeds
 //! [`super::auto::rays_for_error`].

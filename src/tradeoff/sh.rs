@@ -3,7 +3,7 @@
 //!
 //! Series: `sky` (disc-less sky and ground projected, scored against the same map's direct
 //! irradiance), `sky, Hann`, `sun in SH` (disc burnt in and projected) and `sun in SH, Hann`,
-//! and `sun separate` (sky SH plus the sun's exact term, DESIGN.md's lighting terms) — the last
+//! and `sun separate` (sky SH plus the sun's exact term: docs/ARCHITECTURE.md, "Lighting terms") — the last
 //! three against the burnt map's direct irradiance. Error: relative RMS of irradiance luminance
 //! over the normals. Time: projection plus evaluation at every normal.
 //!

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Reference values of Velum's real SH basis at 60 significant digits (mpmath), for tests/sh_basis.rs.
 
-Velum's basis (DESIGN.md): real, orthonormal, no Condon-Shortley phase, z polar axis:
+Velum's basis (docs/ARCHITECTURE.md, "SH basis"): real, orthonormal, no Condon-Shortley phase, z polar axis:
   m > 0: sqrt(2) K_lm P_l^m(cos t) cos(m p),  m < 0: sqrt(2) K_l|m| P_l^|m|(cos t) sin(|m| p),  m = 0: K_l0 P_l(cos t)
 computed here from mpmath's complex spherharm (which carries the CS phase (-1)^m), independent of
 Velum's recurrence. Each row: the float64 direction (x, y, z) exactly as Rust reads it, l, m, value.

@@ -164,6 +164,33 @@ impl TheatreParams {
         self.rows_top_m() + self.gallery_height_m
     }
 
+    /// An upper bound of the (vertices, triangles) the present state and every hypothesis
+    /// need: two strips of `segments` per row and a dozen more, a box of 24 vertices per bay,
+    /// column, door, storey and row end (saturating).
+    pub fn mesh_size_bound(&self) -> (usize, usize) {
+        let rows = self.rows_lower.saturating_add(self.rows_upper);
+        let strips = rows.saturating_mul(2).saturating_add(16);
+        let boxes = self
+            .gallery_bays
+            .saturating_mul(16)
+            .saturating_add(self.scaenae_columns)
+            .saturating_add(self.scaenae_doors)
+            .saturating_add(self.scaenae_storeys.saturating_mul(4))
+            .saturating_add(self.scaenae_column_orders.saturating_mul(4))
+            .saturating_add(rows.saturating_mul(2))
+            .saturating_add(256);
+        let vertices = self
+            .segments
+            .saturating_add(1)
+            .saturating_mul(strips.saturating_mul(2))
+            .saturating_add(boxes.saturating_mul(24));
+        let triangles = self
+            .segments
+            .saturating_mul(strips.saturating_mul(2))
+            .saturating_add(boxes.saturating_mul(12));
+        (vertices, triangles)
+    }
+
     /// Refuses sizes the model cannot be built from.
     pub fn check(&self) -> Result<(), String> {
         let positive = [
@@ -200,6 +227,18 @@ impl TheatreParams {
             return Err(
                 "rows_lower, rows_upper ≥ 1, segments ≥ 8, gallery_bays ≥ 2 expected".into(),
             );
+        }
+        let (vertices, triangles) = self.mesh_size_bound();
+        let bytes = crate::scene::Mesh::bytes_for(vertices, triangles);
+        if bytes > crate::scene::mesh::MAX_MESH_BYTES {
+            return Err(format!(
+                "segments = {}, rows_lower + rows_upper = {}, gallery_bays = {}, scaenae_columns = {}: the theatre mesh would need about {bytes} bytes: expected at most {} bytes (4 GiB)",
+                self.segments,
+                self.rows_lower.saturating_add(self.rows_upper),
+                self.gallery_bays,
+                self.scaenae_columns,
+                crate::scene::mesh::MAX_MESH_BYTES
+            ));
         }
         let gallery_depth = self.cavea_outer_radius_m - self.rows_end_radius_m();
         if gallery_depth < 1.0 {
