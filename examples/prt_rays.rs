@@ -12,10 +12,10 @@ use std::time::Instant;
 use glam::Vec3;
 use rayon::prelude::*;
 use velum::accel::{build, triangles_of};
+use velum::offset::ray_origins;
 use velum::prt::PrtOptions;
-use velum::prt::offset::ray_origins;
-use velum::prt::sampling::cosine_directions;
 use velum::prt::selfhit::min_hit_distance_m;
+use velum::sampling::cosine_directions;
 use velum::scene::load;
 
 fn main() -> anyhow::Result<()> {

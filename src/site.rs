@@ -3,7 +3,10 @@
 //!
 //! A site is everything the sun and sky stages need to know about *where*: latitude, longitude,
 //! height, IANA zone for local times, and optionally the pressure and temperature that set
-//! refraction (otherwise the standard atmosphere at the site's height).
+//! refraction (otherwise the standard atmosphere at the site's height). The point it is seen
+//! from is an [`Observer`], and standard air is [`STANDARD_PRESSURE_HPA`] and
+//! [`STANDARD_TEMPERATURE_C`]: ground types and constants the `sun` stage re-exports. Ground
+//! code: imports no stage (docs/ARCHITECTURE.md, "Module map").
 
 use std::path::Path;
 
@@ -11,7 +14,22 @@ use chrono_tz::Tz;
 use serde::Deserialize;
 use thiserror::Error;
 
-use crate::sun::{Observer, Refraction};
+/// Standard pressure, hPa (SPA's default is 1010 in the formula's normalisation).
+pub const STANDARD_PRESSURE_HPA: f64 = 1013.25;
+/// Standard temperature, °C (SPA's worked example default).
+pub const STANDARD_TEMPERATURE_C: f64 = 12.0;
+
+/// A point on Earth the sun is seen from (`sun` re-exports it as `sun::Observer` and checks
+/// its ranges, `Observer::validate`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Observer {
+    /// Geodetic latitude, degrees north, in [−90, 90].
+    pub latitude_deg: f64,
+    /// Longitude, degrees east, in [−180, 180].
+    pub longitude_deg: f64,
+    /// Height above sea level, metres (topocentric parallax).
+    pub elevation_m: f64,
+}
 
 /// The bundled site presets: (file name, TOML text).
 const BUNDLED: &[(&str, &str)] = &[
@@ -94,7 +112,7 @@ pub enum SiteError {
 
 /// Pressure of the ICAO standard atmosphere at `elevation_m`, hPa.
 pub fn standard_pressure_hpa(elevation_m: f64) -> f64 {
-    1013.25 * (1.0 - 2.255_77e-5 * elevation_m.clamp(-500.0, 11_000.0)).powf(5.255_88)
+    STANDARD_PRESSURE_HPA * (1.0 - 2.255_77e-5 * elevation_m.clamp(-500.0, 11_000.0)).powf(5.255_88)
 }
 
 impl Site {
@@ -188,16 +206,7 @@ impl Site {
 
     /// Temperature for refraction, °C.
     pub fn temperature_c(&self) -> f64 {
-        self.temperature_c
-            .unwrap_or(crate::sun::refraction::STANDARD_TEMPERATURE_C)
-    }
-
-    /// SPA refraction with the site's air.
-    pub fn spa_refraction(&self) -> Refraction {
-        Refraction::Spa {
-            pressure_hpa: self.pressure_hpa(),
-            temperature_c: self.temperature_c(),
-        }
+        self.temperature_c.unwrap_or(STANDARD_TEMPERATURE_C)
     }
 }
 

@@ -5,7 +5,7 @@
 
 use glam::Vec3;
 use velum::accel::{Bvh, Grid, RayCaster, RayFilter, Traversal, Triangle, triangles_of};
-use velum::prt::offset::{OffsetMode, ray_origins};
+use velum::offset::{OffsetMode, ray_origins};
 use velum::scene::generate::{TierOptions, stepped_tiers};
 
 fn brute_occluded(tris: &[Triangle], o: Vec3, d: Vec3) -> bool {
@@ -139,7 +139,7 @@ fn ray_streams_agree_with_brute_force_across_passes_and_partial_packets() {
     for v in (0..mesh.positions.len()).step_by(23) {
         for count in [600usize, 13] {
             let mut dirs = vec![Vec3::ZERO; count];
-            velum::prt::sampling::cosine_directions(mesh.normals[v], 5, v as u64, &mut dirs);
+            velum::sampling::cosine_directions(mesh.normals[v], 5, v as u64, &mut dirs);
             let truth: Vec<bool> = dirs
                 .iter()
                 .map(|&d| brute_occluded(&tris, origins[v], d))

@@ -7,9 +7,9 @@
 
 use glam::Vec3;
 use velum::accel::{AccelKind, Bvh, RayCaster, triangles_of};
-use velum::prt::offset::{OffsetMode, ray_origins};
-use velum::prt::sampling::cosine_directions;
+use velum::offset::{OffsetMode, ray_origins};
 use velum::prt::{PrtOptions, TransferKind, compute};
+use velum::sampling::cosine_directions;
 use velum::scene::Mesh;
 use velum::scene::generate::{TierOptions, bowl, corner, plane, sphere, stepped_tiers};
 use velum::sh::{ShBasis, cosine_lobe_a, index};

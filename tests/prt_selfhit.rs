@@ -13,7 +13,7 @@
 #![allow(clippy::needless_range_loop)]
 
 use glam::Vec3;
-use velum::prt::offset::OffsetMode;
+use velum::offset::OffsetMode;
 use velum::prt::selfhit::SelfHit;
 use velum::prt::{PrtOptions, Transfer, TransferKind, compute};
 use velum::scene::Mesh;

@@ -5,7 +5,7 @@
 use chrono::{NaiveDate, TimeZone, Utc};
 use chrono_tz::Tz;
 use glam::DVec3;
-use velum::io::sun_batch::{BatchRefraction, run_batch};
+use velum::sun::batch::{BatchRefraction, run_batch};
 use velum::sun::{
     Algorithm, DayType, EventOptions, Observer, Refraction, SunOptions, day_events, solar_position,
     world_direction,

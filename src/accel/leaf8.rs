@@ -127,7 +127,7 @@ mod tests {
 
     /// A small integer hash to [0, 1).
     fn unit(k: u32) -> f32 {
-        let h = crate::prt::sampling::hash32(k);
+        let h = crate::sampling::hash32(k);
         (h >> 8) as f32 / (1u32 << 24) as f32
     }
 

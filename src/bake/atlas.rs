@@ -7,7 +7,7 @@ use std::collections::HashMap;
 
 use glam::{Vec2, Vec3};
 
-use crate::prt::sampling::onb;
+use crate::sampling::onb;
 use crate::scene::weld::weld;
 
 /// Largest atlas side, texels.

@@ -8,7 +8,7 @@ use glam::Vec3;
 
 use super::BakeScene;
 use super::irradiance::SkyLight;
-use crate::prt::sampling::cosine_directions;
+use crate::sampling::cosine_directions;
 use crate::scene::Role;
 
 /// What a gather ray reads: the previous iteration's irradiance image (atlas pixels) and,

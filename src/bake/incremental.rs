@@ -26,13 +26,12 @@
 use glam::Vec3;
 
 use super::atlas::{Atlas, extend_atlas};
+use super::entry::{bake_reusing, bake_with};
 use super::texels::{self, TexelSetup};
-use super::{
-    BakeControl, BakeError, BakeOptions, BakeScene, Lightmaps, SkyLight, bake_reusing, bake_with,
-    direct_key,
-};
+use super::{BakeError, BakeOptions, BakeScene, Lightmaps, SkyLight, direct_key};
 use crate::accel::{AccelKind, RayCaster, build, triangles_of};
-use crate::prt::sampling::cosine_directions;
+use crate::control::Control;
+use crate::sampling::cosine_directions;
 use crate::scene::{Mesh, Role};
 use crate::sky::SunLight;
 
@@ -96,7 +95,7 @@ impl Addition {
                 "base triangle {t} changed role: not the base plus parts"
             ));
         }
-        let eps = crate::prt::offset::epsilon_m(mesh);
+        let eps = crate::offset::epsilon_m(mesh);
         if eps.to_bits() != base.texels.epsilon_m.to_bits() {
             return no(format!(
                 "the added parts reach beyond the base's largest coordinate ({:.2} m), which changes every texel's ray offset",
@@ -206,7 +205,7 @@ impl Addition {
         base_maps: &Lightmaps,
         light: &SkyLight,
         options: &BakeOptions,
-        control: BakeControl,
+        control: Control,
     ) -> Result<Lightmaps, BakeError> {
         let (bw, bh) = self.base_size;
         let nb = self.base_texels;
@@ -290,7 +289,7 @@ pub fn bake_hypothesis(
     mesh: &Mesh,
     light: &SkyLight,
     options: &BakeOptions,
-    control: BakeControl,
+    control: Control,
 ) -> Result<HypothesisBake, BakeError> {
     let reason = match Addition::new(base, mesh) {
         Ok(addition) if base_maps.direct_key == direct_key(light, options) => {
@@ -455,7 +454,7 @@ mod tests {
             let o = Vec3::new(3.0 * a.cos(), -5.0 + (k % 7) as f32, 3.0 * a.sin());
             let axis = (Vec3::new(0.0, 10.5, 0.0) - o + Vec3::new(a.sin(), 0.0, a.cos()) * 1.2)
                 .normalize();
-            let (t, b) = crate::prt::sampling::onb(axis);
+            let (t, b) = crate::sampling::onb(axis);
             for j in 0..16 {
                 let phi = j as f32 * 0.39;
                 let d = (axis + (t * phi.cos() + b * phi.sin()) * tan_r).normalize();

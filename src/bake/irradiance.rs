@@ -11,7 +11,7 @@ use glam::Vec3;
 
 use crate::accel::RayCaster;
 use crate::panorama::Panorama;
-use crate::prt::sampling::{cosine_directions, jitter, onb};
+use crate::sampling::{cosine_directions, jitter, onb};
 use crate::sky::SunLight;
 
 /// The light a bake uses: the sky without its disc (lower hemisphere: ground model) and the sun.

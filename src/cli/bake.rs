@@ -13,10 +13,11 @@ use super::probe::SkyArgs;
 use super::progress::progress_bar;
 use crate::bake::output::{bake_file_names, write_lightmaps, write_scene_glb};
 use crate::bake::{
-    Addition, AtlasOptions, BakeControl, BakeOptions, BakeScene, Point, SkyLight, Sparsity, bake,
+    Addition, AtlasOptions, BakeOptions, BakeScene, Point, SkyLight, Sparsity, bake,
     bake_hypothesis, bake_with, irradiance_at_points, lightmap_mesh,
 };
 use crate::color::luminance;
+use crate::control::Control;
 use crate::io::atomic::{OutputSet, write_bytes_atomically};
 use crate::io::clobber::Outputs;
 use crate::io::metadata::Metadata;
@@ -198,7 +199,7 @@ pub struct BakeArgs {
 
 /// Runs `bake` under a bar that follows its fraction done (hidden with `--quiet`, and by
 /// indicatif when stderr is not a terminal), cleared when it returns.
-fn with_bar<T>(quiet: bool, what: &str, bake: impl FnOnce(BakeControl) -> T) -> T {
+fn with_bar<T>(quiet: bool, what: &str, bake: impl FnOnce(Control) -> T) -> T {
     const STEPS: f64 = 1000.0;
     let bar = progress_bar(
         quiet,
@@ -207,7 +208,7 @@ fn with_bar<T>(quiet: bool, what: &str, bake: impl FnOnce(BakeControl) -> T) -> 
     );
     bar.set_message(what.to_string());
     let follow = |fraction: f32| bar.set_position((f64::from(fraction) * STEPS) as u64);
-    let out = bake(BakeControl {
+    let out = bake(Control {
         cancel: None,
         progress: Some(&follow),
     });

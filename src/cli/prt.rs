@@ -8,8 +8,8 @@ use clap::Args;
 
 use crate::accel::AccelKind;
 use crate::io::clobber::Outputs;
+use crate::offset::OffsetMode;
 use crate::prt::format::PrtFile;
-use crate::prt::offset::OffsetMode;
 use crate::prt::relight::{relight as relight_vertices, write_colours};
 use crate::prt::{PrtOptions, TransferKind, compute};
 use crate::scene::Role;

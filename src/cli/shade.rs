@@ -22,7 +22,7 @@ use crate::io::atomic::{OutputSet, write_bytes_atomically};
 use crate::io::clobber::Outputs;
 use crate::io::ldr::write_png_rgb8;
 use crate::io::line_chart::{LineChart, Series, render};
-use crate::prt::sampling::cosine_directions;
+use crate::sampling::cosine_directions;
 use crate::scene::Mesh;
 use crate::scene::preset::{load_scene, theatre_preset};
 use glam::Vec3;

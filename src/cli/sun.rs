@@ -11,8 +11,8 @@ use serde_json::{Value, json};
 
 use super::{PlaceArgs, WhenArgs};
 use crate::io::atomic::write_atomically;
-use crate::io::sun_batch::{BatchRefraction, run_batch, run_batch_to};
 use crate::site::Site;
+use crate::sun::batch::{BatchRefraction, run_batch, run_batch_to};
 use crate::sun::{
     Algorithm, DayEvents, DayType, EventOptions, Refraction, SunOptions, SunPosition, day_events,
     solar_position,

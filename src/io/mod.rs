@@ -10,4 +10,3 @@ pub mod exr;
 pub mod ldr;
 pub mod line_chart;
 pub mod metadata;
-pub mod sun_batch;

@@ -9,13 +9,17 @@
 use glam::Vec3;
 use rayon::prelude::*;
 
-use super::sampling::cosine_directions;
 use super::{PrtOptions, Transfer};
 use crate::accel::RayCaster;
+use crate::control::Tracker;
+use crate::sampling::cosine_directions;
 use crate::scene::Mesh;
 
 /// Turns the scalar `transfer` into RGB and adds `bounces` bounces for the `shadowed`
-/// vertices. Returns the rays cast.
+/// vertices. Returns the rays cast. Each vertex's rays are added to `tracker`, each bounce is
+/// one of its phases; once its flag is set, the remaining work is skipped (the caller drops
+/// the result).
+#[allow(clippy::too_many_arguments)]
 pub fn interreflect(
     caster: &dyn RayCaster,
     mesh: &Mesh,
@@ -23,6 +27,7 @@ pub fn interreflect(
     shadowed: &[bool],
     options: &PrtOptions,
     bounces: usize,
+    tracker: &Tracker,
     transfer: &mut Transfer,
 ) -> u64 {
     let n = options.bands * options.bands;
@@ -45,7 +50,7 @@ pub fn interreflect(
                 || vec![Vec3::ZERO; rays],
                 |dirs, v| {
                     let mut out = vec![0.0f32; 3 * n];
-                    if !shadowed[v] {
+                    if !shadowed[v] || tracker.cancelled() {
                         return out;
                     }
                     cosine_directions(
@@ -77,12 +82,15 @@ pub fn interreflect(
                     }
                     let inv = 1.0 / rays as f32;
                     out.iter_mut().for_each(|x| *x *= inv);
+                    tracker.add(rays as u64);
                     out
                 },
             )
             .flatten()
             .collect();
-        cast += (shadowed.iter().filter(|&&s| s).count() * rays) as u64;
+        let bounce_rays = (shadowed.iter().filter(|&&s| s).count() * rays) as u64;
+        cast += bounce_rays;
+        tracker.phase_done(bounce_rays);
         for (t, x) in total.iter_mut().zip(&next) {
             *t += x;
         }

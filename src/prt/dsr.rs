@@ -1,5 +1,5 @@
 //! Diffuse shadowed transfer: `T_i ≈ (1/N) Σ_k Y_i(s_k) V(s_k)` over the vertex's
-//! cosine-weighted samples ([`super::sampling`]); the rays of a vertex go to the caster together
+//! cosine-weighted samples ([`crate::sampling`]); the rays of a vertex go to the caster together
 //! (`occluded_from`: one ray stream through the BVH, [`crate::accel::stream`]) and the visible
 //! ones are summed by [`ShBasis::accumulate`]. Vertices in parallel; each vertex's result
 //! depends on its index only, so any thread count gives the same bits.
@@ -7,10 +7,11 @@
 use glam::Vec3;
 use rayon::prelude::*;
 
-use super::sampling::cosine_directions;
 use super::selfhit::{OneRing, min_hit_distance_m};
 use super::{PrtOptions, Transfer};
 use crate::accel::{RayCaster, RayFilter};
+use crate::control::Tracker;
+use crate::sampling::cosine_directions;
 use crate::scene::Mesh;
 use crate::sh::ShBasis;
 
@@ -71,13 +72,15 @@ pub fn vertex_transfer_filtered(
 }
 
 /// Overwrites the transfer of every `shadowed` vertex with DSR. Returns (rays cast, mean
-/// cosine-weighted visibility over those vertices).
+/// cosine-weighted visibility over those vertices). Each vertex's rays are added to `tracker`;
+/// once its flag is set, the remaining vertices are skipped (the caller drops the result).
 pub fn dsr_transfer(
     caster: &dyn RayCaster,
     mesh: &Mesh,
     origins: &[Vec3],
     shadowed: &[bool],
     options: &PrtOptions,
+    tracker: &Tracker,
     transfer: &mut Transfer,
 ) -> (u64, f64) {
     let n = options.bands * options.bands;
@@ -93,7 +96,7 @@ pub fn dsr_transfer(
         .map_init(
             || (vec![Vec3::ZERO; rays], vec![false; rays], vec![0.0f64; n]),
             |(dirs, occ, acc), (v, (t, kind))| {
-                if !shadowed[v] {
+                if !shadowed[v] || tracker.cancelled() {
                     return 0;
                 }
                 *kind = 1;
@@ -101,7 +104,7 @@ pub fn dsr_transfer(
                     t_min,
                     exclude: ring.as_ref().map_or(&[], |r| r.of(v)),
                 };
-                vertex_transfer_filtered(
+                let visible = vertex_transfer_filtered(
                     caster,
                     &basis,
                     origins[v],
@@ -113,7 +116,9 @@ pub fn dsr_transfer(
                     occ,
                     acc,
                     t,
-                )
+                );
+                tracker.add(rays as u64);
+                visible
             },
         )
         .collect();

@@ -4,7 +4,8 @@
 //!
 //! * [`duo`]: unshadowed, closed form (no rays): occluders, and the reference.
 //! * [`dsr`]: shadowed, by ray casting over stratified cosine-weighted samples seeded by
-//!   (vertex, sample) ([`sampling`]), from crease-safe origins ([`offset`]): receivers; the
+//!   (vertex, sample) ([`crate::sampling`]), from crease-safe origins ([`crate::offset`]):
+//!   receivers; the
 //!   paper's self-hit heuristics (minimum hit distance, ignored one-ring) in [`selfhit`].
 //! * [`dsi`]: interreflected, N bounces gathering the neighbours' albedo × transfer.
 //! * [`format`]: the `.prt` file; [`relight`]: the dot product and vertex-colour output.
@@ -16,20 +17,21 @@ pub mod dsi;
 pub mod dsr;
 pub mod duo;
 pub mod format;
-pub mod offset;
 pub mod relight;
-pub mod sampling;
 pub mod selfhit;
-
 pub mod unshadowable;
 
 use std::time::Instant;
 
 use serde::Serialize;
 
+pub use crate::control::Control;
+pub use crate::offset::OffsetMode;
+
 use crate::accel::{AccelKind, RayCaster, build, triangles_of};
+use crate::control::Tracker;
+use crate::offset;
 use crate::scene::{Mesh, Role};
-use offset::OffsetMode;
 
 /// Which transfer to compute.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum, Serialize)]
@@ -97,6 +99,9 @@ pub enum PrtError {
     /// SH.
     #[error(transparent)]
     Sh(#[from] crate::sh::ShError),
+    /// The caller's cancel flag was set ([`Control`]); nothing was produced.
+    #[error("transfer cancelled")]
+    Cancelled,
 }
 
 /// Per-vertex transfer vectors and how they were made.
@@ -148,6 +153,18 @@ pub struct PrtReport {
 
 /// Computes the transfer of every vertex of `mesh`.
 pub fn compute(mesh: &Mesh, options: &PrtOptions) -> Result<(Transfer, PrtReport), PrtError> {
+    compute_with(mesh, options, &Control::default())
+}
+
+/// [`compute`], followed and cancellable through `control`: the fraction done is reported by
+/// rays cast (the shadowed pass, then each bounce), and [`PrtError::Cancelled`] is returned soon
+/// after the flag is set (checked before every vertex), with no transfer. The bits do not
+/// depend on the control.
+pub fn compute_with(
+    mesh: &Mesh,
+    options: &PrtOptions,
+    control: &Control,
+) -> Result<(Transfer, PrtReport), PrtError> {
     let start = Instant::now();
     if options.bands == 0 || options.bands > 16 {
         return Err(PrtError::Option(format!(
@@ -198,7 +215,13 @@ pub fn compute(mesh: &Mesh, options: &PrtOptions) -> Result<(Transfer, PrtReport
     };
     report.occluders = nv - report.receivers;
     let mut transfer = duo::duo_transfer(&mesh.normals, options.bands);
-    if shadowed.iter().any(|&s| s) {
+    let shadowed_count = shadowed.iter().filter(|&&s| s).count() as u64;
+    let phase_units = shadowed_count * options.rays as u64;
+    let tracker = Tracker::new(*control, phase_units * (1 + bounces as u64));
+    if control.cancelled() {
+        return Err(PrtError::Cancelled);
+    }
+    if shadowed_count > 0 {
         let t0 = Instant::now();
         let caster: Box<dyn RayCaster> = build(
             options.accel,
@@ -214,8 +237,13 @@ pub fn compute(mesh: &Mesh, options: &PrtOptions) -> Result<(Transfer, PrtReport
             &origins,
             &shadowed,
             options,
+            &tracker,
             &mut transfer,
         );
+        if tracker.cancelled() {
+            return Err(PrtError::Cancelled);
+        }
+        tracker.phase_done(phase_units);
         report.mean_visibility = mean;
         report.rays = vis;
         if bounces > 0 {
@@ -226,12 +254,98 @@ pub fn compute(mesh: &Mesh, options: &PrtOptions) -> Result<(Transfer, PrtReport
                 &shadowed,
                 options,
                 bounces,
+                &tracker,
                 &mut transfer,
             );
+            if tracker.cancelled() {
+                return Err(PrtError::Cancelled);
+            }
         }
         report.cast_s = t1.elapsed().as_secs_f64();
         report.rays_per_s = report.rays as f64 / report.cast_s.max(1e-9);
     }
+    tracker.finish();
     report.total_s = start.elapsed().as_secs_f64();
     Ok((transfer, report))
+}
+
+#[cfg(test)]
+mod tests {
+    use std::sync::Mutex;
+    use std::sync::atomic::{AtomicBool, Ordering};
+
+    use super::*;
+    use crate::scene::generate::{TierOptions, stepped_tiers};
+
+    fn tiers() -> Mesh {
+        stepped_tiers(&TierOptions {
+            tiers: 3,
+            segments: 12,
+            ..Default::default()
+        })
+        .unwrap()
+    }
+
+    #[test]
+    fn a_followed_run_gives_the_bits_of_a_plain_one_and_reports_up_to_one() {
+        let mesh = tiers();
+        for options in [
+            PrtOptions {
+                rays: 32,
+                ..PrtOptions::default()
+            },
+            PrtOptions {
+                rays: 16,
+                transfer: TransferKind::Dsi,
+                bounces: 2,
+                ..PrtOptions::default()
+            },
+        ] {
+            let (plain, _) = compute(&mesh, &options).unwrap();
+            let seen = Mutex::new(Vec::new());
+            let follow = |f: f32| seen.lock().unwrap().push(f);
+            let control = Control {
+                cancel: None,
+                progress: Some(&follow),
+            };
+            let (followed, _) = compute_with(&mesh, &options, &control).unwrap();
+            assert_eq!(plain.coefficients, followed.coefficients);
+            assert_eq!(plain.kind_per_vertex, followed.kind_per_vertex);
+            let seen = seen.into_inner().unwrap();
+            assert!(seen.len() > 3, "{seen:?}");
+            assert!(seen.iter().all(|f| (0.0..=1.0).contains(f)), "{seen:?}");
+            assert_eq!(seen.last(), Some(&1.0));
+        }
+    }
+
+    #[test]
+    fn a_cancelled_run_returns_cancelled() {
+        let mesh = tiers();
+        let options = PrtOptions {
+            rays: 32,
+            transfer: TransferKind::Dsi,
+            bounces: 1,
+            ..PrtOptions::default()
+        };
+        let flag = AtomicBool::new(true);
+        let before = Control {
+            cancel: Some(&flag),
+            progress: None,
+        };
+        assert!(matches!(
+            compute_with(&mesh, &options, &before),
+            Err(PrtError::Cancelled)
+        ));
+        // Cancelled from the first progress report, mid-way through the shadowed pass.
+        let flag = AtomicBool::new(false);
+        let stop = |_: f32| flag.store(true, Ordering::Relaxed);
+        let midway = Control {
+            cancel: Some(&flag),
+            progress: Some(&stop),
+        };
+        assert!(matches!(
+            compute_with(&mesh, &options, &midway),
+            Err(PrtError::Cancelled)
+        ));
+    }
 }

@@ -9,7 +9,7 @@
 use crate::scene::Mesh;
 use crate::scene::weld::weld;
 
-use super::offset::epsilon_m;
+use crate::offset::epsilon_m;
 
 /// Which self-intersection heuristics DSR applies (both off by default).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]

@@ -28,7 +28,7 @@ pub fn unshadowable_vertices(mesh: &Mesh) -> Vec<bool> {
             )
         })
         .collect();
-    let tolerance = 0.25 * f64::from(super::offset::epsilon_m(mesh));
+    let tolerance = 0.25 * f64::from(crate::offset::epsilon_m(mesh));
     mesh.positions
         .iter()
         .zip(&mesh.normals)

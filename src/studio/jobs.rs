@@ -1,20 +1,18 @@
 //! Background work of the studio, off the UI thread, with progress and cancellation: the
-//! shadowed transfer (DSR) of a scene's receivers, computed progressively in vertex chunks
-//! over the unshadowed (DUO) start, and the lightmap bake (atlas, sun, sky, bounce), re-baking
-//! only the sun layer when only the sun moved. A cancelled job stops at its next chunk or
-//! phase boundary (the bake: at its next texel) and its result is dropped; a finished job's
-//! result is taken once.
+//! shadowed transfer (DSR) of a scene's receivers over the unshadowed (DUO) start, and the
+//! lightmap bake (atlas, sun, sky, bounce), re-baking only the sun layer when only the sun
+//! moved. Both are the library's (`prt::compute_with`, `bake::bake_with`), followed through the
+//! one `control::Control`. A cancelled job stops at its next vertex or texel and its result is
+//! dropped; a finished job's result is taken once.
 
 use std::sync::atomic::{AtomicBool, AtomicU32, Ordering};
 use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
 use std::time::Instant;
 
-use crate::accel::{AccelKind, build, triangles_of};
-use crate::bake::{
-    AtlasOptions, BakeControl, BakeError, BakeOptions, BakeScene, Lightmaps, SkyLight,
-};
-use crate::prt::{PrtOptions, Transfer, dsr, duo, offset};
+use crate::bake::{AtlasOptions, BakeError, BakeOptions, BakeScene, Lightmaps, SkyLight};
+use crate::control::Control;
+use crate::prt::{PrtError, PrtOptions, Transfer};
 use crate::scene::{Mesh, Role};
 
 /// Handed to a job's body: report progress, ask whether to stop.
@@ -42,7 +40,7 @@ impl Progress {
         self.cancel.load(Ordering::Relaxed)
     }
 
-    /// The cancel flag itself, for library code that checks it as it goes (the baker).
+    /// The cancel flag itself, for library code that checks it as it goes ([`Control`]).
     pub fn cancel_flag(&self) -> &AtomicBool {
         &self.cancel
     }
@@ -135,62 +133,30 @@ impl<T: Send + 'static> Job<T> {
     }
 }
 
-/// Vertices per DSR chunk (progress and cancellation granularity).
-const DSR_CHUNK: usize = 4096;
-
-/// The studio's transfer: DUO for every vertex, then DSR for the receivers (docs/ARCHITECTURE.md, "Lighting terms";
-/// occluders keep DUO), chunk by chunk. Returns `Err("cancelled")` when cancelled.
+/// The studio's transfer, the library's own (`prt::compute_with`, the same as `velum prt`'s for
+/// the same options): DUO for occluders and for the vertices nothing can shadow, DSR for the
+/// other receivers (docs/ARCHITECTURE.md, "Lighting terms"). The window shows DUO while this
+/// runs and the result once it ends. Returns `Err("cancelled")` when cancelled.
 pub fn progressive_dsr(
     mesh: &Mesh,
     options: &PrtOptions,
     progress: &Progress,
 ) -> Result<Transfer, String> {
-    if options.rays == 0 || options.rays > crate::prt::MAX_RAYS {
-        return Err(format!(
-            "DSR rays {}: expected 1 to {} per vertex",
-            options.rays,
-            crate::prt::MAX_RAYS
-        ));
-    }
-    let mut transfer = duo::duo_transfer(&mesh.normals, options.bands);
-    let receivers: Vec<usize> = (0..mesh.positions.len())
+    let receivers = (0..mesh.positions.len())
         .filter(|&v| mesh.role(v) == Role::Receiver)
-        .collect();
-    if receivers.is_empty() {
-        progress.set(1.0, "no receivers: DUO only");
-        return Ok(transfer);
+        .count();
+    let phase = format!("DSR over {receivers} receiver vertices");
+    progress.set(0.0, &phase);
+    let report = |f: f32| progress.set(f, &phase);
+    let control = Control {
+        cancel: Some(progress.cancel_flag()),
+        progress: Some(&report),
+    };
+    match crate::prt::compute_with(mesh, options, &control) {
+        Ok((transfer, _)) => Ok(transfer),
+        Err(PrtError::Cancelled) => Err("cancelled".into()),
+        Err(e) => Err(e.to_string()),
     }
-    progress.set(0.0, "building the BVH");
-    let caster = build(
-        AccelKind::Bvh,
-        triangles_of(&mesh.positions, &mesh.triangles).map_err(|e| e.to_string())?,
-    )
-    .map_err(|e| e.to_string())?;
-    let origins = offset::ray_origins(mesh, options.offset);
-    let mut shadowed = vec![false; mesh.positions.len()];
-    for (k, chunk) in receivers.chunks(DSR_CHUNK).enumerate() {
-        if progress.cancelled() {
-            return Err("cancelled".into());
-        }
-        shadowed.iter_mut().for_each(|s| *s = false);
-        for &v in chunk {
-            shadowed[v] = true;
-        }
-        dsr::dsr_transfer(
-            caster.as_ref(),
-            mesh,
-            &origins,
-            &shadowed,
-            options,
-            &mut transfer,
-        );
-        let done = ((k + 1) * DSR_CHUNK).min(receivers.len());
-        progress.set(
-            done as f32 / receivers.len() as f32,
-            &format!("DSR: {done} of {} receiver vertices", receivers.len()),
-        );
-    }
-    Ok(transfer)
 }
 
 /// A finished bake with the scene it was made on (kept for sun-only re-bakes).
@@ -220,7 +186,7 @@ pub fn bake_layers(
     };
     if let Some((scene, mut maps)) = previous {
         let report = |f: f32| progress.set(0.1 + 0.9 * f, "re-baking the sun layer");
-        let control = BakeControl {
+        let control = Control {
             cancel: Some(progress.cancel_flag()),
             progress: Some(&report),
         };
@@ -252,7 +218,7 @@ pub fn bake_layers(
     );
     progress.set(0.2, &phase);
     let report = |f: f32| progress.set(0.2 + 0.8 * f, &phase);
-    let control = BakeControl {
+    let control = Control {
         cancel: Some(progress.cancel_flag()),
         progress: Some(&report),
     };
@@ -294,7 +260,7 @@ pub fn derive_layers(
     };
     let phase = "sun, sky and bounces where the added parts reach";
     let report = |f: f32| progress.set(0.2 + 0.8 * f, phase);
-    let control = BakeControl {
+    let control = Control {
         cancel: Some(progress.cancel_flag()),
         progress: Some(&report),
     };
@@ -307,4 +273,40 @@ pub fn derive_layers(
         maps,
         sun_direction: light.sun.direction,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::generate::{TierOptions, stepped_tiers};
+
+    #[test]
+    fn the_studios_transfer_is_velum_prts() {
+        let mesh = Arc::new(
+            stepped_tiers(&TierOptions {
+                tiers: 3,
+                segments: 12,
+                ..Default::default()
+            })
+            .unwrap(),
+        );
+        let options = crate::studio::session::dsr_options(32, 3);
+        let job = Job::spawn("DSR", {
+            let mesh = mesh.clone();
+            move |p| progressive_dsr(&mesh, &options, p)
+        });
+        let studio = job.wait().unwrap();
+        let (cli, _) = crate::prt::compute(&mesh, &options).unwrap();
+        assert_eq!(studio.coefficients, cli.coefficients);
+        assert_eq!(studio.kind_per_vertex, cli.kind_per_vertex);
+    }
+
+    #[test]
+    fn a_cancelled_transfer_job_ends_cancelled() {
+        let mesh = stepped_tiers(&TierOptions::default()).unwrap();
+        let options = crate::studio::session::dsr_options(64, 3);
+        let job = Job::spawn("DSR", move |p| progressive_dsr(&mesh, &options, p));
+        job.cancel();
+        assert_eq!(job.wait().unwrap_err(), "cancelled");
+    }
 }

@@ -1,10 +1,12 @@
 //! The sun: where it is, seen from a site at an instant, and when it rises and sets.
 //!
 //! Owns solar position ([`solar_position`], NREL SPA via `solar-positioning`, or the fast Grena3),
-//! ΔT, refraction, the equation of time, and the events of a local calendar day ([`day_events`]).
+//! ΔT, refraction, the equation of time, the events of a local calendar day ([`day_events`]),
+//! and `velum sun --batch`'s positions for every row of a CSV file ([`batch`]).
 //! Hands the sky stage a [`SunPosition`] whose `direction` is in Velum's world frame (+X east,
 //! +Y up, −Z north). Knows nothing of skies, images or meshes.
 
+pub mod batch;
 pub mod delta_t;
 pub mod equation_of_time;
 pub mod events;
@@ -16,21 +18,13 @@ pub use events::{DayEvents, DayType, EventOptions, STANDARD_ALTITUDE_DEG, day_ev
 pub use position::{Algorithm, SunOptions, SunPosition, solar_position, world_direction};
 pub use refraction::Refraction;
 
+/// Where the sun is seen from: a ground type ([`crate::site`]), validated here for the sun.
+pub use crate::site::Observer;
+
 use thiserror::Error;
 
-/// Where the sun is seen from.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Observer {
-    /// Geodetic latitude, degrees north, in [−90, 90].
-    pub latitude_deg: f64,
-    /// Longitude, degrees east, in [−180, 180].
-    pub longitude_deg: f64,
-    /// Height above sea level, metres (topocentric parallax).
-    pub elevation_m: f64,
-}
-
 impl Observer {
-    /// Checks ranges and finiteness, naming the offending value.
+    /// Checks ranges and finiteness for the sun stage, naming the offending value.
     pub fn validate(&self) -> Result<(), SunError> {
         if !(-90.0..=90.0).contains(&self.latitude_deg) {
             return Err(SunError::Latitude(self.latitude_deg));

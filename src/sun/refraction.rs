@@ -12,14 +12,14 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::site::Site;
+
 /// SPA's refraction cut-off, geometric elevation in degrees.
 pub const SPA_CUTOFF_DEG: f64 = -0.83337;
 /// Width of the continuous model's taper below the cut-off, degrees.
 pub const TAPER_DEG: f64 = 4.0;
-/// Standard pressure, hPa (SPA's default is 1010 in the formula's normalisation).
-pub const STANDARD_PRESSURE_HPA: f64 = 1013.25;
-/// Standard temperature, °C (SPA's worked example default).
-pub const STANDARD_TEMPERATURE_C: f64 = 12.0;
+/// Standard air (pressure 1013.25 hPa, temperature 12 °C): ground constants of [`crate::site`].
+pub use crate::site::{STANDARD_PRESSURE_HPA, STANDARD_TEMPERATURE_C};
 
 /// How apparent positions are derived from geometric ones.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -55,6 +55,16 @@ impl Default for Refraction {
 pub fn spa_correction_deg(elevation_deg: f64, pressure_hpa: f64, temperature_c: f64) -> f64 {
     let phase = (elevation_deg + 10.3 / (elevation_deg + 5.11)).to_radians();
     (pressure_hpa / 1010.0) * (283.0 / (273.0 + temperature_c)) * 1.02 / (60.0 * phase.tan())
+}
+
+impl Refraction {
+    /// SPA's rule with `site`'s air ([`Site::pressure_hpa`], [`Site::temperature_c`]).
+    pub fn spa_at(site: &Site) -> Refraction {
+        Refraction::Spa {
+            pressure_hpa: site.pressure_hpa(),
+            temperature_c: site.temperature_c(),
+        }
+    }
 }
 
 impl Refraction {

@@ -3,6 +3,9 @@
 //! two 2 × 4 halves (a 16- and an 8-ray packet), jittered by an integer hash of
 //! (seed, vertex, sample) — so a vertex's rays do not depend on threads or scheduling.
 //! With pdf cos θ / π, the DSR estimator is simply `T_i ≈ (1/N) Σ_k Y_i(s_k) V(s_k)`.
+//!
+//! Ground code (pbrt's `util/sampling`): `prt`, `bake` and `accel`'s tests draw from it; it
+//! imports nothing of Velum (docs/ARCHITECTURE.md, "Module map").
 
 use glam::Vec3;
 

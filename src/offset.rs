@@ -8,6 +8,9 @@
 //! the bottom edge of a wall cut into fewer segments), which welding cannot find; without them
 //! the origin stays on that face's plane and the kernels' answers there are rounding noise. The
 //! naive rule (along `n`) is kept for measurement.
+//!
+//! Ground code of the scene's geometry, below the stages: `prt` and `bake` both start their rays
+//! here (docs/ARCHITECTURE.md, "Module map"). Imports only `scene`.
 
 use glam::Vec3;
 use rayon::prelude::*;
@@ -24,7 +27,7 @@ pub enum OffsetMode {
     /// Along the vertex's own normal (the usual "bias"; leaks or self-shadows at creases).
     Normal,
     /// At the vertex itself, no offset: the paper's setting, where only the self-hit
-    /// heuristics of [`super::selfhit`] (minimum hit distance, ignored one-ring) keep a vertex
+    /// heuristics of `prt::selfhit` (minimum hit distance, ignored one-ring) keep a vertex
     /// from shadowing itself.
     Vertex,
 }

@@ -11,7 +11,7 @@ use std::io::{Read, Write};
 use rayon::prelude::*;
 use thiserror::Error;
 
-use crate::sun::{Algorithm, Observer, Refraction, SunOptions, solar_position};
+use super::{Algorithm, Observer, Refraction, SunOptions, solar_position};
 use crate::time::parse_utc_iso;
 
 /// Columns every input must have.

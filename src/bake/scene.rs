@@ -1,0 +1,170 @@
+//! [`BakeScene`], the geometry side of a bake built once and kept: ray caster, atlas, texels,
+//! per-triangle data, and the coarser bounce layouts made on first use — so a sun-only re-bake
+//! and a derived hypothesis ([`super::incremental`]) reuse them.
+
+use std::sync::{Arc, Mutex};
+
+use glam::Vec3;
+
+use super::atlas::{self, Atlas, AtlasOptions};
+use super::bounce_grid::{BounceLayout, SceneGeometry, TexelLayout};
+use super::error::BakeError;
+use super::lightmap_mesh;
+use super::texels::{self, TexelSetup};
+use crate::accel::{AccelKind, RayCaster, build, triangles_of};
+use crate::scene::{Mesh, Role};
+
+/// Which triangles of `mesh` receive (their part's role).
+fn receivers(mesh: &Mesh) -> Vec<bool> {
+    mesh.triangles
+        .iter()
+        .map(|t| mesh.role(t[0] as usize) == Role::Receiver)
+        .collect()
+}
+
+/// The geometry side of a bake, built once: ray caster, atlas, texels, per-triangle data.
+pub struct BakeScene {
+    /// Ray caster over every triangle (occluders and receivers).
+    pub caster: Box<dyn RayCaster>,
+    /// The atlas.
+    pub atlas: Atlas,
+    /// The texels.
+    pub texels: TexelSetup,
+    /// Oriented face normal per triangle.
+    pub face_normals: Vec<Vec3>,
+    /// Albedo per triangle.
+    pub triangle_albedo: Vec<[f32; 3]>,
+    /// Role per triangle.
+    pub triangle_role: Vec<Role>,
+    /// Chart per triangle (`u32::MAX` outside the atlas).
+    pub chart_of_triangle: Vec<u32>,
+    /// What the atlas and texels were made from (for the coarser bounce layouts).
+    pub geometry: SceneGeometry,
+    /// Bounce layouts made so far, by density fraction (built on first use, then reused).
+    bounce_layouts: Mutex<Vec<(f32, Arc<BounceLayout>)>>,
+}
+
+impl BakeScene {
+    /// Builds the caster, atlas and texels of `mesh`.
+    pub fn new(mesh: &Mesh, atlas_options: AtlasOptions) -> Result<BakeScene, BakeError> {
+        let atlas = atlas::build_atlas(
+            &mesh.positions,
+            &mesh.normals,
+            &mesh.triangles,
+            &receivers(mesh),
+            atlas_options,
+        )?;
+        BakeScene::with_atlas(mesh, atlas)
+    }
+
+    /// Builds the caster and texels of `mesh` on a given `atlas` (one whose charts cover its
+    /// receivers, e.g. [`atlas::extend_atlas`]'s): the scene a full bake on that layout uses.
+    pub fn with_atlas(mesh: &Mesh, atlas: Atlas) -> Result<BakeScene, BakeError> {
+        let receiver = receivers(mesh);
+        let covered = atlas.triangle_uv.len() == mesh.triangles.len()
+            && receiver
+                .iter()
+                .zip(&atlas.triangle_uv)
+                .all(|(r, uv)| uv.is_some() == *r);
+        if !covered {
+            return Err(BakeError::Options(
+                "the atlas was not made for this mesh (its charts do not cover exactly the receivers)"
+                    .into(),
+            ));
+        }
+        let eps = crate::offset::epsilon_m(mesh);
+        let texels =
+            texels::rasterise(&atlas, &mesh.positions, &mesh.normals, &mesh.triangles, eps);
+        BakeScene::assemble(mesh, atlas, texels, eps)
+    }
+
+    /// The scene of `mesh` from its atlas and texels: caster over every triangle, per-triangle
+    /// data, the geometry the bounce layouts are made from.
+    pub(super) fn assemble(
+        mesh: &Mesh,
+        atlas: Atlas,
+        texels: TexelSetup,
+        epsilon_m: f32,
+    ) -> Result<BakeScene, BakeError> {
+        let caster = build(
+            AccelKind::Bvh,
+            triangles_of(&mesh.positions, &mesh.triangles)?,
+        )?;
+        let first = |t: &[u32; 3]| t[0] as usize;
+        let triangle_role: Vec<Role> = mesh.triangles.iter().map(|t| mesh.role(first(t))).collect();
+        let triangle_albedo = mesh
+            .triangles
+            .iter()
+            .map(|t| mesh.albedo(first(t)))
+            .collect();
+        let face_normals = mesh
+            .triangles
+            .iter()
+            .map(|t| atlas::face_normal(&mesh.positions, &mesh.normals, *t))
+            .collect();
+        let receiver: Vec<bool> = triangle_role.iter().map(|r| *r == Role::Receiver).collect();
+        let chart_of_triangle = lightmap_mesh::chart_of_triangle(&atlas, mesh.triangles.len());
+        let geometry = SceneGeometry {
+            positions: mesh.positions.clone(),
+            normals: mesh.normals.clone(),
+            triangles: mesh.triangles.clone(),
+            receiver,
+            epsilon_m,
+        };
+        Ok(BakeScene {
+            chart_of_triangle,
+            geometry,
+            bounce_layouts: Mutex::new(Vec::new()),
+            caster,
+            atlas,
+            texels,
+            face_normals,
+            triangle_albedo,
+            triangle_role,
+        })
+    }
+
+    /// The layout the bounce layer is gathered on at `resolution` (a fraction of the atlas's
+    /// texel density; [`super::bounce_grid`]): `None` at 1 or above (the lightmap's own texels).
+    /// Made on first use and kept.
+    pub fn bounce_layout(&self, resolution: f32) -> Result<Option<Arc<BounceLayout>>, BakeError> {
+        if !(resolution > 0.0 && resolution.is_finite()) {
+            return Err(BakeError::Options(format!(
+                "bounce resolution {resolution}: expected a positive fraction of the texel density (1 or more: every lightmap texel)"
+            )));
+        }
+        if resolution >= 1.0 {
+            return Ok(None);
+        }
+        let mut cache = self
+            .bounce_layouts
+            .lock()
+            .unwrap_or_else(|e| e.into_inner());
+        if let Some((_, l)) = cache.iter().find(|(r, _)| *r == resolution) {
+            return Ok(Some(l.clone()));
+        }
+        let options = AtlasOptions {
+            texels_per_m: self.atlas.options.texels_per_m * resolution,
+            ..self.atlas.options
+        };
+        let layout = TexelLayout::new(&self.geometry, options)?;
+        let taps = layout.fine_taps(&self.geometry, self.caster.as_ref(), &self.texels);
+        let footprints = layout.footprints(&taps);
+        let layout = Arc::new(BounceLayout {
+            layout,
+            taps,
+            footprints,
+        });
+        cache.push((resolution, layout.clone()));
+        Ok(Some(layout))
+    }
+
+    /// Atlas pixels covered by a texel.
+    pub fn coverage(&self) -> Vec<bool> {
+        self.texels
+            .texel_of_pixel
+            .iter()
+            .map(|&t| t != u32::MAX)
+            .collect()
+    }
+}
