@@ -26,6 +26,7 @@ pub fn bake_sun(scene: &BakeScene, light: &SkyLight, options: &BakeOptions) -> V
         .map(|(image, _)| image)
         .unwrap_or_default()
 }
+
 /// Bounce iterations over `direct` (sun + sky per pixel): returns the summed bounce layer
 /// and the iterations run. `light` lets occluders reflect their direct light in iteration 1.
 pub fn bake_bounces(
@@ -43,6 +44,7 @@ pub fn bake_bounces(
         Err(_) => (vec![[0.0; 3]; direct.len()], 0),
     }
 }
+
 /// Bakes every layer.
 pub fn bake(
     scene: &BakeScene,

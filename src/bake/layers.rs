@@ -214,6 +214,7 @@ pub(super) fn bounce_layout_of(
         .map_or(scene.texels.texels.len(), |l| l.layout.texels.texels.len());
     Ok((layout, n))
 }
+
 /// Where a bake may take a texel's value instead of tracing it: `Some(value)` for texel `k`,
 /// exactly what tracing it would give (a hypothesis derived from its base's bake,
 /// [`super::incremental`]); a full bake reuses nothing.
@@ -340,6 +341,7 @@ pub(super) fn sky_layer(
         reused: reused.into_inner(),
     })
 }
+
 /// One bounce iteration's wall seconds and traced texels.
 pub(super) type IterationStats = (f64, usize);
 

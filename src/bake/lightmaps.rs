@@ -65,6 +65,7 @@ impl Lightmaps {
             .collect()
     }
 }
+
 /// A fingerprint of what the sun and sky layers depend on besides the geometry: the light
 /// (sun and panorama) and the direct options (samples, seed, sky sparsity).
 pub fn direct_key(light: &SkyLight, options: &BakeOptions) -> u64 {

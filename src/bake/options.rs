@@ -58,6 +58,7 @@ impl Default for BakeOptions {
         }
     }
 }
+
 /// Most samples per texel of any layer.
 pub const MAX_SAMPLES: usize = 1 << 16;
 
