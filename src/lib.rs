@@ -14,6 +14,7 @@ pub mod bake;
 pub mod cli;
 pub mod color;
 pub mod control;
+pub mod export;
 pub mod hdr;
 pub mod io;
 pub mod offset;

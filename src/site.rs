@@ -5,8 +5,9 @@
 //! height, IANA zone for local times, and optionally the pressure and temperature that set
 //! refraction (otherwise the standard atmosphere at the site's height). The point it is seen
 //! from is an [`Observer`], and standard air is [`STANDARD_PRESSURE_HPA`] and
-//! [`STANDARD_TEMPERATURE_C`]: ground types and constants the `sun` stage re-exports. Ground
-//! code: imports no stage (docs/ARCHITECTURE.md, "Module map").
+//! [`STANDARD_TEMPERATURE_C`]: ground types and constants the `sun` stage re-exports.
+//! [`PlaceRequest`] is a place as a user names it: a preset with overrides, or a bare
+//! latitude/longitude. Ground code: imports no stage (docs/ARCHITECTURE.md, "Module map").
 
 use std::path::Path;
 
@@ -238,6 +239,136 @@ pub fn find_site(name_or_path: &str) -> Result<Site, SiteError> {
             .collect::<Vec<_>>()
             .join(", "),
     })
+}
+
+/// Why a requested place could not be had. The messages name the command line's flags.
+#[derive(Debug, Error)]
+pub enum PlaceError {
+    /// An override out of range or not finite.
+    #[error("{flag} {value}: expected a number in [{lo}, {hi}] {unit}")]
+    Override {
+        flag: &'static str,
+        value: f64,
+        lo: f64,
+        hi: f64,
+        unit: &'static str,
+    },
+    /// Neither a site nor a latitude and longitude.
+    #[error("give --site NAME (see `velum sites`) or both --lat and --lon")]
+    NoPlace,
+    /// The site could not be had.
+    #[error(transparent)]
+    Site(#[from] SiteError),
+    /// The time zone override is not a zone.
+    #[error("--tz {zone}")]
+    Zone {
+        zone: String,
+        #[source]
+        source: crate::time::TimeError,
+    },
+    /// The place is not one the sun's position can be computed for.
+    #[error(transparent)]
+    Observer(#[from] crate::sun::SunError),
+}
+
+/// Where, as a user names it: a site preset (or .toml path) with overrides, or a bare
+/// latitude/longitude (`--site`, `--lat`, `--lon`, `--elevation-m`, `--tz`).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct PlaceRequest {
+    /// Site preset name or a path to a site .toml file.
+    pub site: Option<String>,
+    /// Latitude in degrees north (overrides the site's).
+    pub latitude_deg: Option<f64>,
+    /// Longitude in degrees east (overrides the site's).
+    pub longitude_deg: Option<f64>,
+    /// Height above sea level in metres (overrides the site's).
+    pub elevation_m: Option<f64>,
+    /// IANA time zone (overrides the site's; default UTC).
+    pub time_zone: Option<String>,
+}
+
+impl PlaceRequest {
+    /// Resolves the site: the preset with overrides, or a custom one from latitude/longitude.
+    pub fn resolve(&self) -> Result<Site, PlaceError> {
+        self.check()?;
+        let mut site = match &self.site {
+            Some(name) => find_site(name)?,
+            None => {
+                let (Some(lat), Some(lon)) = (self.latitude_deg, self.longitude_deg) else {
+                    return Err(PlaceError::NoPlace);
+                };
+                Site {
+                    name: "custom".into(),
+                    title: format!("{lat}°, {lon}°"),
+                    latitude_deg: lat,
+                    longitude_deg: lon,
+                    elevation_m: 0.0,
+                    time_zone: "UTC".into(),
+                    pressure_hpa: None,
+                    temperature_c: None,
+                    source: None,
+                }
+            }
+        };
+        if let Some(lat) = self.latitude_deg {
+            site.latitude_deg = lat;
+        }
+        if let Some(lon) = self.longitude_deg {
+            site.longitude_deg = lon;
+        }
+        if let Some(h) = self.elevation_m {
+            site.elevation_m = h;
+            if self.site.is_some() && site.pressure_hpa.is_some() {
+                // A site's own pressure belongs to its own height.
+                site.pressure_hpa = Some(standard_pressure_hpa(h));
+            }
+        }
+        if let Some(tz) = &self.time_zone {
+            crate::time::parse_zone(tz).map_err(|source| PlaceError::Zone {
+                zone: tz.clone(),
+                source,
+            })?;
+            site.time_zone = tz.clone();
+        }
+        site.observer().validate()?;
+        Ok(site)
+    }
+
+    /// Refuses NaN and out-of-range overrides by their flag, before any site is read.
+    pub fn check(&self) -> Result<(), PlaceError> {
+        let ranges = [
+            ("--lat", self.latitude_deg, -90.0, 90.0, "degrees"),
+            ("--lon", self.longitude_deg, -180.0, 180.0, "degrees"),
+            ("--elevation-m", self.elevation_m, -1000.0, 100_000.0, "m"),
+        ];
+        for (flag, value, lo, hi, unit) in ranges {
+            if let Some(v) = value
+                && !(v.is_finite() && (lo..=hi).contains(&v))
+            {
+                return Err(PlaceError::Override {
+                    flag,
+                    value: v,
+                    lo,
+                    hi,
+                    unit,
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// The first flag of the place that was given, if any (`--elevation-m` aside: it is also
+    /// the observer's height when the sun is given by angle).
+    pub fn any_given(&self) -> Option<&'static str> {
+        [
+            ("--site", self.site.is_some()),
+            ("--lat", self.latitude_deg.is_some()),
+            ("--lon", self.longitude_deg.is_some()),
+            ("--tz", self.time_zone.is_some()),
+        ]
+        .into_iter()
+        .find_map(|(flag, given)| given.then_some(flag))
+    }
 }
 
 #[cfg(test)]

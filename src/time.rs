@@ -4,7 +4,8 @@
 //! owns the two ways users name an instant: an ISO 8601 UTC stamp with astronomical year numbering
 //! (`-2000-03-20T09:00:00Z`, `0000-06-21T12:00:00Z`), and a local date and time in a site's IANA
 //! zone. Local times that do not exist (a DST gap) are an error; local times that occur twice (a DST
-//! fold) take the policy the caller names, [`Fold::Earlier`] by default.
+//! fold) take the policy the caller names, [`Fold::Earlier`] by default. [`WhenRequest`] is an
+//! instant as a user names it (`--utc`, or `--date`/`--time`/`--fold`).
 
 use chrono::{
     DateTime, Datelike, FixedOffset, LocalResult, NaiveDate, NaiveDateTime, NaiveTime, TimeZone,
@@ -43,6 +44,9 @@ pub enum TimeError {
         "local time {local} does not exist in {zone} (skipped by a daylight-saving change); pick a time outside the gap or give --utc"
     )]
     NonexistentLocal { local: NaiveDateTime, zone: String },
+    /// A time of day without its date.
+    #[error("--time needs --date")]
+    TimeWithoutDate,
 }
 
 /// Which instant to take when a local time occurs twice (clocks turned back).
@@ -283,6 +287,68 @@ fn parse_offset(zone: &str) -> Option<i32> {
             }
             Some(sign * (h * 3600 + m * 60))
         }
+    }
+}
+
+/// When, as a user names it: a UTC instant, or a local date and time in a site's zone. The
+/// messages name the command line's flags (`--utc`, `--date`, `--time`).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct WhenRequest {
+    /// UTC instant, ISO 8601 with astronomical years.
+    pub utc: Option<String>,
+    /// Local calendar date, YYYY-MM-DD.
+    pub date: Option<String>,
+    /// Local time of day, HH:MM[:SS] (default 12:00).
+    pub time: Option<String>,
+    /// Which instant a repeated local time (DST fold) means.
+    pub fold: Fold,
+}
+
+impl WhenRequest {
+    /// The first flag of the instant that was given, if any.
+    pub fn any_given(&self) -> Option<&'static str> {
+        [
+            ("--utc", self.utc.is_some()),
+            ("--date", self.date.is_some()),
+            ("--time", self.time.is_some()),
+        ]
+        .into_iter()
+        .find_map(|(flag, given)| given.then_some(flag))
+    }
+
+    /// The local time of day named (12:00 when only the date is).
+    pub fn time_of_day(&self) -> Result<NaiveTime, TimeError> {
+        parse_time_of_day(self.time.as_deref().unwrap_or("12:00"))
+    }
+
+    /// The instant named, if any (a local date and time in `zone`).
+    pub fn instant(&self, zone: &Tz) -> Result<Option<DateTime<Utc>>, TimeError> {
+        if let Some(utc) = &self.utc {
+            return Ok(Some(parse_utc_iso(utc)?));
+        }
+        let Some(date) = &self.date else {
+            if self.time.is_some() {
+                return Err(TimeError::TimeWithoutDate);
+            }
+            return Ok(None);
+        };
+        let date = parse_date(date)?;
+        Ok(Some(local_to_utc(
+            date,
+            self.time_of_day()?,
+            zone,
+            self.fold,
+        )?))
+    }
+
+    /// The local calendar date named (the date, or the UTC instant's date in `zone`).
+    pub fn local_date(&self, zone: &Tz) -> Result<Option<NaiveDate>, TimeError> {
+        if let Some(date) = &self.date {
+            return Ok(Some(parse_date(date)?));
+        }
+        Ok(self
+            .instant(zone)?
+            .map(|t| t.with_timezone(zone).date_naive()))
     }
 }
 

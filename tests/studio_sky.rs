@@ -7,7 +7,7 @@
 use velum::studio::settings::StudioSettings;
 use velum::studio::sky_light::{LiveSky, PREVIEW_WIDTH};
 
-fn sky_at(date: &str, hour: f64) -> velum::cli::probe::ResolvedSky {
+fn sky_at(date: &str, hour: f64) -> velum::sky::request::ResolvedSky {
     StudioSettings {
         model: Some("physical".into()),
         date: date.into(),

@@ -10,8 +10,8 @@ use anyhow::Context;
 use super::Lightmaps;
 use super::glb::{GlbOptions, write_glb};
 use super::lightmap_mesh::LightmapMesh;
-use crate::color::luminance;
-use crate::hdr::tonemap::{Operator, tonemap_to_srgb8};
+use crate::hdr::preview::{Meter, preview};
+use crate::hdr::tonemap::Operator;
 use crate::io::atomic::write_bytes_atomically;
 use crate::io::exr::{ExrPrecision, write_rgb};
 use crate::io::ldr::write_png_rgb8;
@@ -19,18 +19,7 @@ use crate::io::metadata::Metadata;
 
 /// The one exposure of the PNG previews: 1.5 / the 99th percentile of the lit pixels' lux.
 pub fn preview_scale_per_lux(total: &[[f32; 3]]) -> f32 {
-    let mut lum: Vec<f32> = total
-        .iter()
-        .map(|p| luminance(*p))
-        .filter(|l| *l > 0.0)
-        .collect();
-    lum.sort_by(f32::total_cmp);
-    let p99 = lum
-        .get(lum.len() * 99 / 100)
-        .copied()
-        .unwrap_or(1.0)
-        .max(1e-6);
-    1.5 / p99
+    crate::hdr::preview::meter(total, 1, &Meter::Percentile99 { target: 1.5 }).scale
 }
 
 /// The layers written into a bake's directory.
@@ -88,7 +77,7 @@ pub fn write_lightmaps(
             &png,
             maps.width,
             maps.height,
-            &tonemap_to_srgb8(layer, scale, Operator::Aces),
+            &preview(layer, maps.width, &Meter::Scale(scale), Operator::Aces).rgb8,
         )?;
         written.push(exr);
         written.push(png);
@@ -117,7 +106,7 @@ pub fn write_scene_glb(
         .with_context(|| format!("cannot create the output folder {}", dir.display()))?;
     let total = maps.total();
     let scale = preview_scale_per_lux(&total);
-    let rgb = tonemap_to_srgb8(&total, scale, Operator::Aces);
+    let rgb = preview(&total, maps.width, &Meter::Scale(scale), Operator::Aces).rgb8;
     let mut png = Vec::new();
     image::codecs::png::PngEncoder::new(&mut png).write_image(
         &rgb,

@@ -18,13 +18,14 @@ use crate::bake::{
 };
 use crate::color::luminance;
 use crate::control::Control;
+use crate::export::probe::probe_request;
 use crate::io::atomic::{OutputSet, write_bytes_atomically};
 use crate::io::clobber::Outputs;
 use crate::io::metadata::Metadata;
 use crate::scene::Role;
 use crate::scene::preset::{load_scene, theatre_preset};
 use crate::sky::DiscMode;
-use crate::sky::probe::{ProbeRequest, make_probe};
+use crate::sky::probe::make_probe;
 
 /// Scene, samples and bounces shared by `bake` and `illuminance`.
 #[derive(Debug, Clone, Args)]
@@ -78,14 +79,13 @@ impl LightingArgs {
     /// The sky light (sun and disc-less panorama) these flags describe, and its metadata.
     pub fn light(&self) -> Result<(SkyLight, Metadata)> {
         crate::sky::probe::check_width(self.sky_width, "--sky-width")?;
-        let resolved = self.sky.resolve()?;
-        let probe = make_probe(&ProbeRequest {
-            conditions: resolved.conditions.clone(),
-            model: resolved.model.clone(),
-            quality: self.sky.quality,
-            width: self.sky_width,
-            disc: DiscMode::Omit,
-        })?;
+        let resolved = self.sky.request().resolve()?;
+        let probe = make_probe(&probe_request(
+            &resolved,
+            self.sky.quality,
+            self.sky_width,
+            DiscMode::Omit,
+        ))?;
         let mut meta = probe.metadata.clone();
         meta.extend(&resolved.metadata);
         Ok((

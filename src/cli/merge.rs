@@ -8,13 +8,13 @@ use clap::Args;
 
 use crate::hdr::absolute::{scale_from_ev100, scale_from_reference};
 use crate::hdr::align::align_all;
-use crate::hdr::exposure::{auto_ev100, exposure_scale};
 use crate::hdr::ldr::LdrImage;
 use crate::hdr::merge::{MASK_BLACK, MASK_SATURATED, Weighting, merge};
+use crate::hdr::preview::{Meter, preview};
 use crate::hdr::response::{RecoverOptions, Response, ResponseCurve, recover_debevec};
 use crate::hdr::robertson::{RobertsonOptions, recover_robertson};
 use crate::hdr::sidecar::Sidecar;
-use crate::hdr::tonemap::{Operator, tonemap_to_srgb8};
+use crate::hdr::tonemap::Operator;
 use crate::io::atomic::OutputSet;
 use crate::io::clobber::Outputs;
 use crate::io::exr::{ExrPrecision, write_rgb};
@@ -476,8 +476,7 @@ pub fn run(args: &MergeArgs) -> Result<()> {
 
 /// Writes an auto-exposed AgX preview of linear pixels.
 pub fn write_preview(path: &Path, width: usize, pixels: &[[f32; 3]]) -> Result<()> {
-    let ev = auto_ev100(pixels, width);
-    let rgb = tonemap_to_srgb8(pixels, exposure_scale(ev) as f32, Operator::Agx);
-    write_png_rgb8(path, width, pixels.len() / width.max(1), &rgb)?;
+    let p = preview(pixels, width, &Meter::LogAverage, Operator::Agx);
+    write_png_rgb8(path, p.width, p.height, &p.rgb8)?;
     Ok(())
 }

@@ -1,6 +1,7 @@
 //! Command-line interface: argument parsing and printing, one file per subcommand. Every
 //! subcommand calls library code; nothing is computed here. This file holds the arguments that
-//! several subcommands share (where: [`PlaceArgs`], when: [`WhenArgs`]).
+//! several subcommands share (where: [`PlaceArgs`], when: [`WhenArgs`]), each mapped onto its
+//! library request (`site::PlaceRequest`, `time::WhenRequest`).
 
 pub mod bake;
 pub mod brackets;
@@ -19,13 +20,11 @@ pub mod sun;
 pub mod tonemap;
 pub mod tradeoff;
 
-use anyhow::{Context, Result, bail};
-use chrono::{DateTime, NaiveDate, Utc};
-use chrono_tz::Tz;
+use anyhow::{Result, bail};
 use clap::{Args, Parser, Subcommand};
 
-use crate::site::{Site, find_site, standard_pressure_hpa};
-use crate::time::{Fold, local_to_utc, parse_date, parse_time_of_day, parse_utc_iso, parse_zone};
+use crate::site::PlaceRequest;
+use crate::time::{Fold, WhenRequest};
 
 /// Velum: sky and virtual light-probe generation and lighting studio.
 #[derive(Debug, Parser)]
@@ -94,77 +93,15 @@ pub struct PlaceArgs {
 }
 
 impl PlaceArgs {
-    /// Resolves the site: the preset with overrides, or a custom one from --lat/--lon.
-    pub fn resolve(&self) -> Result<Site> {
-        self.check_flags()?;
-        let mut site = match &self.site {
-            Some(name) => find_site(name)?,
-            None => {
-                let (Some(lat), Some(lon)) = (self.lat, self.lon) else {
-                    bail!("give --site NAME (see `velum sites`) or both --lat and --lon");
-                };
-                Site {
-                    name: "custom".into(),
-                    title: format!("{lat}°, {lon}°"),
-                    latitude_deg: lat,
-                    longitude_deg: lon,
-                    elevation_m: 0.0,
-                    time_zone: "UTC".into(),
-                    pressure_hpa: None,
-                    temperature_c: None,
-                    source: None,
-                }
-            }
-        };
-        if let Some(lat) = self.lat {
-            site.latitude_deg = lat;
+    /// The place these flags name.
+    pub fn request(&self) -> PlaceRequest {
+        PlaceRequest {
+            site: self.site.clone(),
+            latitude_deg: self.lat,
+            longitude_deg: self.lon,
+            elevation_m: self.elevation_m,
+            time_zone: self.tz.clone(),
         }
-        if let Some(lon) = self.lon {
-            site.longitude_deg = lon;
-        }
-        if let Some(h) = self.elevation_m {
-            site.elevation_m = h;
-            if self.site.is_some() && site.pressure_hpa.is_some() {
-                // A site's own pressure belongs to its own height.
-                site.pressure_hpa = Some(standard_pressure_hpa(h));
-            }
-        }
-        if let Some(tz) = &self.tz {
-            parse_zone(tz).with_context(|| format!("--tz {tz}"))?;
-            site.time_zone = tz.clone();
-        }
-        site.observer().validate()?;
-        Ok(site)
-    }
-
-    /// Refuses NaN and out-of-range overrides by their flag, before any site is read.
-    pub fn check_flags(&self) -> Result<()> {
-        let ranges = [
-            ("--lat", self.lat, -90.0, 90.0, "degrees"),
-            ("--lon", self.lon, -180.0, 180.0, "degrees"),
-            ("--elevation-m", self.elevation_m, -1000.0, 100_000.0, "m"),
-        ];
-        for (flag, value, lo, hi, unit) in ranges {
-            if let Some(v) = value
-                && !(v.is_finite() && (lo..=hi).contains(&v))
-            {
-                bail!("{flag} {v}: expected a number in [{lo}, {hi}] {unit}");
-            }
-        }
-        Ok(())
-    }
-
-    /// The first flag of the place that was given, if any (`--elevation-m` aside: it is also
-    /// the observer's height when the sun is given by angle).
-    pub fn any_given(&self) -> Option<&'static str> {
-        [
-            ("--site", self.site.is_some()),
-            ("--lat", self.lat.is_some()),
-            ("--lon", self.lon.is_some()),
-            ("--tz", self.tz.is_some()),
-        ]
-        .into_iter()
-        .find_map(|(flag, given)| given.then_some(flag))
     }
 }
 
@@ -186,41 +123,14 @@ pub struct WhenArgs {
 }
 
 impl WhenArgs {
-    /// The first flag of the instant that was given, if any.
-    pub fn any_given(&self) -> Option<&'static str> {
-        [
-            ("--utc", self.utc.is_some()),
-            ("--date", self.date.is_some()),
-            ("--time", self.time.is_some()),
-        ]
-        .into_iter()
-        .find_map(|(flag, given)| given.then_some(flag))
-    }
-
-    /// The instant named, if any.
-    pub fn instant(&self, zone: &Tz) -> Result<Option<DateTime<Utc>>> {
-        if let Some(utc) = &self.utc {
-            return Ok(Some(parse_utc_iso(utc)?));
+    /// The instant these flags name.
+    pub fn request(&self) -> WhenRequest {
+        WhenRequest {
+            utc: self.utc.clone(),
+            date: self.date.clone(),
+            time: self.time.clone(),
+            fold: self.fold,
         }
-        let Some(date) = &self.date else {
-            if self.time.is_some() {
-                bail!("--time needs --date");
-            }
-            return Ok(None);
-        };
-        let date = parse_date(date)?;
-        let time = parse_time_of_day(self.time.as_deref().unwrap_or("12:00"))?;
-        Ok(Some(local_to_utc(date, time, zone, self.fold)?))
-    }
-
-    /// The local calendar date named (from --date, or --utc's date in `zone`).
-    pub fn local_date(&self, zone: &Tz) -> Result<Option<NaiveDate>> {
-        if let Some(date) = &self.date {
-            return Ok(Some(parse_date(date)?));
-        }
-        Ok(self
-            .instant(zone)?
-            .map(|t| t.with_timezone(zone).date_naive()))
     }
 }
 

@@ -11,7 +11,8 @@ use rayon::prelude::*;
 use serde_json::{Value, json};
 
 use super::probe::{ProbeArgs, render_request, resolve_request};
-use crate::hdr::exposure::{ev100_from_average_luminance, exposure_scale, log_average_luminance};
+use crate::hdr::preview::{Meter, preview};
+use crate::hdr::tonemap::Operator;
 use crate::io::atomic::write_bytes_atomically;
 use crate::io::clobber::Outputs;
 use crate::io::epw::EpwFile;
@@ -50,7 +51,7 @@ fn parse_bound(text: &str, args: &ProbeArgs, epw: Option<&EpwFile>) -> Result<Da
     Ok(match epw {
         Some(file) => file.from_local_standard(date.and_time(time)),
         None => {
-            let zone = args.sky.place.resolve()?.zone();
+            let zone = args.sky.place.request().resolve()?.zone();
             crate::time::local_to_utc(date, time, &zone, args.sky.when.fold)?
         }
     })
@@ -101,7 +102,7 @@ pub fn run_sequence(args: &ProbeArgs) -> Result<()> {
     let (Some(from), Some(to)) = (&args.from, &args.to) else {
         bail!("a sequence needs both --from and --to");
     };
-    let epw = args.sky.read_epw()?;
+    let epw = args.sky.request().read_epw()?;
     let from = parse_bound(from, args, epw.as_ref())?;
     let to = parse_bound(to, args, epw.as_ref())?;
     let every = parse_every(&args.every)?;
@@ -283,21 +284,21 @@ fn write_contact_sheet(
         })
         .collect();
     // One exposure for the sheet: metered on the brightest tile's upper half.
-    let ev = ev100.unwrap_or_else(|| {
-        let best = tiles
-            .iter()
-            .flatten()
-            .map(|t| log_average_luminance(&t[..tw * th / 2], None))
-            .fold(0.0, f64::max);
-        ev100_from_average_luminance(best.max(1e-3)) - 1.0
-    });
+    let skies: Vec<&[[f32; 3]]> = tiles.iter().flatten().map(|t| &t[..tw * th / 2]).collect();
+    let rule = match ev100 {
+        Some(ev) => Meter::Ev100(ev),
+        None => Meter::Brightest(&skies),
+    };
     let per_day = (86_400 / every_s.max(1)) as usize;
     let columns = if every_s < 86_400 && (2..=96).contains(&per_day) {
         per_day
     } else {
         (n as f64).sqrt().ceil() as usize
     };
-    let (w, h, bytes) = contact_sheet(&tiles, tw, th, columns, exposure_scale(ev) as f32);
+    let sheet = contact_sheet(&tiles, tw, th, columns);
+    let mut picture = preview(&sheet.linear, sheet.width, &rule, Operator::Aces);
+    picture.paint(&sheet.missing, [40, 40, 40]);
+    let (w, h, bytes) = (picture.width, picture.height, picture.rgb8);
     let path: PathBuf = dir.join(format!("contact{suffix}.png"));
     write_png_rgb8(&path, w, h, &bytes)?;
     Ok(())

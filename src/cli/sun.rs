@@ -115,11 +115,12 @@ pub fn run(args: &SunArgs) -> Result<()> {
     if let Some(batch) = &args.batch {
         return sun_batch(args, batch);
     }
-    let site = args.place.resolve()?;
+    let site = args.place.request().resolve()?;
     let zone = site.zone();
     if args.rise_set {
         let date = args
             .when
+            .request()
             .local_date(&zone)?
             .ok_or_else(|| anyhow!("--rise-set needs --date YYYY-MM-DD (or --utc)"))?;
         let events = day_events(
@@ -133,7 +134,7 @@ pub fn run(args: &SunArgs) -> Result<()> {
         )?;
         return print_events(&site, &zone, &events, args.json);
     }
-    let instant = args.when.instant(&zone)?.unwrap_or_else(Utc::now);
+    let instant = args.when.request().instant(&zone)?.unwrap_or_else(Utc::now);
     let options = SunOptions {
         algorithm: args.algorithm,
         refraction: refraction_for(args, &site),

@@ -11,8 +11,9 @@ use super::brackets::read_hdr;
 use crate::hdr::brackets::render_bracket;
 use crate::hdr::exif::read_exif;
 use crate::hdr::exposure::{auto_ev100, exposure_scale};
+use crate::hdr::preview::{Meter, preview};
 use crate::hdr::response::Response;
-use crate::hdr::tonemap::{Operator, tonemap_to_srgb8};
+use crate::hdr::tonemap::Operator;
 use crate::io::clobber::Outputs;
 use crate::io::ldr::write_png_rgb8;
 
@@ -137,7 +138,7 @@ pub fn run(args: &TonemapArgs) -> Result<()> {
                 OperatorChoice::Agx => Operator::Agx,
                 OperatorChoice::Camera => unreachable!(),
             };
-            tonemap_to_srgb8(&pixels, scale, op)
+            preview(&pixels, w, &Meter::Ev100(ev100), op).rgb8
         }
     };
     write_png_rgb8(&args.output, w, h, &rgb)?;

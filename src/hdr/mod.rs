@@ -3,6 +3,7 @@
 //!
 //! - [`exposure`]: EV100 ↔ luminance, the physical camera, log-average metering.
 //! - [`tonemap`]: operators (linear, Reinhard, ACES, AgX) and 8-bit sRGB output.
+//! - [`preview`]: the one PNG preview: a meter (the rule a caller picks) and a tone map.
 //! - [`response`]: camera response curves `g(z) = ln X`, Debevec–Malik recovery, CSV.
 //! - [`robertson`]: the second recovery method, Robertson et al. 1999.
 //! - [`saturation`]: where a recovered curve's top code starts, measured from the brackets.
@@ -23,6 +24,7 @@ pub mod exif;
 pub mod exposure;
 pub mod ldr;
 pub mod merge;
+pub mod preview;
 pub mod response;
 pub mod robertson;
 pub mod saturation;

@@ -4,7 +4,7 @@
 //! Every model implements [`SkyModel`]; [`render::render_panorama`] turns any model into the
 //! equirect [`crate::panorama::Panorama`] (docs/ARCHITECTURE.md, "Panorama mapping"), with the lower hemisphere filled by the
 //! ground model ([`render`]) and the solar disc burnt in or left out. Knows nothing of meshes,
-//! SH or egui.
+//! SH or egui. [`request`] turns a sky as a user asks for it into a model and its conditions.
 
 pub mod airmass;
 pub mod atmosphere;
@@ -27,6 +27,7 @@ pub mod probe;
 pub mod quadrature;
 pub mod reference;
 pub mod render;
+pub mod request;
 pub mod sequence;
 pub mod spectrum;
 pub mod sunlight;

@@ -7,6 +7,9 @@ use super::physical::{PhysicalQuality, PhysicalSky};
 use super::preetham::Preetham;
 use super::{SkyConditions, SkyError, SkyModel};
 
+/// The model a request without measured weather or a preset's model gets.
+pub const DEFAULT_MODEL: &str = "physical";
+
 /// The model names `velum probe --model` accepts.
 pub const MODEL_NAMES: [&str; 6] = [
     "physical",

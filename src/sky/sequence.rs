@@ -1,5 +1,6 @@
 //! Probe sequences: the instants of `--from … --to … --every …`, their split into shards for
-//! batch systems (`--shard i/n`), the file each step writes, and a contact sheet of the lot.
+//! batch systems (`--shard i/n`), the file each step writes, and the layout of a contact sheet
+//! of the lot (linear radiance; its tone mapping is `hdr::preview`'s).
 //!
 //! Shard `i` of `n` (0-based, as Kubernetes' `JOB_COMPLETION_INDEX`; Slurm's
 //! `SLURM_ARRAY_TASK_ID` with `--array=0-(n-1)`) takes the steps whose index `k` has
@@ -9,8 +10,6 @@
 
 use chrono::{DateTime, Duration, Utc};
 use thiserror::Error;
-
-use crate::hdr::tonemap::{Operator, tonemap_to_srgb8};
 
 /// Why a sequence could not be planned.
 #[derive(Debug, Error, Clone, PartialEq)]
@@ -137,15 +136,27 @@ pub fn thumbnail(pixels: &[[f32; 3]], w: usize, h: usize, tw: usize, th: usize) 
     out
 }
 
-/// Lays thumbnails (`tw × th`, linear) out in rows of `columns`, one exposure for all (so the
-/// day's light changes show), tone-mapped to 8-bit sRGB. Missing tiles stay dark grey.
+/// A contact sheet's linear pixels: the tiles in rows, a one-pixel gap between them.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ContactSheet {
+    /// Width in pixels.
+    pub width: usize,
+    /// Height in pixels.
+    pub height: usize,
+    /// Row-major linear RGB, as the tiles.
+    pub linear: Vec<[f32; 3]>,
+    /// The pixels of missing tiles (to be shown dark grey).
+    pub missing: Vec<bool>,
+}
+
+/// Lays thumbnails (`tw × th`, linear) out in rows of `columns` (tone-mapped with one
+/// exposure for all, so the day's light changes show).
 pub fn contact_sheet(
     tiles: &[Option<Vec<[f32; 3]>>],
     tw: usize,
     th: usize,
     columns: usize,
-    exposure_scale: f32,
-) -> (usize, usize, Vec<u8>) {
+) -> ContactSheet {
     let columns = columns.max(1);
     let rows = tiles.len().div_ceil(columns).max(1);
     let (w, h) = (columns * (tw + 1), rows * (th + 1));
@@ -163,13 +174,12 @@ pub fn contact_sheet(
             }
         }
     }
-    let mut bytes = tonemap_to_srgb8(&linear, exposure_scale, Operator::Aces);
-    for (k, m) in missing.iter().enumerate() {
-        if *m {
-            bytes[3 * k..3 * k + 3].copy_from_slice(&[40, 40, 40]);
-        }
+    ContactSheet {
+        width: w,
+        height: h,
+        linear,
+        missing,
     }
-    (w, h, bytes)
 }
 
 #[cfg(test)]

@@ -28,6 +28,9 @@ const BUNDLED: &[(&str, &str)] = &[
     ("dusk.toml", include_str!("../../presets/weather/dusk.toml")),
 ];
 
+/// The preset a request without one gets (`--weather`'s default).
+pub const DEFAULT_WEATHER: &str = "clear";
+
 /// A weather preset.
 #[derive(Debug, Clone, PartialEq, Deserialize, Default)]
 #[serde(deny_unknown_fields)]

@@ -904,28 +904,28 @@ impl StudioApp {
             return;
         }
         let dir = export_dir();
-        let args = crate::cli::probe::ProbeArgs {
-            sky: self.settings.sky_args(),
-            width: 2048,
-            sun_disc: crate::sky::DiscMode::Burn,
-            output: dir.join("probe.exr"),
+        let sky = self.settings.sky_request();
+        let outputs = crate::export::probe::ProbeOutputs {
+            exr: dir.join("probe.exr"),
             png: Some(dir.join("probe.png")),
             hdr: Some(dir.join("probe.hdr")),
             cube: Some(dir.join("probe-cube")),
             json: Some(dir.join("probe.json")),
             ev100: None,
-            quiet: true,
-            from: None,
-            to: None,
-            every: "1h".into(),
-            shard: None,
         };
         self.export = Some(Job::spawn("probe export", move |p| {
             p.set(0.1, "rendering the 2048×1024 probe");
-            crate::cli::probe::render_and_write(&args, None, None).map_err(|e| format!("{e:#}"))?;
+            crate::export::probe::export_probe(
+                &sky,
+                None,
+                2048,
+                crate::sky::DiscMode::Burn,
+                &outputs,
+            )
+            .map_err(|e| format!("{e:#}"))?;
             Ok(format!(
                 "wrote {} (+ .hdr, .png, cube faces, .json)",
-                args.output.display()
+                outputs.exr.display()
             ))
         }));
     }

@@ -9,11 +9,10 @@ use serde::{Deserialize, Serialize};
 
 use super::camera::Camera;
 use super::renderer::Layer;
-use crate::cli::probe::{ResolvedSky, SkyArgs};
-use crate::cli::{PlaceArgs, WhenArgs};
 use crate::hdr::tonemap::Operator;
-use crate::sky::probe::ProbeQuality;
-use crate::time::Fold;
+use crate::site::PlaceRequest;
+use crate::sky::request::{ResolvedSky, SkyRequest};
+use crate::time::{Fold, WhenRequest};
 
 /// Exposure: a fixed EV100 or metered from the sky.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -103,14 +102,14 @@ pub fn format_minutes(minutes: f64) -> String {
 }
 
 impl StudioSettings {
-    /// The sky's inputs as `velum probe` takes them.
-    pub fn sky_args(&self) -> SkyArgs {
-        SkyArgs {
-            place: PlaceArgs {
+    /// The sky these settings ask for, as `velum probe` resolves it.
+    pub fn sky_request(&self) -> SkyRequest {
+        SkyRequest {
+            place: PlaceRequest {
                 site: Some(self.site.clone()),
-                ..PlaceArgs::default()
+                ..PlaceRequest::default()
             },
-            when: WhenArgs {
+            when: WhenRequest {
                 utc: None,
                 date: Some(self.date.clone()),
                 time: Some(format_minutes(self.minutes)),
@@ -118,28 +117,16 @@ impl StudioSettings {
             },
             weather: self.weather.clone(),
             model: self.model.clone(),
-            cie_type: None,
             turbidity: self.turbidity,
-            aod: None,
-            precipitable_water_cm: None,
-            ozone_du: None,
             albedo: self.albedo,
             cloud_cover: self.cloud_cover,
-            horizontal_illuminance_lux: None,
-            sun_elevation_deg: None,
-            sun_azimuth_deg: None,
-            quality: ProbeQuality::Standard,
-            dni_wm2: None,
-            dhi_wm2: None,
-            dni_lux: None,
-            dhi_lux: None,
-            epw: None,
+            ..SkyRequest::default()
         }
     }
 
     /// Resolves site, instant and weather into the sky (same code as `velum probe`).
     pub fn resolve_sky(&self) -> anyhow::Result<ResolvedSky> {
-        self.sky_args().resolve()
+        self.sky_request().resolve()
     }
 
     /// The hypothesis argument for scene loading (None for a plain mesh or present state).

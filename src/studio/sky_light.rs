@@ -5,9 +5,9 @@
 
 use std::time::Instant;
 
-use crate::cli::probe::ResolvedSky;
 use crate::sh::{ShCoefficients, project::project_panorama};
 use crate::sky::probe::{Illuminance, ProbeQuality, ProbeRequest, make_probe};
+use crate::sky::request::ResolvedSky;
 use crate::sky::{DiscMode, SunLight};
 
 /// Width of the studio's preview panorama (height = width / 2).

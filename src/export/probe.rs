@@ -1,0 +1,193 @@
+//! A probe's files, as `velum probe` and the studio's "export probe" write them: the f32 EXR
+//! (metadata in its header), a tone-mapped PNG preview (`hdr::preview`, metered on the sky),
+//! a Radiance .hdr copy, the six cube faces and the JSON side-car with the illuminances — all
+//! of them or, on any error, none. Also the render of a resolved request that precedes them.
+
+use std::path::PathBuf;
+
+use anyhow::{Context, Result, bail};
+use serde_json::json;
+
+use crate::hdr::preview::{Meter, meter, preview};
+use crate::hdr::tonemap::Operator;
+use crate::io::atomic::{OutputSet, write_bytes_atomically};
+use crate::io::clobber::Outputs;
+use crate::io::epw::EpwFile;
+use crate::io::exr::{ExrPrecision, write_rgb};
+use crate::io::ldr::{write_png_rgb8, write_radiance_hdr};
+use crate::sky::DiscMode;
+use crate::sky::cube::{FACE_NAMES, cube_face};
+use crate::sky::probe::{Probe, ProbeQuality, ProbeRequest, make_probe_with_progress};
+use crate::sky::request::{ResolvedSky, SkyRequest};
+
+/// The files of one probe (`velum probe`'s `-o`, `--png`, `--hdr`, `--cube`, `--json`) and
+/// the preview's exposure (`--ev100`; default metered on the sky).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ProbeOutputs {
+    /// The OpenEXR probe (f32 RGB, absolute units, metadata in the header).
+    pub exr: PathBuf,
+    /// Tone-mapped PNG preview.
+    pub png: Option<PathBuf>,
+    /// Radiance .hdr copy.
+    pub hdr: Option<PathBuf>,
+    /// Directory for the six cube faces (px nx py ny pz nz .exr).
+    pub cube: Option<PathBuf>,
+    /// JSON side-car with the metadata and illuminances.
+    pub json: Option<PathBuf>,
+    /// Exposure of the PNG preview, EV100 (None: metered on the sky).
+    pub ev100: Option<f64>,
+}
+
+/// The probe request of a resolved sky.
+pub fn probe_request(
+    sky: &ResolvedSky,
+    quality: ProbeQuality,
+    width: usize,
+    disc: DiscMode,
+) -> ProbeRequest {
+    ProbeRequest {
+        conditions: sky.conditions.clone(),
+        model: sky.model.clone(),
+        quality,
+        width,
+        disc,
+    }
+}
+
+/// Renders `request` (made from `resolved`), calling `progress(rows_done, rows)` as rows
+/// finish; the probe's metadata gains the sky's. Refuses NaN or negative radiance.
+pub fn render_probe(
+    resolved: &ResolvedSky,
+    request: &ProbeRequest,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<Probe> {
+    let mut probe = make_probe_with_progress(request, progress)?;
+    probe.metadata.extend(&resolved.metadata);
+    let (_, valid) = probe.panorama.max_and_validity();
+    if !valid {
+        bail!(
+            "internal error: the {} model produced NaN or negative radiance",
+            resolved.model
+        );
+    }
+    Ok(probe)
+}
+
+/// Resolves `sky` (with its EPW file read, at its own instant), renders a `width` probe and
+/// writes `outputs` (the studio's "export probe").
+pub fn export_probe(
+    sky: &SkyRequest,
+    epw: Option<&EpwFile>,
+    width: usize,
+    disc: DiscMode,
+    outputs: &ProbeOutputs,
+) -> Result<Probe> {
+    let resolved = sky.resolve_at(epw, None)?;
+    let request = probe_request(&resolved, sky.quality, width, disc);
+    let probe = render_probe(&resolved, &request, &|_, _| {})?;
+    outputs.write(&probe)?;
+    Ok(probe)
+}
+
+impl ProbeOutputs {
+    /// The files written, by flag (the cube's six faces in their directory), for the check
+    /// that nothing is clobbered.
+    pub fn planned(&self) -> Outputs {
+        let mut out = Outputs::new();
+        out.file("-o", &self.exr)
+            .maybe("--hdr", self.hdr.as_ref())
+            .maybe("--png", self.png.as_ref())
+            .maybe("--json", self.json.as_ref());
+        if let Some(dir) = &self.cube {
+            out.in_dir("--cube", dir, FACE_NAMES.iter().map(|n| format!("{n}.exr")));
+        }
+        out
+    }
+
+    /// Writes the probe's files as one set: all of them, or (on any error) none.
+    pub fn write(&self, probe: &Probe) -> Result<()> {
+        let set = OutputSet::open();
+        self.write_files(probe)?;
+        set.commit()?;
+        Ok(())
+    }
+
+    fn write_files(&self, probe: &Probe) -> Result<()> {
+        let p = &probe.panorama;
+        let (w, h) = (p.width(), p.height());
+        write_rgb(
+            &self.exr,
+            w,
+            h,
+            p.pixels(),
+            &probe.metadata,
+            ExrPrecision::F32,
+            true,
+        )?;
+        if let Some(path) = &self.hdr {
+            write_radiance_hdr(path, w, h, p.pixels())?;
+        }
+        if let Some(dir) = &self.cube {
+            std::fs::create_dir_all(dir)
+                .with_context(|| format!("cannot create {}", dir.display()))?;
+            let size = (w / 4).max(1);
+            let mut meta = probe.metadata.clone();
+            meta.text("cube_convention", "OpenGL/OpenEXR faces +X -X +Y -Y +Z -Z in Velum's world frame (+X east, +Y up, +Z south)");
+            for (index, name) in FACE_NAMES.iter().enumerate() {
+                let face = cube_face(p, index, size);
+                let mut m = meta.clone();
+                m.text("cube_face", *name);
+                write_rgb(
+                    &dir.join(format!("{name}.exr")),
+                    size,
+                    size,
+                    &face,
+                    &m,
+                    ExrPrecision::F32,
+                    false,
+                )?;
+            }
+        }
+        // The sky's meter leaves the disc out: each pixel capped at 50× the zenith.
+        let rule = match self.ev100 {
+            Some(ev) => Meter::Ev100(ev),
+            None => Meter::Sky {
+                cap_cdm2: (probe.illuminance.zenith_cdm2 * 50.0).max(1e-3) as f32,
+            },
+        };
+        let exposure = meter(p.pixels(), w, &rule);
+        if let Some(path) = &self.png {
+            let picture = preview(p.pixels(), w, &Meter::Scale(exposure.scale), Operator::Aces);
+            write_png_rgb8(path, w, h, &picture.rgb8)?;
+        }
+        if let Some(path) = &self.json {
+            let mut value = probe.metadata.to_json();
+            let i = &probe.illuminance;
+            if let Some(map) = value.as_object_mut() {
+                map.insert("width".into(), json!(w));
+                map.insert("height".into(), json!(h));
+                map.insert("E_sun_lux".into(), json!(i.e_sun_lux));
+                map.insert("E_sky_lux".into(), json!(i.e_sky_lux));
+                map.insert("E_total_lux".into(), json!(i.e_total_lux));
+                map.insert("direct_normal_lux".into(), json!(i.direct_normal_lux));
+                map.insert("zenith_luminance_cdm2".into(), json!(i.zenith_cdm2));
+                map.insert("sun_luminance_cdm2".into(), json!(i.sun_cdm2));
+                map.insert("sun_solid_angle_sr".into(), json!(probe.sun.solid_angle_sr));
+                map.insert(
+                    "sun_direction".into(),
+                    json!([
+                        probe.sun.direction.x,
+                        probe.sun.direction.y,
+                        probe.sun.direction.z
+                    ]),
+                );
+                map.insert(
+                    "png_exposure".into(),
+                    json!({"ev100": exposure.ev100, "operator": "aces", "metered": self.ev100.is_none()}),
+                );
+            }
+            write_bytes_atomically(path, serde_json::to_string_pretty(&value)?.as_bytes())?;
+        }
+        Ok(())
+    }
+}
