@@ -70,12 +70,12 @@ impl Preview {
 }
 
 /// The exposure `meter` picks for `pixels` (row-major, `width` wide).
-pub fn meter(pixels: &[[f32; 3]], width: usize, meter: &Meter) -> Metered {
+pub fn meter(pixels: &[[f32; 3]], width: usize, rule: &Meter) -> Metered {
     let from_ev = |ev100: f64| Metered {
         ev100: Some(ev100),
         scale: exposure_scale(ev100) as f32,
     };
-    match *meter {
+    match *rule {
         Meter::Ev100(ev) => from_ev(ev),
         Meter::Scale(scale) => Metered { ev100: None, scale },
         Meter::LogAverage => from_ev(auto_ev100(pixels, width)),
