@@ -5,8 +5,9 @@
 //! step; with several hypotheses, the present state's sun is traced once per step and each
 //! hypothesis derived from it re-traces the sun only at the texels its added parts can shade,
 //! and its sky rays only where open, against its parts alone ([`crate::bake::incremental`]):
-//! the same figures as tracing everything. The PNG chart (fraction in sun vs local time, one line per
-//! hypothesis) goes to `--png`, or beside the `-o` CSV.
+//! the same figures as tracing everything. The PNG chart (two panels over local time: the
+//! fraction in sun with the sun's elevation, and the mean illuminance; one line per hypothesis,
+//! each with its own colour, dash and marker) goes to `--png`, or beside the `-o` CSV.
 
 use std::path::PathBuf;
 
@@ -19,9 +20,10 @@ use crate::bake::irradiance::{sky_sum, sun_irradiance, sun_visible_fraction};
 use crate::bake::{Addition, AtlasOptions, BakeScene, SkyLight};
 use crate::color::luminance;
 use crate::io::atomic::{OutputSet, write_bytes_atomically};
+use crate::io::chart::{Panel, PanelChart, SecondaryAxis, Series, draw_panels};
 use crate::io::clobber::Outputs;
 use crate::io::ldr::write_png_rgb8;
-use crate::io::line_chart::{LineChart, Series, render};
+use crate::io::chart::{Panel, PanelChart, SecondaryAxis, Series, draw_panels};
 use crate::sampling::cosine_directions;
 use crate::scene::Mesh;
 use crate::scene::preset::{load_scene, theatre_preset};
@@ -52,39 +54,28 @@ pub struct ShadeArgs {
     pub png: Option<PathBuf>,
 }
 
-/// The chart of `rows` (minutes, hypothesis index, sun fraction).
+/// One step of one hypothesis for the chart: local minutes, hypothesis index, fraction of the
+/// region in direct sun, mean illuminance (lux).
+type ChartRow = (u32, usize, f64, f64);
+
+/// The day chart: the fraction of the region in sun (with the sun's elevation on a second
+/// axis) over its mean illuminance, one line per hypothesis, each with its own colour, dash
+/// and marker (lines that coincide, e.g. two hypotheses after the sun has left the region,
+/// stay distinguishable).
 fn chart(
     args: &ShadeArgs,
     names: &[String],
-    rows: &[(u32, usize, f64)],
+    rows: &[ChartRow],
+    elevation: &[(u32, f64)],
     from: u32,
     to: u32,
-) -> LineChart {
+) -> PanelChart {
     let (a, b) = (
         f64::from(from / 60 * 60),
         f64::from(to.div_ceil(60) * 60).max(f64::from(from / 60 * 60 + 60)),
     );
-    let hour_step = if b - a > 8.0 * 60.0 { 120 } else { 60 };
-    let x_ticks = (a as u32..=b as u32)
-        .step_by(hour_step)
-        .map(|m| (f64::from(m), format!("{:02}:00", m / 60)))
-        .collect();
-    let y_ticks = (0..=4)
-        .map(|k| (k as f64 * 0.25, format!("{}%", k * 25)))
-        .collect();
-    let date = args.lighting.sky.when.date.clone().unwrap_or_default();
-    LineChart {
-        title: format!(
-            "{} IN DIRECT SUN, {} {date}",
-            args.region, args.lighting.scene
-        ),
-        x_label: "LOCAL TIME".into(),
-        y_label: format!("FRACTION OF {} AREA IN SUN", args.region),
-        x_range: (a, b),
-        y_range: (0.0, 1.0),
-        x_ticks,
-        y_ticks,
-        series: names
+    let lines = |value: fn(&ChartRow) -> f64| -> Vec<Series> {
+        names
             .iter()
             .enumerate()
             .map(|(k, n)| Series {
@@ -92,10 +83,62 @@ fn chart(
                 points: rows
                     .iter()
                     .filter(|r| r.1 == k)
-                    .map(|r| (f64::from(r.0), r.2))
+                    .map(|r| (f64::from(r.0) / 60.0, value(r)))
                     .collect(),
             })
-            .collect(),
+            .collect()
+    };
+    let top_klx = rows
+        .iter()
+        .map(|r| r.3 / 1000.0)
+        .fold(1.0f64, f64::max)
+        .mul_add(1.1, 0.0)
+        .ceil();
+    let max_elevation = elevation
+        .iter()
+        .map(|e| e.1)
+        .fold(10.0f64, f64::max)
+        .div_euclid(10.0)
+        .mul_add(10.0, 10.0)
+        .min(90.0);
+    let date = args.lighting.sky.when.date.clone().unwrap_or_default();
+    PanelChart {
+        title: format!(
+            "{} of {}, {date}: direct sun and illuminance",
+            args.region, args.lighting.scene
+        ),
+        x_label: "local time".into(),
+        // In hours, so that the axis ticks fall on whole hours.
+        x_range: (a / 60.0, b / 60.0),
+        x_format: |h| {
+            let m = (h * 60.0).round() as i64;
+            format!("{:02}:{:02}", m / 60, m % 60)
+        },
+        panels: vec![
+            Panel {
+                title: format!("fraction of the {} in direct sun", args.region),
+                y_label: "in direct sun".into(),
+                y_range: (0.0, 1.0),
+                y_format: |v| format!("{:.0} %", v * 100.0),
+                series: lines(|r| r.2),
+                secondary: Some(SecondaryAxis {
+                    label: "sun elevation (°)".into(),
+                    range: (0.0, max_elevation),
+                    points: elevation
+                        .iter()
+                        .map(|e| (f64::from(e.0) / 60.0, e.1))
+                        .collect(),
+                }),
+            },
+            Panel {
+                title: format!("mean illuminance over the {} (sun + sky)", args.region),
+                y_label: "illuminance (klx)".into(),
+                y_range: (0.0, top_klx),
+                y_format: |v| format!("{v:.0}"),
+                series: lines(|r| r.3 / 1000.0),
+                secondary: None,
+            },
+        ],
     }
 }
 
@@ -307,6 +350,7 @@ pub fn run(args: &ShadeArgs) -> Result<()> {
     }
     let mut text = String::from("local_time,hypothesis,sun_fraction,mean_E_lux\n");
     let mut chart_rows = Vec::new();
+    let mut elevation = Vec::new();
     let mut traced = vec![0usize; studies.len()];
     let mut steps = 0usize;
     let mut t = from;
@@ -315,6 +359,10 @@ pub fn run(args: &ShadeArgs) -> Result<()> {
         let mut at = l.clone();
         at.sky.when.time = Some(hhmm.clone());
         let (light, _) = at.light()?;
+        let sun_elevation_deg = f64::from(light.sun.direction.y.clamp(-1.0, 1.0))
+            .asin()
+            .to_degrees();
+        elevation.push((t, sun_elevation_deg));
         // The present state's sun, for the derived hypotheses to reuse.
         let base_sun: Vec<(bool, f32)> = match &base {
             Some((scene, region, _, _)) => region
@@ -347,7 +395,7 @@ pub fn run(args: &ShadeArgs) -> Result<()> {
             let lit = rows.iter().filter(|r| r.0).count() as f64 / n;
             let mean = rows.iter().map(|r| f64::from(r.1)).sum::<f64>() / n;
             text.push_str(&format!("{hhmm},{name},{lit:.4},{mean:.1}\n"));
-            chart_rows.push((t, index, lit));
+            chart_rows.push((t, index, lit, mean));
         }
         steps += 1;
         t += step;
@@ -379,8 +427,9 @@ pub fn run(args: &ShadeArgs) -> Result<()> {
         .or_else(|| args.output.as_ref().map(|p| p.with_extension("png")));
     if let Some(p) = png {
         let names: Vec<String> = studies.iter().map(|s| s.0.clone()).collect();
-        let (w, h) = (960, 600);
-        let rgb = render(&chart(args, &names, &chart_rows, from, to), w, h);
+        let (w, h) = (1000, 760);
+        let picture = chart(args, &names, &chart_rows, &elevation, from, to);
+        let rgb = draw_panels(&picture, w as u32, h as u32).map_err(|e| anyhow::anyhow!(e))?;
         write_png_rgb8(&p, w, h, &rgb).with_context(|| format!("writing {}", p.display()))?;
     }
     set.commit()?;

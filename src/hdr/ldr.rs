@@ -5,6 +5,7 @@
 use std::path::Path;
 
 use super::exif::{CameraSettings, read_camera_settings};
+use crate::io::ldr::{ImageError, decode_file};
 
 /// Integer code values of one image, interleaved RGB, row-major.
 #[derive(Debug, Clone, PartialEq)]
@@ -96,21 +97,16 @@ impl LdrImage {
     /// Reads a PNG, JPEG or TIFF bracket, keeping its integer codes and its EXIF settings.
     pub fn read(path: &Path) -> Result<LdrImage, LdrError> {
         let file = path.display().to_string();
-        let bytes = std::fs::read(path).map_err(|source| LdrError::Io {
-            file: file.clone(),
-            source,
-        })?;
-        let img = image::ImageReader::new(std::io::Cursor::new(&bytes))
-            .with_guessed_format()
-            .map_err(|source| LdrError::Io {
+        let (img, bytes) = decode_file(path).map_err(|e| match e {
+            ImageError::Io { source, .. } => LdrError::Io {
                 file: file.clone(),
                 source,
-            })?
-            .decode()
-            .map_err(|e| LdrError::Decode {
+            },
+            ImageError::Codec { message, .. } => LdrError::Decode {
                 file: file.clone(),
-                message: e.to_string(),
-            })?;
+                message,
+            },
+        })?;
         if let Some((format, what)) = truncation(&bytes) {
             return Err(LdrError::Truncated { file, format, what });
         }

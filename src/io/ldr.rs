@@ -97,14 +97,16 @@ pub fn write_radiance_hdr(
     .map_err(|e| name_io(path, e))
 }
 
-/// Reads any supported image as f32 RGB: .hdr as radiance, 8/16-bit as raw code values / max.
-pub fn read_rgb_f32(path: &Path) -> Result<(usize, usize, Vec<[f32; 3]>), ImageError> {
+/// Reads and decodes an image file, its format guessed from its bytes (PNG, JPEG, TIFF,
+/// Radiance .hdr), naming the file in errors; returns the image and the file's bytes (for
+/// checks the decoder does not make, such as truncation).
+pub fn decode_file(path: &Path) -> Result<(image::DynamicImage, Vec<u8>), ImageError> {
     let file = path.display().to_string();
-    let img = image::ImageReader::open(path)
-        .map_err(|source| ImageError::Io {
-            file: file.clone(),
-            source,
-        })?
+    let bytes = std::fs::read(path).map_err(|source| ImageError::Io {
+        file: file.clone(),
+        source,
+    })?;
+    let img = image::ImageReader::new(std::io::Cursor::new(&bytes))
         .with_guessed_format()
         .map_err(|source| ImageError::Io {
             file: file.clone(),
@@ -115,6 +117,12 @@ pub fn read_rgb_f32(path: &Path) -> Result<(usize, usize, Vec<[f32; 3]>), ImageE
             file: file.clone(),
             message: e.to_string(),
         })?;
+    Ok((img, bytes))
+}
+
+/// Reads any supported image as f32 RGB: .hdr as radiance, 8/16-bit as raw code values / max.
+pub fn read_rgb_f32(path: &Path) -> Result<(usize, usize, Vec<[f32; 3]>), ImageError> {
+    let (img, _) = decode_file(path)?;
     let rgb = img.to_rgb32f();
     let (w, h) = rgb.dimensions();
     let pixels = rgb.pixels().map(|p| p.0).collect();

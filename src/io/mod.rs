@@ -4,9 +4,9 @@
 //! Nothing here knows what the pixels mean beyond the format; stages hand over finished data.
 
 pub mod atomic;
+pub mod chart;
 pub mod clobber;
 pub mod epw;
 pub mod exr;
 pub mod ldr;
-pub mod line_chart;
 pub mod metadata;

@@ -1,31 +1,16 @@
 //! One PNG per stage: error against time per run, both axes logarithmic, one colour per
 //! series, the stage's Pareto front drawn as a dashed black line through ringed points, axes
-//! labelled, a legend. Drawn with plotters' bitmap backend into memory and encoded with the
-//! `image` crate; text is DejaVu Sans (bundled, assets/fonts, its licence beside it), registered
-//! once, so no system font library is needed.
+//! labelled, a legend. Drawn through Velum's one chart engine, `io::chart` (plotters' bitmap
+//! backend, the bundled DejaVu Sans, PNG encoding).
 
-use std::sync::Once;
-
-use image::{ExtendedColorType, ImageEncoder, codecs::png::PngEncoder};
 use plotters::prelude::*;
-use plotters::style::{FontStyle, register_font};
 
 use super::pareto::front;
 use super::{Row, StageReport};
-
-/// DejaVu Sans (Bitstream Vera licence, see assets/fonts/DejaVuSans-LICENSE.txt).
-static FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
-static REGISTER: Once = Once::new();
+use crate::io::chart::{encode_png, register_sans_serif};
 
 /// Plot size, pixels.
 pub const SIZE: (u32, u32) = (1000, 680);
-
-fn font() {
-    REGISTER.call_once(|| {
-        // The bundled font is known to parse; a failure would show as missing text only.
-        let _ = register_font("sans-serif", FontStyle::Normal, FONT);
-    });
-}
 
 /// Smallest error drawn: zeros (a reference against itself) sit on this floor.
 fn floor(rows: &[Row]) -> f64 {
@@ -39,15 +24,11 @@ fn floor(rows: &[Row]) -> f64 {
 
 /// The stage's plot as PNG bytes.
 pub fn plot_png(stage: &StageReport) -> Result<Vec<u8>, String> {
-    font();
+    register_sans_serif();
     let (w, h) = SIZE;
     let mut buf = vec![0u8; (w * h * 3) as usize];
     draw(stage, &mut buf).map_err(|e| format!("plot {}: {e}", stage.stage.name()))?;
-    let mut png = Vec::new();
-    PngEncoder::new(&mut png)
-        .write_image(&buf, w, h, ExtendedColorType::Rgb8)
-        .map_err(|e| format!("plot {}: {e}", stage.stage.name()))?;
-    Ok(png)
+    encode_png(&buf, w, h).map_err(|e| format!("plot {}: {e}", stage.stage.name()))
 }
 
 fn draw<'a>(stage: &StageReport, buf: &'a mut [u8]) -> Result<(), Box<dyn std::error::Error + 'a>> {
