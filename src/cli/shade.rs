@@ -23,7 +23,6 @@ use crate::io::atomic::{OutputSet, write_bytes_atomically};
 use crate::io::chart::{Panel, PanelChart, SecondaryAxis, Series, draw_panels};
 use crate::io::clobber::Outputs;
 use crate::io::ldr::write_png_rgb8;
-use crate::io::chart::{Panel, PanelChart, SecondaryAxis, Series, draw_panels};
 use crate::sampling::cosine_directions;
 use crate::scene::Mesh;
 use crate::scene::preset::{load_scene, theatre_preset};
