@@ -4,14 +4,16 @@
 // sRGB-encoded values (the piecewise IEC 61966-2-1 curve, as `tonemap_to_srgb8` on the CPU):
 // egui samples user textures as gamma-encoded, and a PNG wants the same bytes.
 
-struct Post {
-    // x: operator (0 linear, 1 Reinhard, 2 Reinhard extended, 3 ACES, 4 AgX).
-    mode: vec4<u32>,
-    // x: white point of Reinhard extended (exposed units).
-    values: vec4<f32>,
+// `PostUniform` of src/studio/renderer/gpu_data.rs, field by field.
+struct PostUniform {
+    // 0 linear, 1 Reinhard, 2 Reinhard extended, 3 ACES, 4 AgX.
+    tone_operator: u32,
+    // White point of Reinhard extended (exposed units).
+    reinhard_white: f32,
+    _pad0: vec2<u32>,
 }
 
-@group(0) @binding(0) var<uniform> post: Post;
+@group(0) @binding(0) var<uniform> post: PostUniform;
 @group(0) @binding(1) var hdr: texture_2d<f32>;
 
 @vertex
@@ -59,12 +61,12 @@ fn srgb_encode(linear: vec3<f32>) -> vec3<f32> {
 fn fs_post(@builtin(position) pixel: vec4<f32>) -> @location(0) vec4<f32> {
     let x = max(textureLoad(hdr, vec2<i32>(pixel.xy), 0).rgb, vec3<f32>(0.0));
     var y: vec3<f32>;
-    switch post.mode.x {
+    switch post.tone_operator {
         case 1u: {
             y = x / (1.0 + x);
         }
         case 2u: {
-            let w2 = max(post.values.x * post.values.x, 1e-12);
+            let w2 = max(post.reinhard_white * post.reinhard_white, 1e-12);
             y = x * (1.0 + x / w2) / (1.0 + x);
         }
         case 3u: {

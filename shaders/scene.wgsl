@@ -10,37 +10,46 @@
 // target; `post.wgsl` tone-maps it. Units: radiance cd/m², irradiance lux (Y of linear Rec.709).
 // The fragment stage is loop-free: lavapipe runs loops as written (~10× the unrolled cost).
 
-struct Frame {
+// Per frame: `FrameUniform` of src/studio/renderer/gpu_data.rs, field by field (units and
+// meanings there).
+struct FrameUniform {
     view_proj: mat4x4<f32>,
     inv_view_proj: mat4x4<f32>,
     sun_view_proj: mat4x4<f32>,
     eye: vec4<f32>,
-    // xyz: unit direction to the sun; w: cos of its angular radius.
-    sun_direction: vec4<f32>,
-    // RGB normal irradiance of the sun (Y in lux); w: 1 when the sun is above the horizon.
-    sun_irradiance: vec4<f32>,
-    // RGB mean radiance of the disc (cd/m²) for the background.
-    sun_radiance: vec4<f32>,
-    // x: exposure scale; y: sky texture scale (texel × y = cd/m²);
-    // z, w: log10 lux range of the false-colour layer.
-    params: vec4<f32>,
-    // x: shadow map texel size in world metres; y: depth bias (shadow NDC units).
-    shadow: vec4<f32>,
-    // x: layer; y: SH coefficient count of the sky.
-    modes: vec4<u32>,
-    // Radiance SH of the sky without the sun disc, RGB, Velum's order i = l(l+1)+m.
+    sun_direction: vec3<f32>,
+    sun_cos_angular_radius: f32,
+    sun_irradiance: vec3<f32>,
+    sun_above_horizon: f32,
+    sun_radiance: vec3<f32>,
+    _pad0: f32,
+    exposure_scale: f32,
+    sky_texture_scale: f32,
+    false_colour_log10_lux_min: f32,
+    false_colour_log10_lux_max: f32,
+    shadow_texel_m: f32,
+    shadow_depth_bias: f32,
+    _pad1: vec2<f32>,
+    layer: u32,
+    sh_coefficients: u32,
+    _pad2: vec2<u32>,
     sh: array<vec4<f32>, 64>,
 }
 
+// Per scene: `MeshUniform` of src/studio/renderer/gpu_data.rs.
 struct MeshUniform {
-    // x: transfer stride (floats per vertex); y: channels (1 or 3); z: coefficients per
-    // channel; w: bit 0 sun layer valid for this sun, bit 1 bounce layer present.
-    counts: vec4<u32>,
-    // x: lightmap texel × x = lux.
-    scale: vec4<f32>,
+    transfer_stride: u32,
+    transfer_channels: u32,
+    transfer_coefficients: u32,
+    // Bit 0: sun layer valid for this sun; bit 1: bounce layer present.
+    lightmap_layers: u32,
+    lightmap_scale: f32,
+    _pad0: f32,
+    _pad1: f32,
+    _pad2: f32,
 }
 
-@group(0) @binding(0) var<uniform> frame: Frame;
+@group(0) @binding(0) var<uniform> frame: FrameUniform;
 @group(0) @binding(1) var shadow_map: texture_depth_2d;
 @group(0) @binding(2) var shadow_sampler: sampler_comparison;
 
@@ -107,16 +116,16 @@ fn vs_main(v: VertexIn, @builtin(vertex_index) index: u32) -> VertexOut {
     out.albedo = v.albedo;
     out.uv1 = v.uv1;
     out.flags = v.flags;
-    let stride = mesh.counts.x;
-    let channels = mesh.counts.y;
-    let count = min(min(mesh.counts.z, frame.modes.y), 64u);
+    let stride = mesh.transfer_stride;
+    let channels = mesh.transfer_channels;
+    let count = min(min(mesh.transfer_coefficients, frame.sh_coefficients), 64u);
     let base = index * stride;
     if (count < 4u) {
         out.sky = vec3<f32>(transfer[base] * frame.sh[0].xyz);
     } else if (channels == 1u) {
         out.sky = transfer_dot(base, count);
     } else {
-        let n = mesh.counts.z;
+        let n = mesh.transfer_coefficients;
         out.sky = vec3<f32>(
             transfer_dot(base, count).x,
             transfer_dot(base + n, count).y,
@@ -135,12 +144,12 @@ fn vs_shadow(v: VertexIn) -> @builtin(position) vec4<f32> {
 // Fraction of the sun seen at `world` by the shadow map (hardware 2×2 PCF), offset along the
 // normal by a texel against acne.
 fn sun_visibility(world: vec3<f32>, n: vec3<f32>) -> f32 {
-    let texel_m = frame.shadow.x;
+    let texel_m = frame.shadow_texel_m;
     let p = frame.sun_view_proj * vec4<f32>(world + n * (1.5 * texel_m), 1.0);
     let ndc = p.xyz / p.w;
     let uv = vec2<f32>(ndc.x * 0.5 + 0.5, 0.5 - ndc.y * 0.5);
     let inside = all(uv >= vec2<f32>(0.0)) && all(uv <= vec2<f32>(1.0)) && ndc.z <= 1.0;
-    let lit = textureSampleCompareLevel(shadow_map, shadow_sampler, clamp(uv, vec2<f32>(0.0), vec2<f32>(1.0)), ndc.z - frame.shadow.y);
+    let lit = textureSampleCompareLevel(shadow_map, shadow_sampler, clamp(uv, vec2<f32>(0.0), vec2<f32>(1.0)), ndc.z - frame.shadow_depth_bias);
     return select(1.0, lit, inside);
 }
 
@@ -169,18 +178,18 @@ fn luminance(c: vec3<f32>) -> f32 {
 @fragment
 fn fs_main(in: VertexOut) -> @location(0) vec4<f32> {
     let n = normalize(in.normal);
-    let s = frame.sun_direction.xyz;
+    let s = frame.sun_direction;
     let has_uv1 = (in.flags & 2u) != 0u;
-    let sun_layer = (mesh.counts.w & 1u) != 0u && has_uv1;
-    let bounce_layer = (mesh.counts.w & 2u) != 0u && has_uv1;
-    let lm_sun = textureSampleLevel(lightmap_sun, lightmap_sampler, in.uv1, 0.0).rgb * mesh.scale.x;
-    let lm_bounce = textureSampleLevel(lightmap_bounce, lightmap_sampler, in.uv1, 0.0).rgb * mesh.scale.x;
+    let sun_layer = (mesh.lightmap_layers & 1u) != 0u && has_uv1;
+    let bounce_layer = (mesh.lightmap_layers & 2u) != 0u && has_uv1;
+    let lm_sun = textureSampleLevel(lightmap_sun, lightmap_sampler, in.uv1, 0.0).rgb * mesh.lightmap_scale;
+    let lm_bounce = textureSampleLevel(lightmap_bounce, lightmap_sampler, in.uv1, 0.0).rgb * mesh.lightmap_scale;
     let visibility = sun_visibility(in.world, n);
-    let e_sun_live = frame.sun_irradiance.xyz * (max(dot(n, s), 0.0) * visibility * frame.sun_irradiance.w);
+    let e_sun_live = frame.sun_irradiance * (max(dot(n, s), 0.0) * visibility * frame.sun_above_horizon);
     let e_sun = select(e_sun_live, lm_sun, sun_layer);
     let e_bounce = select(vec3<f32>(0.0), lm_bounce, bounce_layer);
-    let layer = frame.modes.x;
-    let exposure = frame.params.x;
+    let layer = frame.layer;
+    let exposure = frame.exposure_scale;
     var radiance: vec3<f32>;
     switch layer {
         case LAYER_ALBEDO: {
@@ -198,7 +207,7 @@ fn fs_main(in: VertexOut) -> @location(0) vec4<f32> {
         case LAYER_FALSE_COLOUR: {
             // Illuminance on the surface, lux: E_sky = π Σ T_i L_i (T carries the 1/π).
             let lux = luminance(PI * in.sky + e_sun + e_bounce);
-            let t = (log2(max(lux, 1e-6)) * 0.30103 - frame.params.z) / (frame.params.w - frame.params.z);
+            let t = (log2(max(lux, 1e-6)) * 0.30103 - frame.false_colour_log10_lux_min) / (frame.false_colour_log10_lux_max - frame.false_colour_log10_lux_min);
             return vec4<f32>(turbo(t), 1.0);
         }
         case LAYER_ROLES: {

@@ -3,21 +3,32 @@
 // sun disc drawn analytically at its mean radiance (a 0.53° disc would be a few texels of a
 // preview panorama, and 1.6·10⁹ cd/m² overflows half floats). Exposed like the scene.
 
-struct Frame {
+// `FrameUniform` of src/studio/renderer/gpu_data.rs, as in scene.wgsl.
+struct FrameUniform {
     view_proj: mat4x4<f32>,
     inv_view_proj: mat4x4<f32>,
     sun_view_proj: mat4x4<f32>,
     eye: vec4<f32>,
-    sun_direction: vec4<f32>,
-    sun_irradiance: vec4<f32>,
-    sun_radiance: vec4<f32>,
-    params: vec4<f32>,
-    shadow: vec4<f32>,
-    modes: vec4<u32>,
+    sun_direction: vec3<f32>,
+    sun_cos_angular_radius: f32,
+    sun_irradiance: vec3<f32>,
+    sun_above_horizon: f32,
+    sun_radiance: vec3<f32>,
+    _pad0: f32,
+    exposure_scale: f32,
+    sky_texture_scale: f32,
+    false_colour_log10_lux_min: f32,
+    false_colour_log10_lux_max: f32,
+    shadow_texel_m: f32,
+    shadow_depth_bias: f32,
+    _pad1: vec2<f32>,
+    layer: u32,
+    sh_coefficients: u32,
+    _pad2: vec2<u32>,
     sh: array<vec4<f32>, 64>,
 }
 
-@group(0) @binding(0) var<uniform> frame: Frame;
+@group(0) @binding(0) var<uniform> frame: FrameUniform;
 @group(0) @binding(1) var sky_texture: texture_2d<f32>;
 @group(0) @binding(2) var sky_sampler: sampler;
 
@@ -52,8 +63,8 @@ fn equirect_uv(d: vec3<f32>) -> vec2<f32> {
 fn fs_sky(in: VertexOut) -> @location(0) vec4<f32> {
     let far = frame.inv_view_proj * vec4<f32>(in.ndc, 1.0, 1.0);
     let d = normalize(far.xyz / far.w - frame.eye.xyz);
-    let sky = textureSampleLevel(sky_texture, sky_sampler, equirect_uv(d), 0.0).rgb * frame.params.y;
-    let in_disc = dot(d, frame.sun_direction.xyz) >= frame.sun_direction.w;
-    let radiance = select(sky, frame.sun_radiance.xyz, in_disc && frame.sun_irradiance.w > 0.0);
-    return vec4<f32>(min(radiance * frame.params.x, vec3<f32>(HALF_MAX)), 1.0);
+    let sky = textureSampleLevel(sky_texture, sky_sampler, equirect_uv(d), 0.0).rgb * frame.sky_texture_scale;
+    let in_disc = dot(d, frame.sun_direction) >= frame.sun_cos_angular_radius;
+    let radiance = select(sky, frame.sun_radiance, in_disc && frame.sun_above_horizon > 0.0);
+    return vec4<f32>(min(radiance * frame.exposure_scale, vec3<f32>(HALF_MAX)), 1.0);
 }

@@ -12,7 +12,7 @@ use eframe::{egui, egui_wgpu, wgpu};
 use super::camera::{self, Camera, CameraPreset};
 use super::compass::{self, PathPoint};
 use super::jobs::{Baked, Job, bake_layers, derive_layers, progressive_dsr};
-use super::renderer::{GpuScene, Layer, LightmapLayers, Renderer, Targets};
+use super::renderer::{GpuScene, Layer, Renderer, Targets};
 use super::session::{
     FALSE_COLOUR_LOG10_LUX, SceneVariant, camera_presets, dsr_options, ev100, frame_inputs,
     joint_bounds,
@@ -409,19 +409,14 @@ impl StudioApp {
         }
         for s in &mut self.scenes {
             if s.upload || s.gpu.is_none() {
-                let mut gpu = renderer.upload(device, &s.variant.render);
-                if let Some(b) = &s.variant.baked {
-                    renderer.set_lightmaps(
-                        device,
-                        queue,
-                        &mut gpu,
-                        Some(LightmapLayers {
-                            width: b.maps.width as u32,
-                            height: b.maps.height as u32,
-                            sun: Some(&b.maps.sun),
-                            bounce: Some(&b.maps.bounce),
-                        }),
-                    );
+                let baked = s.variant.baked.as_ref();
+                let mut gpu = renderer.upload_with_lightmaps(
+                    device,
+                    queue,
+                    &s.variant.render,
+                    baked.map(|b| &b.maps),
+                );
+                if let Some(b) = baked {
                     let current = self.sky.as_ref().map(|k| k.sun.direction);
                     if current != Some(b.sun_direction) {
                         renderer.invalidate_sun_lightmap(&mut gpu);

@@ -7,7 +7,7 @@ use std::time::Instant;
 use super::camera::Camera;
 use super::gpu::{Gpu, describe, headless};
 use super::readback::{read_hdr, read_output};
-use super::renderer::{FrameInputs, GpuScene, LightmapLayers, Renderer, Targets};
+use super::renderer::{FrameInputs, GpuScene, Renderer, Targets};
 use super::session::{SceneVariant, default_camera, frame_inputs, joint_bounds};
 use super::settings::StudioSettings;
 use super::sky_light::{LiveSky, PREVIEW_WIDTH};
@@ -62,21 +62,12 @@ impl Offscreen {
 
     /// Uploads a variant (with its lightmaps, if baked).
     pub fn upload(&self, variant: &SceneVariant) -> GpuScene {
-        let mut scene = self.renderer.upload(&self.gpu.device, &variant.render);
-        if let Some(b) = &variant.baked {
-            self.renderer.set_lightmaps(
-                &self.gpu.device,
-                &self.gpu.queue,
-                &mut scene,
-                Some(LightmapLayers {
-                    width: b.maps.width as u32,
-                    height: b.maps.height as u32,
-                    sun: Some(&b.maps.sun),
-                    bounce: Some(&b.maps.bounce),
-                }),
-            );
-        }
-        scene
+        self.renderer.upload_with_lightmaps(
+            &self.gpu.device,
+            &self.gpu.queue,
+            &variant.render,
+            variant.baked.as_ref().map(|b| &b.maps),
+        )
     }
 
     /// Renders `scene` with `inputs` into fresh `width` × `height` targets and reads them back;

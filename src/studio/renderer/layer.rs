@@ -1,0 +1,70 @@
+//! What each pixel of a view shows: the combined light, one of its terms, the albedo, the
+//! illuminance in false colour, or the parts' roles (`shaders/scene.wgsl` switches on
+//! [`Layer::index`]).
+
+/// What each pixel shows.
+#[derive(
+    Debug,
+    Clone,
+    Copy,
+    PartialEq,
+    Eq,
+    Default,
+    serde::Serialize,
+    serde::Deserialize,
+    clap::ValueEnum,
+)]
+#[serde(rename_all = "kebab-case")]
+pub enum Layer {
+    /// albedo · (sky + (E_sun + E_bounce)/π).
+    #[default]
+    Combined,
+    /// The albedo alone (display values).
+    Albedo,
+    /// albedo · Σ T_i L_i: PRT sky light only.
+    Prt,
+    /// albedo · E_sun/π: the sun alone.
+    Sun,
+    /// albedo · E_bounce/π: the bounce lightmap alone.
+    Bounce,
+    /// Illuminance on the surface, lux, false colour on a log scale.
+    FalseColour,
+    /// Occluders (blue) and receivers (orange).
+    Roles,
+}
+
+impl Layer {
+    /// All layers, in menu order.
+    pub const ALL: [Layer; 7] = [
+        Layer::Combined,
+        Layer::Albedo,
+        Layer::Prt,
+        Layer::Sun,
+        Layer::Bounce,
+        Layer::FalseColour,
+        Layer::Roles,
+    ];
+
+    /// Index the shader switches on.
+    pub fn index(self) -> u32 {
+        Layer::ALL.iter().position(|l| *l == self).unwrap_or(0) as u32
+    }
+
+    /// Whether the layer writes display values (not exposed radiance): tone mapping is skipped.
+    pub fn is_display(self) -> bool {
+        matches!(self, Layer::Albedo | Layer::FalseColour | Layer::Roles)
+    }
+
+    /// Name in menus.
+    pub fn label(self) -> &'static str {
+        match self {
+            Layer::Combined => "combined",
+            Layer::Albedo => "albedo",
+            Layer::Prt => "PRT sky only",
+            Layer::Sun => "sun only",
+            Layer::Bounce => "bounce only",
+            Layer::FalseColour => "illuminance (lux)",
+            Layer::Roles => "roles",
+        }
+    }
+}
