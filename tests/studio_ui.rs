@@ -57,14 +57,14 @@ fn time_slider_moves_the_sun_and_relights_the_theatre() {
     let mut h = harness(settings());
     h.run_steps(3);
     let before = h.render().expect("render");
-    let sun_before = h.state().sky.as_ref().expect("sky").sun.direction;
-    let frames_before = h.state().frames_rendered;
+    let sun_before = h.state().state.sky.as_ref().expect("sky").sun.direction;
+    let frames_before = h.state().state.frames_rendered;
     assert!(frames_before >= 1, "the viewport rendered");
     // Aspendos, 21 June: 09:00 local (UTC+3) the sun is in the east-south-east; 15:00 in the west.
     h.get_by_role_and_label(Role::Slider, "time")
         .set_value_accesskit(15.0 * 60.0);
     h.run_steps(3);
-    let app = h.state();
+    let app = &h.state().state;
     assert!(
         (app.settings.minutes - 900.0).abs() < 1e-9,
         "minutes {}",
@@ -98,13 +98,13 @@ fn hypothesis_picker_adds_the_velum() {
     let mut h = harness(settings());
     h.run_steps(3);
     let before = h.render().expect("render");
-    let triangles_before = h.state().scenes[0].variant.mesh.triangles.len();
+    let triangles_before = h.state().state.scenes[0].variant.mesh.triangles.len();
     h.get_by_role_and_label(Role::ComboBox, "hypothesis")
         .click();
     h.run_steps(2);
     h.get_by_label("velum-izenour").click();
     h.run_steps(3);
-    let app = h.state();
+    let app = &h.state().state;
     assert_eq!(app.settings.hypothesis.as_deref(), Some("velum-izenour"));
     let mesh = &app.scenes[0].variant.mesh;
     assert!(
@@ -131,7 +131,7 @@ fn split_view_shows_two_hypotheses_under_one_sky() {
     s.split_hypothesis = Some("roof-lanckoronski".into());
     let mut h = harness(s);
     h.run_steps(3);
-    let app = h.state();
+    let app = &h.state().state;
     assert_eq!(app.scenes.len(), 2);
     assert_eq!(
         app.scenes[1].variant.hypothesis.as_deref(),

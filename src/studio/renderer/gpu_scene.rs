@@ -67,6 +67,11 @@ impl GpuScene {
     pub fn sun_from_lightmap(&self) -> bool {
         self.uniform.lightmap_layers & LIGHTMAP_SUN != 0
     }
+
+    /// Marks the sun lightmap as stale (the sun moved): the shadow map takes over.
+    pub fn invalidate_sun_lightmap(&mut self) {
+        self.uniform.lightmap_layers &= !LIGHTMAP_SUN;
+    }
 }
 
 impl Renderer {
@@ -164,11 +169,6 @@ impl Renderer {
         scene.uniform.lightmap_layers =
             if has_sun { LIGHTMAP_SUN } else { 0 } | if has_bounce { LIGHTMAP_BOUNCE } else { 0 };
         self.bind_scene(device, scene);
-    }
-
-    /// Marks a scene's sun lightmap as stale (the sun moved): the shadow map takes over.
-    pub fn invalidate_sun_lightmap(&self, scene: &mut GpuScene) {
-        scene.uniform.lightmap_layers &= !LIGHTMAP_SUN;
     }
 
     fn bind_scene(&self, device: &wgpu::Device, scene: &mut GpuScene) {

@@ -1,0 +1,136 @@
+//! The window's viewports on the GPU: the shared [`Renderer`] (made on the first frame from
+//! eframe's device), one set of offscreen [`Targets`] per scene registered as an egui texture,
+//! and the frame: upload what changed (sky, scenes with their lightmaps), prepare, encode every
+//! view, wait. Draws only when the state says something changed.
+
+use std::time::Instant;
+
+use eframe::{egui, egui_wgpu, wgpu};
+
+use super::renderer::{GpuScene, Renderer, Targets};
+use super::session::{SceneVariant, frame_inputs, joint_bounds};
+use super::state::{STUDIO_BANDS, StudioState};
+
+/// One viewport: its targets and the egui texture showing their output.
+pub struct View {
+    targets: Targets,
+    /// The texture egui draws.
+    pub texture: egui::TextureId,
+}
+
+/// The renderer and the viewports.
+#[derive(Default)]
+pub struct Views {
+    renderer: Option<Renderer>,
+    /// One per scene (main, split).
+    pub views: Vec<View>,
+}
+
+impl Views {
+    /// Whether the wireframe overlay is available (false before the first frame).
+    pub fn has_wireframe(&self) -> bool {
+        self.renderer.as_ref().is_some_and(Renderer::has_wireframe)
+    }
+
+    /// Renders `state`'s scenes into the views' textures (`size` points each at `ppp` pixels
+    /// per point) if anything changed: (re)makes the renderer and targets as needed, uploads
+    /// a new sky and changed scenes.
+    pub fn render(
+        &mut self,
+        state: &mut StudioState,
+        render_state: &egui_wgpu::RenderState,
+        size: egui::Vec2,
+        ppp: f32,
+    ) {
+        let device = &render_state.device;
+        let queue = &render_state.queue;
+        let renderer = self.renderer.get_or_insert_with(|| {
+            let wire = device
+                .features()
+                .contains(wgpu::Features::POLYGON_MODE_LINE);
+            Renderer::new(device, queue, wire)
+        });
+        if self.views.is_empty()
+            || self.views.len() != state.scenes.len()
+            || self.views[0].targets.width != (size.x * ppp) as u32
+            || self.views[0].targets.height != (size.y * ppp) as u32
+        {
+            let (w, h) = (
+                ((size.x * ppp) as u32).max(16),
+                ((size.y * ppp) as u32).max(16),
+            );
+            let mut egui_renderer = render_state.renderer.write();
+            let old: Vec<egui::TextureId> = self.views.drain(..).map(|v| v.texture).collect();
+            for id in old {
+                egui_renderer.free_texture(&id);
+            }
+            for _ in 0..state.scenes.len() {
+                let targets = renderer.targets(device, w, h);
+                let texture = egui_renderer.register_native_texture(
+                    device,
+                    &targets.output_view,
+                    wgpu::FilterMode::Linear,
+                );
+                self.views.push(View { targets, texture });
+            }
+            state.frame_dirty = true;
+        }
+        if let Some(sky) = &state.sky
+            && state.sky_upload
+        {
+            renderer.set_sky(device, queue, sky.width, &sky.pixels);
+            state.sky_upload = false;
+        }
+        for s in &mut state.scenes {
+            if s.upload || s.gpu.is_none() {
+                let baked = s.variant.baked.as_ref();
+                let mut gpu = renderer.upload_with_lightmaps(
+                    device,
+                    queue,
+                    &s.variant.render,
+                    baked.map(|b| &b.maps),
+                );
+                if let Some(b) = baked {
+                    let current = state.sky.as_ref().map(|k| k.sun.direction);
+                    if current != Some(b.sun_direction) {
+                        gpu.invalidate_sun_lightmap();
+                    }
+                }
+                s.gpu = Some(gpu);
+                s.upload = false;
+                state.frame_dirty = true;
+            }
+        }
+        if !state.frame_dirty {
+            return;
+        }
+        let Some(sky) = &state.sky else {
+            return;
+        };
+        let start = Instant::now();
+        let variants: Vec<&SceneVariant> = state.scenes.iter().map(|s| &s.variant).collect();
+        let bounds = joint_bounds(&variants);
+        let aspect = size.x / size.y.max(1.0);
+        let inputs = frame_inputs(
+            &state.settings,
+            sky,
+            &state.camera,
+            aspect,
+            bounds,
+            STUDIO_BANDS * STUDIO_BANDS,
+        );
+        let gpus: Vec<&GpuScene> = state.scenes.iter().filter_map(|s| s.gpu.as_ref()).collect();
+        renderer.prepare(queue, &gpus, &inputs);
+        let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("StudioApp::frame"),
+        });
+        for (gpu, view) in gpus.iter().zip(&self.views) {
+            renderer.encode(&mut encoder, gpu, &view.targets, &inputs);
+        }
+        queue.submit([encoder.finish()]);
+        let _ = device.poll(wgpu::PollType::wait_indefinitely());
+        state.last_frame_ms = start.elapsed().as_secs_f64() * 1e3;
+        state.frames_rendered += 1;
+        state.frame_dirty = false;
+    }
+}
