@@ -11,12 +11,8 @@
 //! signal in bracket `j` is `ln X = ln E + ln Δt_j`, with `ln E` merged from the *other*
 //! brackets' well-exposed codes (mid-range, where `g` is well determined). The threshold that
 //! best separates "clipped" from "not clipped" is the signal at the rounding boundary
-//! (code 254.5); half a code of slope above it is `g(255)`.
-//!
-//! Measured (`tests/hdr_merge.rs`, `tests/hdr_cli.rs`): with lossless brackets through an
-//! unknown film S-curve the calibration error falls from 0.08–0.21 stop (extrapolated knot) to
-//! 0.01–0.04 stop, with no colour cast; quality-95 JPEGs keep 0.09–0.17 stop, because their
-//! ringing and chroma subsampling scatter clipped areas a few codes below 255.
+//! (code 254.5); half a code of slope above it is `g(255)`. What this gains over the
+//! extrapolated knot is measured in BENCHMARKS.md ("HDR: measured saturation knot").
 
 use super::response::{LEVELS, ResponseCurve, hat_weight, make_non_decreasing};
 
