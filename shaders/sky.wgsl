@@ -3,30 +3,7 @@
 // sun disc drawn analytically at its mean radiance (a 0.53° disc would be a few texels of a
 // preview panorama, and 1.6·10⁹ cd/m² overflows half floats). Exposed like the scene.
 
-// `FrameUniform` of src/studio/renderer/gpu_data.rs, as in scene.wgsl.
-struct FrameUniform {
-    view_proj: mat4x4<f32>,
-    inv_view_proj: mat4x4<f32>,
-    sun_view_proj: mat4x4<f32>,
-    eye: vec4<f32>,
-    sun_direction: vec3<f32>,
-    sun_cos_angular_radius: f32,
-    sun_irradiance: vec3<f32>,
-    sun_above_horizon: f32,
-    sun_radiance: vec3<f32>,
-    _pad0: f32,
-    exposure_scale: f32,
-    sky_texture_scale: f32,
-    false_colour_log10_lux_min: f32,
-    false_colour_log10_lux_max: f32,
-    shadow_texel_m: f32,
-    shadow_depth_bias: f32,
-    _pad1: vec2<f32>,
-    layer: u32,
-    sh_coefficients: u32,
-    _pad2: vec2<u32>,
-    sh: array<vec4<f32>, 64>,
-}
+// `FrameUniform` is defined once in frame.wgsl, which the renderer puts before this file.
 
 @group(0) @binding(0) var<uniform> frame: FrameUniform;
 @group(0) @binding(1) var sky_texture: texture_2d<f32>;

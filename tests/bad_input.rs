@@ -189,6 +189,14 @@ pub fn run_velum(
     Ok((status.code(), err_reader.join().unwrap()))
 }
 
+/// Runs `velum argv` in `dir`, which must succeed (a fixture's maker, a run a test continues
+/// from); returns its standard error.
+pub fn velum_ok(dir: &Path, argv: &[String]) -> String {
+    let (code, stderr) = run_velum(dir, argv, Stdout::Capture).unwrap();
+    assert_eq!(code, Some(0), "velum {argv:?}: {stderr}");
+    stderr
+}
+
 /// Runs one row; returns a description of what went wrong, if anything.
 fn check(row: &Row) -> Option<String> {
     let dir = tempfile::tempdir().unwrap();

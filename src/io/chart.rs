@@ -154,7 +154,8 @@ fn draw_panel<'a>(
         .margin(10)
         .x_label_area_size(if last { 44 } else { 26 })
         .y_label_area_size(70);
-    if panel.secondary.is_some() {
+    // Every panel reserves the right-hand axis if any has one, so their x axes line up.
+    if chart.panels.iter().any(|p| p.secondary.is_some()) {
         builder.right_y_label_area_size(64);
     }
     let plot = builder.build_cartesian_2d(x0..x1, y0..y1)?;

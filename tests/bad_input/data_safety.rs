@@ -7,7 +7,7 @@ use std::path::Path;
 use std::process::Command;
 
 use super::fixtures::{batch_csv, dirs, epw, png, points, probe, scene};
-use super::{Outcome, Row, Stdout, args, at};
+use super::{Outcome, Row, Stdout, args, at, velum_ok};
 
 const SKY: [&str; 6] = [
     "--site",
@@ -619,12 +619,9 @@ fn probe_named_existing(d: &Path) {
     super::fixtures::probe_named(d, "old.exr");
 }
 
-fn velum(dir: &Path, a: &[String]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_velum"))
-        .args(a)
-        .current_dir(dir)
-        .output()
-        .unwrap()
+/// Makes a named pipe at `path`.
+fn mkfifo(path: &Path) {
+    assert!(Command::new("mkfifo").arg(path).status().unwrap().success());
 }
 
 fn temporaries(dir: &Path) -> Vec<String> {
@@ -639,22 +636,15 @@ fn temporaries(dir: &Path) -> Vec<String> {
 fn a_fifo_is_written_through_not_replaced() {
     let dir = tempfile::tempdir().unwrap();
     let fifo = dir.path().join("meta.fifo");
-    assert!(
-        Command::new("mkfifo")
-            .arg(&fifo)
-            .status()
-            .unwrap()
-            .success()
-    );
+    mkfifo(&fifo);
     let reader = {
         let fifo = fifo.clone();
         std::thread::spawn(move || std::fs::read(&fifo).unwrap())
     };
-    let o = velum(
+    velum_ok(
         dir.path(),
         &tiny_probe_args(dir.path(), &["-o", "p.exr", "--json", "meta.fifo"]),
     );
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let bytes = reader.join().unwrap();
     let json: serde_json::Value = serde_json::from_slice(&bytes).unwrap();
     assert!(json["E_total_lux"].as_f64().unwrap() > 0.0);
@@ -677,13 +667,7 @@ fn sigterm_removes_the_runs_temporary_files_and_a_rerun_sweeps_a_killed_ones() {
         // Opening a FIFO for writing blocks until a reader comes: the probe's EXR is staged
         // (its temporary file exists) while the run waits on the JSON's FIFO.
         let fifo = dir.path().join("wait.fifo");
-        assert!(
-            Command::new("mkfifo")
-                .arg(&fifo)
-                .status()
-                .unwrap()
-                .success()
-        );
+        mkfifo(&fifo);
         let mut child = Command::new(env!("CARGO_BIN_EXE_velum"))
             .args(tiny_probe_args(
                 dir.path(),
@@ -722,8 +706,7 @@ fn sigterm_removes_the_runs_temporary_files_and_a_rerun_sweeps_a_killed_ones() {
                 // SIGKILL cannot be caught: the next run in the directory sweeps what it left.
                 assert_eq!(left.len(), 1, "{left:?}");
                 std::fs::remove_file(&fifo).unwrap();
-                let o = velum(dir.path(), &tiny_probe_args(dir.path(), &["-o", "q.exr"]));
-                assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+                velum_ok(dir.path(), &tiny_probe_args(dir.path(), &["-o", "q.exr"]));
                 assert!(temporaries(dir.path()).is_empty(), "not swept");
             }
         }
@@ -752,9 +735,7 @@ fn a_resumed_sequence_re_renders_when_its_inputs_change() {
             "-o",
             "seq",
         ]));
-        let o = velum(dir.path(), &a);
-        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-        String::from_utf8_lossy(&o.stderr).into_owned()
+        velum_ok(dir.path(), &a)
     };
     let first = run("clear", None);
     assert!(first.contains("2 written, 0 skipped"), "{first}");

@@ -8,7 +8,7 @@ use velum::io::exr::{ExrPrecision, write_rgb};
 use velum::io::metadata::Metadata;
 use velum::panorama::Panorama;
 
-use super::at;
+use super::{args, at};
 
 /// A scene TOML of 3 stepped tiers (a few hundred triangles) with `extra` appended to its part.
 pub fn scene_with(dir: &Path, extra: &str) -> String {
@@ -153,4 +153,21 @@ pub fn epw_with(dir: &Path, edit: fn(u32, String) -> Option<String>) -> String {
 /// A valid EPW day.
 pub fn epw(dir: &Path) -> String {
     epw_with(dir, |_, row| Some(row))
+}
+
+/// `velum merge` of the fixture brackets with their exposure times and `extra` flags.
+pub fn merge_with(dir: &Path, extra: &[&str]) -> Vec<String> {
+    let mut a = vec!["merge".to_string()];
+    a.extend(brackets(dir));
+    a.extend(args(["--exposures", "0.001,0.004,0.016", "-o"]));
+    a.push(at(dir, "out.exr"));
+    a.extend(args(extra.iter().copied()));
+    a
+}
+
+/// `velum bake` of the fixture scene with `extra` flags.
+pub fn bake_with(dir: &Path, extra: &[&str]) -> Vec<String> {
+    let mut a = args(["bake", &scene(dir), "-o", &at(dir, "out")]);
+    a.extend(args(extra.iter().copied()));
+    a
 }

@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use super::fixtures::{batch_csv, brackets, points, scene, scene_with};
+use super::fixtures::{bake_with, batch_csv, merge_with, points, scene, scene_with};
 use super::{Row, args, at};
 
 /// A scene TOML `name` whose only part is the file `file`.
@@ -41,23 +41,6 @@ fn sun_delta_t(value: &str) -> Vec<String> {
         "2025-06-21T09:00:00Z",
         &format!("--delta-t-s={value}"),
     ])
-}
-
-/// `velum merge` of the fixture brackets with their exposure times and `extra` flags.
-fn merge_with(dir: &Path, extra: &[&str]) -> Vec<String> {
-    let mut a = vec!["merge".to_string()];
-    a.extend(brackets(dir));
-    a.extend(args(["--exposures", "0.001,0.004,0.016", "-o"]));
-    a.push(at(dir, "out.exr"));
-    a.extend(args(extra.iter().copied()));
-    a
-}
-
-/// `velum bake` of the fixture scene with `extra` flags.
-fn bake_with(dir: &Path, extra: &[&str]) -> Vec<String> {
-    let mut a = args(["bake", &scene(dir), "-o", &at(dir, "out")]);
-    a.extend(args(extra.iter().copied()));
-    a
 }
 
 pub const ROWS: &[Row] = &[

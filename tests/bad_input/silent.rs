@@ -6,7 +6,7 @@ use std::path::Path;
 use velum::io::exr::{ExrPrecision, write_rgb};
 use velum::io::metadata::Metadata;
 
-use super::fixtures::{brackets, png, points, probe, scene, scene_with};
+use super::fixtures::{bake_with, brackets, merge_with, png, points, probe, scene, scene_with};
 use super::{Row, args, at};
 
 /// `velum prt` of the fixture scene with `extra` appended to its part.
@@ -60,23 +60,6 @@ fn sidecar(dir: &Path, entry: fn(usize) -> String) -> String {
     )
     .unwrap();
     at(dir, "brackets.json")
-}
-
-/// `velum merge` of the fixture brackets with their exposure times and `extra` flags.
-fn merge_with(dir: &Path, extra: &[&str]) -> Vec<String> {
-    let mut a = vec!["merge".to_string()];
-    a.extend(brackets(dir));
-    a.extend(args(["--exposures", "0.001,0.004,0.016", "-o"]));
-    a.push(at(dir, "out.exr"));
-    a.extend(args(extra.iter().copied()));
-    a
-}
-
-/// `velum bake` of the fixture scene with `extra` flags.
-fn bake_with(dir: &Path, extra: &[&str]) -> Vec<String> {
-    let mut a = args(["bake", &scene(dir), "-o", &at(dir, "out")]);
-    a.extend(args(extra.iter().copied()));
-    a
 }
 
 /// `velum illuminance` of the fixture scene and points with `extra` flags.

@@ -218,9 +218,29 @@ fn run(dir: &Path, argv: &[String]) -> Result<(Option<i32>, String), String> {
 
 /// Runs a command that makes an input for a case (a .prt, an SH JSON); it must succeed.
 fn made_by_velum(dir: &Path, argv: &[&str]) {
-    let argv: Vec<String> = args(argv.iter().copied());
-    let (code, stderr) = run(dir, &argv).unwrap();
-    assert_eq!(code, Some(0), "velum {argv:?}: {stderr}");
+    super::velum_ok(dir, &args(argv.iter().copied()));
+}
+
+/// What is wrong with a run whatever its case: a signal, a panic, a temporary file left.
+fn faults(code: Option<i32>, stderr: &str, dir: &Path) -> Vec<String> {
+    let mut problems = Vec::new();
+    if code.is_none() {
+        problems.push("killed by a signal".to_string());
+    }
+    if stderr.contains("panicked") {
+        problems.push("panicked".into());
+    }
+    let left = leftovers(dir);
+    if !left.is_empty() {
+        problems.push(format!("left {left:?}"));
+    }
+    problems
+}
+
+/// The failure line of a case with `problems`, if any.
+fn report(what: &str, problems: &[String], stderr: &str) -> Option<String> {
+    let last = stderr.lines().last().unwrap_or("");
+    (!problems.is_empty()).then(|| format!("{what}: {} ({last})", problems.join(", ")))
 }
 
 fn leftovers(dir: &Path) -> Vec<String> {
@@ -261,13 +281,7 @@ fn every_numeric_flag_refuses_nan_and_infinity_and_survives_extremes() {
                 Ok(r) => r,
                 Err(e) => return Some(format!("{what}: {e}")),
             };
-            let mut problems = Vec::new();
-            if code.is_none() {
-                problems.push("killed by a signal".to_string());
-            }
-            if stderr.contains("panicked") {
-                problems.push("panicked".into());
-            }
+            let mut problems = faults(code, &stderr, dir.path());
             let must_refuse = matches!(*value, "nan" | "inf" | "-inf");
             if must_refuse && code == Some(0) {
                 problems.push("accepted".into());
@@ -275,14 +289,7 @@ fn every_numeric_flag_refuses_nan_and_infinity_and_survives_extremes() {
             if must_refuse && code == Some(1) && !stderr.contains(&format!("--{flag}")) {
                 problems.push(format!("refused without naming --{flag}"));
             }
-            let left = leftovers(dir.path());
-            if !left.is_empty() {
-                problems.push(format!("left {left:?}"));
-            }
-            (!problems.is_empty()).then(|| {
-                let last = stderr.lines().last().unwrap_or("").to_string();
-                format!("{what}: {} ({last})", problems.join(", "))
-            })
+            report(&what, &problems, &stderr)
         })
         .collect();
     assert!(
@@ -583,13 +590,7 @@ fn every_input_file_missing_empty_a_folder_garbage_or_truncated_is_refused_by_na
                 Ok(r) => r,
                 Err(e) => return Some(format!("{what}: {e}")),
             };
-            let mut problems = Vec::new();
-            if code.is_none() {
-                problems.push("killed by a signal".to_string());
-            }
-            if stderr.contains("panicked") {
-                problems.push("panicked".into());
-            }
+            let mut problems = faults(code, &stderr, d);
             let may_pass = *variant == "truncated" || (*variant == "empty" && input.empty_ok);
             if code == Some(0) && !may_pass {
                 problems.push("accepted".into());
@@ -597,14 +598,7 @@ fn every_input_file_missing_empty_a_folder_garbage_or_truncated_is_refused_by_na
             if code == Some(1) && !stderr.contains(&bad) {
                 problems.push(format!("the message does not name {bad}"));
             }
-            let left = leftovers(d);
-            if !left.is_empty() {
-                problems.push(format!("left {left:?}"));
-            }
-            (!problems.is_empty()).then(|| {
-                let last = stderr.lines().last().unwrap_or("").to_string();
-                format!("{what}: {} ({last})", problems.join(", "))
-            })
+            report(&what, &problems, &stderr)
         })
         .collect();
     assert!(

@@ -1,6 +1,6 @@
 //! The uniform blocks the renderer writes and the shaders read, field by field as declared in
-//! `shaders/scene.wgsl` (`FrameUniform`, `MeshUniform`), `shaders/sky.wgsl` (`FrameUniform` again)
-//! and `shaders/post.wgsl` (`PostUniform`): the same names in the same order, each field's unit
+//! `shaders/frame.wgsl` (`FrameUniform`, prepended to scene.wgsl and sky.wgsl),
+//! `shaders/scene.wgsl` (`MeshUniform`) and `shaders/post.wgsl` (`PostUniform`): the same names in the same order, each field's unit
 //! and meaning said here, padding spelled out (`_pad*`) where WGSL's alignment leaves a gap, and
 //! each size checked at compile time, so a field added on one side only fails the build instead
 //! of shifting every later field on the GPU.

@@ -65,7 +65,13 @@ impl Renderer {
     pub fn new(device: &wgpu::Device, queue: &wgpu::Queue, wireframe: bool) -> Renderer {
         let scene_module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("velum::studio::scene.wgsl"),
-            source: wgpu::ShaderSource::Wgsl(include_str!("../../../shaders/scene.wgsl").into()),
+            source: wgpu::ShaderSource::Wgsl(
+                concat!(
+                    include_str!("../../../shaders/frame.wgsl"),
+                    include_str!("../../../shaders/scene.wgsl")
+                )
+                .into(),
+            ),
         });
         let frame_buffer = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("Renderer::frame_buffer"),

@@ -30,7 +30,13 @@ impl SkyPass {
     ) -> SkyPass {
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("velum::studio::sky.wgsl"),
-            source: wgpu::ShaderSource::Wgsl(include_str!("../../../shaders/sky.wgsl").into()),
+            source: wgpu::ShaderSource::Wgsl(
+                concat!(
+                    include_str!("../../../shaders/frame.wgsl"),
+                    include_str!("../../../shaders/sky.wgsl")
+                )
+                .into(),
+            ),
         });
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("Renderer::sky_layout"),
