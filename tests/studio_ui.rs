@@ -258,3 +258,49 @@ fn studio_camera_flag_picks_the_preset_and_a_bogus_one_is_refused() {
         "the window opens on the preset"
     );
 }
+
+/// Opening the studio starts the coarse bake on load, lit by the sky (computed first), so the
+/// default picture carries the bounced light without a button: a floor beside a wall in the
+/// sun receives bounce from the wall. No GPU needed (the state, not the window).
+#[test]
+fn the_studio_bakes_the_bounced_light_on_load() {
+    use velum::studio::state::StudioState;
+    let dir = tempfile::tempdir().unwrap();
+    let obj = dir.path().join("corner.obj");
+    // A 6 m floor and a 6 m × 3 m wall along its north edge, facing south (+Z up, Y north).
+    std::fs::write(
+        &obj,
+        "v -3 -3 0\nv 3 -3 0\nv 3 3 0\nv -3 3 0\nv -3 3 3\nv 3 3 3\n\
+         vn 0 0 1\nvn 0 -1 0\nf 1//1 2//1 3//1\nf 1//1 3//1 4//1\nf 4//2 3//2 6//2\nf 4//2 6//2 5//2\n",
+    )
+    .unwrap();
+    let settings = StudioSettings {
+        scene: obj.to_string_lossy().into_owned(),
+        hypothesis: None,
+        prt_rays: 0,
+        minutes: 12.0 * 60.0,
+        ..StudioSettings::default()
+    };
+    assert!(settings.texels_per_m > 0.0, "the default bakes");
+    let mut state = StudioState::new(settings);
+    assert_eq!(state.scenes.len(), 1, "{}", state.status);
+    assert!(!state.lighting_complete(), "a bake runs from the start");
+    let t0 = std::time::Instant::now();
+    while !state.lighting_complete() {
+        assert!(t0.elapsed().as_secs() < 300, "the bake did not arrive");
+        std::thread::sleep(std::time::Duration::from_millis(50));
+        state.poll_jobs();
+    }
+    let baked = state.scenes[0]
+        .variant
+        .baked
+        .as_ref()
+        .expect("baked on load");
+    let bounce_max = baked
+        .maps
+        .bounce
+        .iter()
+        .map(|p| p[1])
+        .fold(0.0f32, f32::max);
+    assert!(bounce_max > 100.0, "bounce {bounce_max} lux");
+}

@@ -153,7 +153,7 @@ impl eframe::App for StudioApp {
             && !self.screenshot_requested
             && self.state.frames_rendered >= 2
             && self.started.elapsed().as_secs_f64() > 2.0
-            && self.state.jobs_done()
+            && self.state.lighting_complete()
         {
             self.screenshot_requested = true;
             self.screenshots.request(&ctx);

@@ -124,12 +124,24 @@ impl StudioState {
     /// the scene's first preset).
     pub fn new(settings: StudioSettings) -> StudioState {
         let mut state = StudioState::empty(settings);
+        // The sky first: loading the scenes starts their coarse bake, which is lit by it (with
+        // no sky yet the bake would not start and the studio would show no bounced light).
+        state.recompute_sky();
         state.load_scenes();
         if let Some(c) = state.settings.camera {
             state.camera = c;
         }
-        state.recompute_sky();
         state
+    }
+
+    /// Whether every scene shows all its lighting terms: no DSR runs and, unless the texel
+    /// density is 0, a bake has arrived (a refinement may still run in the background).
+    pub fn lighting_complete(&self) -> bool {
+        self.scenes.iter().all(|s| {
+            s.dsr.is_none()
+                && (self.settings.texels_per_m <= 0.0
+                    || (s.variant.baked.is_some() || s.bake.is_none()))
+        })
     }
 
     /// Marks the views for redrawing.
