@@ -1,10 +1,15 @@
 //! Diffuse bounces by gathering, radiosity-style: each iteration shoots cosine-weighted rays
 //! from every texel (or point) as 8-ray closest-hit packets, and a ray that hits a receiver's front face picks up that
 //! texel's exitance from the *previous* iteration, `ρ/π · E` (so the estimator is
-//! `1/N Σ ρ E_hit`). Back faces are black (single-sided walls do not leak); occluders reflect,
-//! in the first iteration only, an unshadowed estimate of their direct light on the face hit.
-//! A thin occluder (a canvas, [`crate::scene::Mesh::thin_parts`]) also passes its diffuse
-//! transmittance τ of the light on its far face: it leaves `(ρ E_near + τ E_far) / π`.
+//! `1/N Σ ρ E_hit`). Back faces are black (single-sided walls do not leak). Solid occluders are
+//! lightmapped too ([`super::scene::OCCLUDER_DENSITY`]), so a ray that hits one reads its
+//! texel, shadowed like any other: the unshadowed estimate of an occluder's direct light it
+//! once took lit a column's back, in the wall's shadow, with the full sun, and the wall
+//! behind took a bright halo of it. A thin occluder (a canvas,
+//! [`crate::scene::Mesh::thin_parts`]), whose one texel cannot hold both faces, reflects in the
+//! first iteration an unshadowed estimate of the light on each face (open sky and sun, as a
+//! canvas mostly is) and passes its diffuse transmittance τ of the far face's: it leaves
+//! `(ρ E_near + τ E_far) / π`.
 
 use glam::Vec3;
 
@@ -51,7 +56,8 @@ pub fn gather(
         let n = scene.face_normals[t];
         let front = n.dot(*d) < 0.0;
         let albedo = scene.triangle_albedo[t];
-        let e = if scene.triangle_role[t] == Role::Receiver {
+        let thin = scene.triangle_thin[t];
+        let e = if scene.triangle_role[t] == Role::Receiver || thin.is_none() {
             if !front {
                 continue;
             }
@@ -72,14 +78,12 @@ pub fn gather(
                 [0, 1, 2].map(|c| sun[c] as f32 + e_sky_up[c] * f)
             };
             let near = direct(side);
-            if let Some(tau) = scene.triangle_thin[t] {
-                let far = direct(-side);
-                for c in 0..3 {
-                    sum[c] += f64::from(albedo[c] * near[c] + tau * far[c]);
-                }
-                continue;
+            let tau = thin.unwrap_or(0.0);
+            let far = direct(-side);
+            for c in 0..3 {
+                sum[c] += f64::from(albedo[c] * near[c] + tau * far[c]);
             }
-            near
+            continue;
         } else {
             continue;
         };
