@@ -400,6 +400,17 @@ pub fn wall_steps(t: &TheatreParams) -> usize {
     ((t.diazoma_wall_m / q) - 1e-3).ceil().clamp(1.0, 1e4) as usize
 }
 
+/// The parts the cavea builds (`cavea_landings` only for seats with a lip).
+pub const PART_NAMES: [&str; 7] = [
+    "seats",
+    "stairs",
+    "diazoma",
+    "cavea_landings",
+    "cavea_ends",
+    "vomitoria",
+    "corridor",
+];
+
 /// Thickness of the end wall where it closes a seat's groove at the horns, metres (the row
 /// ends are faces in the plane x = 0, the groove's end a face this far inside it).
 const END_WALL_M: f32 = 0.005;
@@ -415,9 +426,11 @@ pub fn build(m: &mut Mesh, t: &TheatreParams) {
     let seats = part(m, "seats", Role::Receiver, t.seat_albedo);
     let diazoma = part(m, "diazoma", Role::Receiver, t.stone_albedo);
     let ends = part(m, "cavea_ends", Role::Occluder, t.stone_albedo);
-    let landings = part(m, "cavea_landings", Role::Receiver, t.seat_albedo);
     let rr = t.cavea_outer_radius_m;
     let (u, lh) = (lay.lip_m, lay.lip_height_m);
+    // The floor strips under the first rows' lips: only a seat with a lip has them (a
+    // two-face profile's riser stands on the row's foot), so without one there is no part.
+    let landings = (u > 0.0).then(|| part(m, "cavea_landings", Role::Receiver, t.seat_albedo));
     let n = t.cavea.steps_per_row.max(1);
     // The row ends in the plane x = 0, less what the parodos box standing against them covers;
     // with a lip, the groove under it closed just inside by the end wall's inner face.
@@ -505,7 +518,7 @@ pub fn build(m: &mut Mesh, t: &TheatreParams) {
         }
         // Under the first row's lip, the floor it stands on: the orchestra's edge (the
         // orchestra's own polygon) or the podium wall's top.
-        if row.first && u > 0.0 {
+        if let (true, Some(landings)) = (row.first, landings) {
             let inner = if row.upper {
                 ring(row.r, row.y0, s, chans, 0.0)
             } else {
@@ -826,15 +839,7 @@ mod tests {
             rng ^= rng << 17;
             (rng >> 40) as f32 / (1u64 << 24) as f32
         };
-        let mine = [
-            "seats",
-            "stairs",
-            "diazoma",
-            "cavea_landings",
-            "cavea_ends",
-            "vomitoria",
-            "corridor",
-        ];
+        let mine = PART_NAMES;
         let mut checked = 0;
         for k in 0..6000 {
             let phi = std::f32::consts::PI * (next() - 0.5) * 0.96;
@@ -871,35 +876,45 @@ mod tests {
     }
 
     #[test]
-    fn the_full_theatre_stays_within_its_triangle_budget() {
-        let preset = aspendos();
-        let mut names: Vec<Option<&str>> = vec![None];
-        names.extend(preset.hypothesis.keys().map(|k| Some(k.as_str())));
-        for h in names {
-            let m = build_theatre(&preset, h).unwrap();
-            let cavea: usize = m
-                .triangles
-                .iter()
-                .filter(|tri| {
-                    let p = &m.parts[m.vertex_part[tri[0] as usize] as usize].name;
-                    [
-                        "seats",
-                        "stairs",
-                        "diazoma",
-                        "cavea_landings",
-                        "cavea_ends",
-                        "vomitoria",
-                        "corridor",
-                    ]
-                    .contains(&p.as_str())
-                })
-                .count();
-            eprintln!(
-                "{h:?}: {} triangles ({cavea} of the cavea), {} vertices",
-                m.triangles.len(),
-                m.positions.len()
-            );
-            assert!(m.triangles.len() <= 300_000, "{h:?}: {}", m.triangles.len());
+    fn a_two_face_profile_has_plain_risers_and_no_empty_part() {
+        // profile_faces = 2: no lip, so no floor strips under the first rows' lips; every part
+        // the theatre declares has triangles, and a riser is vertical from its foot to the tread.
+        let mut preset = aspendos();
+        preset.theatre.cavea.profile_faces = 2;
+        for lod in [
+            crate::scene::theatre::Lod::Full,
+            crate::scene::theatre::Lod::Preview,
+        ] {
+            preset.theatre.lod = lod;
+            for h in [None, Some("velum-debernardi"), Some("roof-lanckoronski")] {
+                let m = build_theatre(&preset, h).unwrap();
+                let mut count = vec![0usize; m.parts.len()];
+                for tri in &m.triangles {
+                    count[m.vertex_part[tri[0] as usize] as usize] += 1;
+                }
+                let empty: Vec<&str> = m
+                    .parts
+                    .iter()
+                    .zip(&count)
+                    .filter(|(_, c)| **c == 0)
+                    .map(|(p, _)| p.name.as_str())
+                    .collect();
+                assert!(empty.is_empty(), "{lod:?} {h:?}: empty parts {empty:?}");
+                assert!(!m.parts.iter().any(|p| p.name == "cavea_landings"));
+            }
+        }
+        preset.theatre.lod = crate::scene::theatre::Lod::Full;
+        let m = build_theatre(&preset, None).unwrap();
+        let lay = Layout::new(&preset.theatre);
+        assert_eq!(lay.lip_m, 0.0);
+        let phi = 0.5 * (lay.lower[0].phi + lay.lower[1].phi);
+        let d = Vec3::new(-phi.cos(), 0.0, phi.sin());
+        let row = lay.rows[5];
+        for f in [0.05f32, 0.5, 0.95] {
+            let y = row.y0 + f * (row.y1 - row.y0);
+            let (dist, part) = crate::scene::theatre::probe::first(&m, Vec3::Y * y, d).unwrap();
+            assert_eq!(part, "seats");
+            assert!((dist - row.r).abs() < 2e-3, "at {y}: {dist} for {}", row.r);
         }
     }
 

@@ -9,7 +9,7 @@ use glam::Vec3;
 use serde::Deserialize;
 
 use super::params::TheatreParams;
-use super::shapes::{Span, cuboid_faces, face, part, quad, x_rect_minus};
+use super::shapes::{Span, box_inside, cuboid_faces, face, part, quad, x_rect_minus};
 use crate::scene::{Mesh, Role};
 
 /// Sizes of the scaenae frons's openings and orders (metres). Sources and estimates beside
@@ -440,62 +440,12 @@ pub fn build(m: &mut Mesh, t: &TheatreParams, x_wall: f32, wall_z: Span) -> Buil
 /// An opening's reveal behind the wall plane x = `x`: jambs, lintel soffit, sill and the back
 /// at `depth` (a closed door leaf, a blind window's back), all facing into the opening.
 pub fn recess(m: &mut Mesh, part_k: u32, x: f32, z: Span, y: Span, depth: f32) {
-    let xb = x + depth;
-    let p = |x: f32, y: f32, z: f32| Vec3::new(x, y, z);
-    quad(
+    box_inside(
         m,
         part_k,
-        [
-            p(x, y.0, z.0),
-            p(xb, y.0, z.0),
-            p(xb, y.1, z.0),
-            p(x, y.1, z.0),
-        ],
-        Vec3::Z,
-    );
-    quad(
-        m,
-        part_k,
-        [
-            p(x, y.0, z.1),
-            p(xb, y.0, z.1),
-            p(xb, y.1, z.1),
-            p(x, y.1, z.1),
-        ],
-        -Vec3::Z,
-    );
-    quad(
-        m,
-        part_k,
-        [
-            p(x, y.1, z.0),
-            p(xb, y.1, z.0),
-            p(xb, y.1, z.1),
-            p(x, y.1, z.1),
-        ],
-        -Vec3::Y,
-    );
-    quad(
-        m,
-        part_k,
-        [
-            p(x, y.0, z.0),
-            p(xb, y.0, z.0),
-            p(xb, y.0, z.1),
-            p(x, y.0, z.1),
-        ],
-        Vec3::Y,
-    );
-    quad(
-        m,
-        part_k,
-        [
-            p(xb, y.0, z.0),
-            p(xb, y.0, z.1),
-            p(xb, y.1, z.1),
-            p(xb, y.1, z.0),
-        ],
-        -Vec3::X,
+        Vec3::new(x, y.0, z.0),
+        Vec3::new(x + depth, y.1, z.1),
+        face::ALL & !face::NEG_X,
     );
 }
 

@@ -186,15 +186,38 @@ mod tests {
     }
 
     #[test]
-    fn every_hypothesis_stays_within_the_triangle_budget() {
-        // The full theatre within about 300,000 triangles (issue 22's level of detail).
-        let preset = aspendos();
-        let mut names: Vec<Option<&str>> = vec![None];
-        names.extend(preset.hypothesis.keys().map(|k| Some(k.as_str())));
-        for h in names {
-            let m = build(&preset, h).unwrap();
-            eprintln!("{h:?}: {} triangles", m.triangles.len());
-            assert!(m.triangles.len() <= 300_000, "{h:?}: {}", m.triangles.len());
+    fn every_hypothesis_at_every_level_stays_within_the_triangle_budget() {
+        // The full theatre within about 300,000 triangles (issue 22's level of detail), and a
+        // preview within it too. Counts printed for BENCHMARKS.md (`-- --nocapture`).
+        // Every hypothesis the preset names (the present state among them: `None` builds it).
+        let names: Vec<Option<String>> = aspendos().hypothesis.keys().cloned().map(Some).collect();
+        assert!(names.len() >= 4 && names.contains(&Some("present-state".into())));
+        for lod in [Lod::Full, Lod::Preview] {
+            let mut preset = aspendos();
+            preset.theatre.lod = lod;
+            for h in &names {
+                let m = build(&preset, h.as_deref()).unwrap();
+                let cavea = m
+                    .triangles
+                    .iter()
+                    .filter(|tri| {
+                        let p = m.vertex_part[tri[0] as usize] as usize;
+                        cavea::PART_NAMES.contains(&m.parts[p].name.as_str())
+                    })
+                    .count();
+                eprintln!(
+                    "{} {}: {} triangles ({cavea} of the cavea), {} vertices",
+                    lod.name(),
+                    h.as_deref().unwrap_or("present-state"),
+                    m.triangles.len(),
+                    m.positions.len()
+                );
+                assert!(
+                    m.triangles.len() <= 300_000,
+                    "{lod:?} {h:?}: {}",
+                    m.triangles.len()
+                );
+            }
         }
     }
 
@@ -300,8 +323,6 @@ mod tests {
                 names(&f).iter().zip(count_of(&f)).collect::<Vec<_>>(),
                 count_of(&p)
             );
-            // The full theatre stays within its budget.
-            assert!(f.triangles.len() <= 300_000, "{}", f.triangles.len());
         }
         // The preset's `lod` key and `--lod` both reach the build.
         let text = ASPENDOS_TOML.replace("lod = \"full\"", "lod = \"preview\"");

@@ -110,6 +110,18 @@ pub fn cuboid(mesh: &mut Mesh, part: u32, min: Vec3, max: Vec3, skip_bottom: boo
 /// that stands against another leaves out the face the other covers (two faces in one plane
 /// z-fight and tie under a ray).
 pub fn cuboid_faces(mesh: &mut Mesh, part: u32, min: Vec3, max: Vec3, faces: u8) {
+    box_faces(mesh, part, min, max, faces, 1.0);
+}
+
+/// The faces of the axis-aligned box `min`–`max` named by the bits of `faces` ([`face`]),
+/// facing into it: the jambs, soffit, sill and back of an opening cut into a wall (the bits
+/// leave out the open side, or both sides of a hole through the wall).
+pub fn box_inside(mesh: &mut Mesh, part: u32, min: Vec3, max: Vec3, faces: u8) {
+    box_faces(mesh, part, min, max, faces, -1.0);
+}
+
+/// [`cuboid_faces`] (`sign` 1, outward) and [`box_inside`] (`sign` −1).
+fn box_faces(mesh: &mut Mesh, part: u32, min: Vec3, max: Vec3, faces: u8, sign: f32) {
     let v = |x: bool, y: bool, z: bool| {
         Vec3::new(
             if x { max.x } else { min.x },
@@ -175,7 +187,7 @@ pub fn cuboid_faces(mesh: &mut Mesh, part: u32, min: Vec3, max: Vec3, faces: u8)
     ];
     for (k, (q, n)) in all.into_iter().enumerate() {
         if faces & (1 << k) != 0 {
-            quad(mesh, part, q, n);
+            quad(mesh, part, q, sign * n);
         }
     }
 }

@@ -12,7 +12,7 @@ use serde::Deserialize;
 use super::frons::Layout;
 use super::params::TheatreParams;
 use super::parts::{frons_x_m, ordered, parodoi_meet_pulpitum, parodos_rect};
-use super::shapes::{Span, cuboid_faces, face, part, quad};
+use super::shapes::{Span, box_inside, cuboid_faces, face, part, quad};
 use crate::scene::{Mesh, Role};
 
 /// Sizes of the stage building's shell and openings, the paraskenia, the tribunalia and the
@@ -430,33 +430,13 @@ pub fn x_wall_minus(
 /// The reveals of an opening through a wall from x = `x.0` to `x.1`: jambs, soffit and sill,
 /// facing into the opening.
 pub fn reveal(m: &mut Mesh, part_k: u32, x: Span, z: Span, y: Span) {
-    let p = Vec3::new;
-    for (zz, n) in [(z.0, Vec3::Z), (z.1, -Vec3::Z)] {
-        quad(
-            m,
-            part_k,
-            [
-                p(x.0, y.0, zz),
-                p(x.1, y.0, zz),
-                p(x.1, y.1, zz),
-                p(x.0, y.1, zz),
-            ],
-            n,
-        );
-    }
-    for (yy, n) in [(y.1, -Vec3::Y), (y.0, Vec3::Y)] {
-        quad(
-            m,
-            part_k,
-            [
-                p(x.0, yy, z.0),
-                p(x.1, yy, z.0),
-                p(x.1, yy, z.1),
-                p(x.0, yy, z.1),
-            ],
-            n,
-        );
-    }
+    box_inside(
+        m,
+        part_k,
+        Vec3::new(x.0, y.0, z.0),
+        Vec3::new(x.1, y.1, z.1),
+        face::ALL & !(face::POS_X | face::NEG_X),
+    );
 }
 
 /// Appends the stage building's shell (part `stage_building`, the frons itself excepted), its
