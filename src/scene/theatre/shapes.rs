@@ -298,3 +298,40 @@ pub fn strip(mesh: &mut Mesh, part: u32, a: &[Vec3], b: &[Vec3], facing: impl Fn
         quad(mesh, part, q, facing(c));
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_box_inside_faces_its_centre_and_a_cuboid_faces_away() {
+        // A 3 × 2 × 5 m receiver box (its faces cut into 2 m cells), the −X side left open.
+        let (min, max) = (Vec3::new(1.0, 0.0, -2.0), Vec3::new(4.0, 2.0, 3.0));
+        let centre = 0.5 * (min + max);
+        for (inward, sign) in [(true, -1.0f32), (false, 1.0)] {
+            let mut m = Mesh::default();
+            let k = part(&mut m, "box", Role::Receiver, [0.5; 3]);
+            let faces = face::ALL & !face::NEG_X;
+            if inward {
+                box_inside(&mut m, k, min, max, faces);
+            } else {
+                cuboid_faces(&mut m, k, min, max, faces);
+            }
+            let mut area = 0.0;
+            for t in &m.triangles {
+                let [a, b, c] = t.map(|v| m.positions[v as usize]);
+                let n = (b - a).cross(c - a);
+                area += 0.5 * n.length();
+                // The winding's normal and the vertex normals agree, pointing away from the
+                // centre for a cuboid and towards it for a box seen from inside.
+                let away = ((a + b + c) / 3.0 - centre).dot(n.normalize());
+                assert!(sign * away > 0.4, "{inward}: {a} {b} {c}");
+                assert!(m.normals[t[0] as usize].dot(n.normalize()) > 0.999);
+                // No face at min.x.
+                assert!(!(a.x == min.x && b.x == min.x && c.x == min.x));
+            }
+            // Five faces: 2·(3·5) + 2·(3·2) + 2·5.
+            assert!((area - 52.0).abs() < 1e-3, "{area}");
+        }
+    }
+}
