@@ -141,8 +141,8 @@ fn slab_base_radiance_and_transmittance() {
 
 /// The march against the path tracer on a coarse cumulus probe (64 × 32, sun 35°, cover 0.5,
 /// the physical clear sky, no aerial perspective): the luminance over the cloud pixels and the
-/// diffuse horizontal illuminance agree in the mean, and the pixel-wise relRMSE stays within
-/// what BENCHMARKS.md states plus this coarse reference's Monte-Carlo noise.
+/// diffuse horizontal illuminance agree in the mean, and the pixel-wise relRMSE, less this
+/// coarse reference's Monte-Carlo noise, stays within what BENCHMARKS.md states.
 #[test]
 fn march_agrees_with_the_path_tracer_on_a_cumulus_probe() {
     use velum::color::luminance;
@@ -209,11 +209,13 @@ fn march_agrees_with_the_path_tracer_on_a_cumulus_probe() {
     );
     eprintln!("{what}");
     assert!(cloud_pixels > 100, "{what}");
-    assert!((sum_march / sum_ref - 1.0).abs() < 0.15, "{what}");
-    assert!((e_march / e_ref - 1.0).abs() < 0.05, "{what}");
-    // 30 % model error (BENCHMARKS.md) and the noise of 96 paths a pixel, in quadrature.
-    assert!(
-        rel_rmse < (0.35f64.powi(2) + noise.powi(2)).sqrt(),
-        "{what}"
-    );
+    // The energy: mean luminance over the cloud pixels (measured 1.05) and the diffuse
+    // horizontal illuminance (measured +1 %).
+    assert!((sum_march / sum_ref - 1.0).abs() < 0.08, "{what}");
+    assert!((e_march / e_ref - 1.0).abs() < 0.03, "{what}");
+    // The model's own error: the reference's Monte-Carlo noise (≈ 29 % at 96 paths a pixel)
+    // removed in quadrature. BENCHMARKS.md (1024 paths): 24.7 %; the light march's midpoint
+    // rule (flat terraces, before the density level was interpolated) gave 30 %, here 29.9 %.
+    let model = (rel_rmse.powi(2) - noise.powi(2)).max(0.0).sqrt();
+    assert!(model < 0.27, "model error {:.1} %: {what}", 100.0 * model);
 }

@@ -2,7 +2,8 @@
 //! observer. A cumulus deck is a seeded 2-D coverage map (fractal value noise; its
 //! (1 − coverage) quantile is the cloud edge) with a cumulus profile on it (flat bases, domed
 //! tops that rise with the local coverage) eroded by 3-D detail noise; a stratus deck is a
-//! homogeneous slab. Also the shell's geometry (observer at the origin on the ground, +Y up, the
+//! homogeneous slab. The extinction is the clamp of a continuous density level (soft edges of
+//! 6 % of the thickness at the sides and top, 3 % at the base). Also the shell's geometry (observer at the origin on the ground, +Y up, the
 //! Earth's centre at −R·Y) and a conservative bound of the extinction over a segment (the
 //! majorant that unbiased free-flight sampling needs).
 
@@ -21,6 +22,11 @@ const DETAIL_EROSION: f32 = 0.3;
 const EDGE: f32 = 0.06;
 /// Height of the ramp at the cloud base, in units of the layer's thickness.
 const BASE_RAMP: f32 = 0.03;
+/// Outside a dome (units of the thickness) over which the detail noise's weight in the density
+/// level fades out.
+const ERODE_FADE: f32 = 0.1;
+/// A stratus slab's density level per unit of the thickness inside its faces.
+const SLAB_SHARPNESS: f32 = 1e4;
 
 /// What the layer's clouds are.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -233,34 +239,55 @@ impl CloudField {
         (n - self.threshold) / (1.0 - self.threshold).max(1e-3)
     }
 
-    /// Extinction coefficient at `p` (metres, observer frame), m⁻¹.
+    /// Extinction coefficient at `p` (metres, observer frame), m⁻¹: the core extinction times
+    /// the [`CloudField::level`] clamped to [0, 1].
+    #[inline]
     pub fn extinction(&self, p: Vec3) -> f32 {
         if self.is_empty() {
             return 0.0;
         }
+        self.max_extinction_per_m * self.level(p).clamp(0.0, 1.0)
+    }
+
+    /// The density level at `p`: a function of position that is continuous everywhere (it has
+    /// no jump at the cloud's edge, the layer's top or base, or where the coverage map runs
+    /// out), ≤ 0 outside the cloud, rising through its soft edge to 1 and beyond inside. The
+    /// extinction is its clamp to [0, 1]; a light march interpolates it linearly between its
+    /// nodes and integrates the clamp exactly (`march.rs`), so that its optical depth moves
+    /// smoothly with the point instead of in steps of whole samples.
+    pub fn level(&self, p: Vec3) -> f32 {
+        if self.is_empty() {
+            return -1.0;
+        }
         let alt = altitude_m(p);
-        if !(alt > self.base_m && alt < self.top_m) {
-            return 0.0;
-        }
-        if self.shape == CloudShape::Slab {
-            return self.max_extinction_per_m;
-        }
         let h01 = (alt - self.base_m) / self.thickness();
+        // The ramp at the base (negative below it); the layer's top.
+        let base = h01 / BASE_RAMP;
+        let top = (1.0 - h01) / EDGE;
+        if self.shape == CloudShape::Slab {
+            // Homogeneous between faces whose ramps are 10⁻⁴ of the thickness: sharp, and
+            // still continuous.
+            return SLAB_SHARPNESS * h01.min(1.0 - h01);
+        }
+        if top <= 0.0 {
+            return top;
+        }
         let s = self.coverage_at(p.x, p.z);
-        if s <= 0.0 {
-            return 0.0;
-        }
         // Domed tops: the local top rises with the coverage (a column at the map's edge is
-        // thin, one at its peak reaches the layer's top).
-        let top01 = s.min(1.0).sqrt();
-        if h01 >= top01 {
-            return 0.0;
-        }
-        let f = top01 - h01 - DETAIL_EROSION * detail(p, self.seed);
-        if f <= 0.0 {
-            return 0.0;
-        }
-        self.max_extinction_per_m * (f / EDGE).min(1.0) * (h01 / BASE_RAMP).min(1.0)
+        // thin, one at its peak reaches the layer's top); where the map is clear (s ≤ 0) the
+        // level goes on falling with s, so that it stays continuous.
+        let top01 = if s > 0.0 { s.min(1.0).sqrt() } else { s };
+        let f0 = top01 - h01;
+        // The detail noise erodes the dome; outside it its weight fades to 0 over
+        // ERODE_FADE, which keeps the level continuous without looking the noise up far
+        // from any cloud (the extinction, 0 there, is the same either way).
+        let weight = (f0 / ERODE_FADE + 1.0).clamp(0.0, 1.0);
+        let f = if weight > 0.0 {
+            f0 - weight * DETAIL_EROSION * detail(p, self.seed)
+        } else {
+            f0
+        };
+        (f / EDGE).min(base)
     }
 
     /// An upper bound of [`CloudField::extinction`] over the straight segment `a`–`b`, m⁻¹:

@@ -5,7 +5,10 @@
 //! terraced bands), the energy-conserving step integral `T·S·(1 − e^{−σΔt})`, and an early exit
 //! once the ray is opaque. The source `S` at a sample (albedo 1: cloud droplets absorb almost
 //! nothing in the visible) is
-//! - the sun: a light march of [`LIGHT_STEPS`] samples towards it gives the optical depth τ☉;
+//! - the sun: a light march of [`LIGHT_STEPS`] nodes towards it gives the optical depth τ☉
+//!   (the field's continuous density level linear between nodes, its clamp integrated exactly:
+//!   τ☉ moves smoothly over a cloud, where a midpoint rule over sharp-edged clouds takes a few
+//!   whole-sample values and shades the cloud in flat terraces);
 //!   single scattering `E☉·p(θ)·e^{−τ☉}` with the two-lobe droplet phase function and the
 //!   forward-peaked low orders as Wrenninge's octaves (Wrenninge, Kulla & Lundqvist 2013, "Oz:
 //!   the great and volumetric"): octave `i` adds `bⁱ·p(θ; cⁱg)·e^{−aⁱτ☉}` — light scattered a
@@ -15,7 +18,8 @@
 //!   built up with the cloud's vertical optical thickness (a thin wisp scatters once);
 //! - the sky: the clear sky's mean radiance over the upper hemisphere, scattered isotropically
 //!   (½ of it: one hemisphere) and attenuated by the two-stream diffuse transmission
-//!   `1/(1 + ¾(1 − g)τ)` of the optical depth τ↑ to the layer's top;
+//!   `1/(1 + ¾(1 − g)τ)` of the optical depth τ↑ to the layer's top (three nodes, the level
+//!   interpolated as for the sun);
 //! - the ground: its radiance from below, likewise through the optical depth to the base.
 //!
 //! The octave constants were fitted against the reference path tracer (tests/support/
@@ -99,38 +103,75 @@ fn diffuse_transmission(tau: f32) -> f32 {
     1.0 / (1.0 + 0.75 * (1.0 - MEAN_COSINE as f32) * tau)
 }
 
-/// Optical depth from `p` towards the sun (unit `sun`), by a light march whose steps grow
-/// quadratically (fine near the sample, where the density matters most).
-fn optical_depth_to_sun(field: &CloudField, p: Vec3, sun: Vec3) -> f32 {
+/// The mean of `clamp(x, 0, 1)` over the straight line from `a` to `b`: exact for a density
+/// level that is linear between two nodes.
+#[inline]
+fn mean_clamped(a: f32, b: f32) -> f32 {
+    // An antiderivative of clamp(x, 0, 1).
+    let antiderivative = |x: f32| {
+        if x <= 0.0 {
+            0.0
+        } else if x <= 1.0 {
+            0.5 * x * x
+        } else {
+            x - 0.5
+        }
+    };
+    if (b - a).abs() < 1e-3 {
+        (0.5 * (a + b)).clamp(0.0, 1.0)
+    } else {
+        (antiderivative(b) - antiderivative(a)) / (b - a)
+    }
+}
+
+/// Optical depth from `p` (whose density level is `level_p`) towards the sun (unit `sun`), by
+/// a light march whose nodes crowd quadratically towards the sample (fine near it, where the
+/// density matters most). The density level ([`CloudField::level`]) is interpolated linearly
+/// between nodes and its clamp integrated exactly, so the optical depth is a continuous
+/// function of `p`: a midpoint rule over a cloud with sharp edges gives a few whole-sample
+/// values instead, which show as flat, sharply outlined terraces in the cloud's shading.
+fn optical_depth_to_sun(field: &CloudField, p: Vec3, level_p: f32, sun: Vec3) -> f32 {
     let reach = sphere_crossings(p.as_dvec3(), sun.as_dvec3(), f64::from(field.top_m))
         .map_or(0.0, |(_, t)| t.max(0.0) as f32)
         .min(LIGHT_REACH_M);
-    let mut tau = 0.0;
-    let mut previous = 0.0;
+    let mut depth_m = 0.0;
+    let (mut previous, mut level) = (0.0, level_p);
     for k in 1..=LIGHT_STEPS {
         let f = k as f32 / LIGHT_STEPS as f32;
         let edge = reach * f * f;
-        let mid = 0.5 * (previous + edge);
-        tau += field.extinction(p + sun * mid) * (edge - previous);
+        let next = field.level(p + sun * edge);
+        depth_m += mean_clamped(level, next) * (edge - previous);
         previous = edge;
+        level = next;
     }
-    tau
+    field.max_extinction_per_m * depth_m
 }
 
-/// In-scattered radiance per unit scattering coefficient at `p` towards `-view` (cos θ the
-/// cosine between the view ray and the sun), cd/m².
-fn source(field: &CloudField, light: &CloudLight, p: Vec3, cos_theta: f32) -> [f32; 3] {
+/// In-scattered radiance per unit scattering coefficient at `p` (density level `level_p`)
+/// towards `-view` (cos θ the cosine between the view ray and the sun), cd/m².
+fn source(
+    field: &CloudField,
+    light: &CloudLight,
+    p: Vec3,
+    level_p: f32,
+    cos_theta: f32,
+) -> [f32; 3] {
     let alt = altitude_m(p);
+    let sigma = field.max_extinction_per_m;
+    // Optical depths to the layer's top and base, the level linear between the nodes (the
+    // base node's level is ≤ 0: taken as 0).
     let up = (field.top_m - alt).max(0.0);
-    let tau_up = 0.5
-        * up
-        * (field.extinction(p + Vec3::Y * (0.25 * up))
-            + field.extinction(p + Vec3::Y * (0.75 * up)));
+    let mid_up = field.level(p + Vec3::Y * (0.5 * up));
+    let top_level = field.level(p + Vec3::Y * up);
+    let tau_up =
+        sigma * 0.5 * up * (mean_clamped(level_p, mid_up) + mean_clamped(mid_up, top_level));
     let down = (alt - field.base_m).max(0.0);
-    let tau_down = down * field.extinction(p - Vec3::Y * (0.5 * down));
+    let mid_down = field.level(p - Vec3::Y * (0.5 * down));
+    let tau_down =
+        sigma * 0.5 * down * (mean_clamped(level_p, mid_down) + mean_clamped(mid_down, 0.0));
     let mut sun_weight = 0.0;
     if light.sun_rgb.iter().any(|c| *c > 0.0) {
-        let tau_sun = optical_depth_to_sun(field, p, light.sun_direction);
+        let tau_sun = optical_depth_to_sun(field, p, level_p, light.sun_direction);
         // Single scattering and the forward-peaked low orders (octaves).
         let mut forward = 0.0;
         let (mut a, mut b, mut c) = (1.0f32, 1.0f32, 1.0f32);
@@ -174,14 +215,15 @@ pub fn march(
     for i in 0..steps {
         let t = t0 + (i as f32 + jitter) * dt;
         let p = direction * t;
-        let sigma = field.extinction(p);
+        let level = field.level(p);
+        let sigma = field.max_extinction_per_m * level.clamp(0.0, 1.0);
         if sigma <= 0.0 {
             continue;
         }
         if first_hit.is_infinite() {
             first_hit = t;
         }
-        let s = source(field, light, p, cos_theta);
+        let s = source(field, light, p, level, cos_theta);
         let step_t = (-sigma * dt).exp();
         let w = transmittance * (1.0 - step_t);
         for k in 0..3 {
@@ -226,4 +268,117 @@ pub fn jitter_of(direction: Vec3) -> f32 {
     h = h.wrapping_mul(0x846c_a68b);
     h ^= h >> 16;
     (h >> 8) as f32 / (1u32 << 24) as f32
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sky::clouds::field::CloudShape;
+
+    /// Optical depth to the sun by brute force: a fine midpoint rule on the extinction.
+    fn fine_depth(field: &CloudField, p: Vec3, sun: Vec3) -> f32 {
+        let reach = sphere_crossings(p.as_dvec3(), sun.as_dvec3(), f64::from(field.top_m))
+            .map_or(0.0, |(_, t)| t.max(0.0) as f32)
+            .min(LIGHT_REACH_M);
+        let n = 4000;
+        let dt = reach / n as f32;
+        (0..n)
+            .map(|k| field.extinction(p + sun * ((k as f32 + 0.5) * dt)) * dt)
+            .sum()
+    }
+
+    /// The same light march's nodes with the midpoint rule on the extinction (what the march
+    /// did before it interpolated the level): the comparison the measure must tell apart.
+    fn midpoint_depth(field: &CloudField, p: Vec3, sun: Vec3) -> f32 {
+        let reach = sphere_crossings(p.as_dvec3(), sun.as_dvec3(), f64::from(field.top_m))
+            .map_or(0.0, |(_, t)| t.max(0.0) as f32)
+            .min(LIGHT_REACH_M);
+        let (mut tau, mut previous) = (0.0, 0.0);
+        for k in 1..=LIGHT_STEPS {
+            let f = k as f32 / LIGHT_STEPS as f32;
+            let edge = reach * f * f;
+            tau += field.extinction(p + sun * (0.5 * (previous + edge))) * (edge - previous);
+            previous = edge;
+        }
+        tau
+    }
+
+    /// Where the eye sees a cloud (the first sample of view rays that meet one), the light
+    /// march's optical depth to the sun, put through the diffuse orders' shape 1/(1 + τ/8.8)
+    /// and the second octave's attenuation e^{−τ/4}, against a fine quadrature. The midpoint
+    /// rule on the same nodes takes a handful of whole-sample values over a cloud with sharp
+    /// edges — the flat, sharply outlined terraces the probe showed — and is far off; the
+    /// interpolated level is close and continuous.
+    #[test]
+    fn the_light_march_follows_a_fine_quadrature_without_terraces() {
+        let field = CloudField::new(CloudShape::Cumulus, 1500.0, 1000.0, 0.5, 0.05, 7);
+        let sun = Vec3::new(-0.6, 0.75, 0.28).normalize();
+        let shape = |tau: f32| 1.0 / (1.0 + tau / MS_DEPTH);
+        let octave = |tau: f32| (-MS_A * tau).exp();
+        let (mut err_new, mut err_old, mut n) = ([0.0f64; 2], [0.0f64; 2], 0);
+        // Histograms of τ in bins of 0.1 (fine, interpolated, midpoint).
+        let mut bins: [std::collections::HashMap<i64, usize>; 3] = Default::default();
+        for k in 0..4000 {
+            let az = k as f32 * 2.399_963;
+            let el = (15.0 + 45.0 * ((k as f32 * 0.618_034).fract())).to_radians();
+            let d = Vec3::new(el.cos() * az.cos(), el.sin(), el.cos() * az.sin());
+            let Some((t0, t1)) = layer_span(&field, d, 30_000.0) else {
+                continue;
+            };
+            let mut t = t0;
+            while t < t1 && field.level(d * t) <= 0.0 {
+                t += 4.0;
+            }
+            if t >= t1 {
+                continue;
+            }
+            // Just inside the surface (0–30 m, as a view sample lands).
+            let p = d * (t + 30.0 * ((k as f32 * 0.754_877).fract()));
+            let level = field.level(p);
+            let truth = fine_depth(&field, p, sun);
+            let new = optical_depth_to_sun(&field, p, level, sun);
+            let old = midpoint_depth(&field, p, sun);
+            for (h, tau) in bins.iter_mut().zip([truth, new, old]) {
+                *h.entry((tau * 10.0).round() as i64).or_insert(0) += 1;
+            }
+            for (e, f) in [(0, &shape as &dyn Fn(f32) -> f32), (1, &octave)] {
+                err_new[e] += f64::from(f(new) - f(truth)).powi(2);
+                err_old[e] += f64::from(f(old) - f(truth)).powi(2);
+            }
+            n += 1;
+        }
+        let rms = |e: f64| (e / n as f64).sqrt();
+        // Posterised shading: a few values of τ hold most of the points. The share of the
+        // points in the 8 commonest bins.
+        let share: Vec<f64> = bins
+            .iter()
+            .map(|h| {
+                let mut counts: Vec<usize> = h.values().copied().collect();
+                counts.sort_unstable_by(|a, b| b.cmp(a));
+                counts.iter().take(8).sum::<usize>() as f64 / n as f64
+            })
+            .collect();
+        let what = format!(
+            "{n} points: RMS error of 1/(1+τ/8.8) interpolated {:.4}, midpoint {:.4}; of e^(−τ/4) {:.4}, {:.4}; share of the 8 commonest τ (bins of 0.1): fine {:.3}, interpolated {:.3}, midpoint {:.3}",
+            rms(err_new[0]),
+            rms(err_old[0]),
+            rms(err_new[1]),
+            rms(err_old[1]),
+            share[0],
+            share[1],
+            share[2]
+        );
+        eprintln!("{what}");
+        assert!(n > 500, "{what}");
+        // Measured: 0.0147 and 0.0244 interpolated, 0.0332 and 0.0360 midpoint.
+        assert!(rms(err_new[0]) < 0.02 && rms(err_new[1]) < 0.03, "{what}");
+        assert!(
+            rms(err_old[0]) > 1.4 * rms(err_new[0]) && rms(err_old[1]) > 1.4 * rms(err_new[1]),
+            "{what}"
+        );
+        // No terraces: about as many distinct values as the fine quadrature; the midpoint
+        // rule's few values, which the measure sees (measured: 0.282, 0.270, 0.421).
+        assert!(share[1] < 1.2 * share[0] + 0.03, "{what}");
+        assert!(share[2] > 1.4 * share[1], "{what}");
+    }
 }
