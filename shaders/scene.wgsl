@@ -3,7 +3,12 @@
 //   exit radiance = albedo · ( sky + (E_sun + E_bounce) / π )
 //   albedo        = the part's stone texture at TEXCOORD_0 (layer in flag bits 16–23, sampled
 //                   trilinearly from its CPU-built mip chain), else the vertex's albedo
-//   sky           = Σ_i T_i L_i   per vertex (transfer vector · the sky's radiance SH, RGB)
+//   sky           = receivers with a baked sky layer: E_sky / π of that layer (TEXCOORD_1),
+//                   relit by the transfer as the sky changes, × Σ T_i L_i(now) / Σ T_i L_i(baked)
+//                   per vertex (exactly 1 under the baked sky); else Σ_i T_i L_i per vertex
+//                   (transfer vector · the sky's radiance SH, RGB). Three SH bands cannot hold a
+//                   slot's visibility against the sky: in the stage hall the 3-band DSR at the
+//                   point itself reads ≈ 1.5× the traced sky (examples/sky_term_vs_illuminance.rs)
 //   E_sun         = sun lightmap layer (TEXCOORD_1) when a bake for this sun is in,
 //                   else E_n · max(0, n·s) · shadow-map visibility (real-time fallback;
 //                   cascades fitted to the view, src/studio/renderer/shadow_pass.rs)
@@ -26,11 +31,13 @@ struct MeshUniform {
     transfer_channels: u32,
     transfer_coefficients: u32,
     // Bit 0: sun layer valid for this sun; bit 1: bounce layer present.
+    // Bit 2: sky layer present, baked under the sky `sky_layer_sh`.
     lightmap_layers: u32,
     lightmap_scale: f32,
-    _pad0: f32,
+    sky_layer_coefficients: u32,
     _pad1: f32,
     _pad2: f32,
+    sky_layer_sh: array<vec4<f32>, 64>,
 }
 
 @group(0) @binding(0) var<uniform> frame: FrameUniform;
@@ -44,6 +51,7 @@ struct MeshUniform {
 @group(1) @binding(4) var lightmap_sampler: sampler;
 @group(1) @binding(5) var albedo_textures: texture_2d_array<f32>;
 @group(1) @binding(6) var albedo_sampler: sampler;
+@group(1) @binding(7) var lightmap_sky: texture_2d<f32>;
 
 const PI: f32 = 3.14159265358979;
 const LAYER_COMBINED: u32 = 0u;
@@ -84,6 +92,8 @@ struct VertexOut {
     // baked light where flag bit 3 says so).
     @location(6) sky_back: vec3<f32>,
     @location(7) uv0: vec2<f32>,
+    // Receivers with the sky layer: Σ T_i L_i(now) / Σ T_i L_i(baked), per channel.
+    @location(8) sky_relight: vec3<f32>,
 }
 
 // Σ_i (−1)^l T_i L_i: the transfer of the opposite normal for an unshadowed (DUO) vector.
@@ -93,6 +103,24 @@ fn transfer_dot_mirrored(base: u32, count: u32) -> vec3<f32> {
         let l = u32(floor(sqrt(f32(i) + 0.5)));
         let sign = select(1.0, -1.0, (l & 1u) == 1u);
         s += sign * transfer[base + i] * frame.sh[i].xyz;
+    }
+    return s;
+}
+
+// Σ_i T_i L_i(baked) for one channel's transfer: the sky the sky layer was baked under.
+fn transfer_dot_baked(base: u32, count: u32) -> vec3<f32> {
+    var s = vec3<f32>(0.0);
+    for (var i = 0u; i < count; i++) {
+        s += transfer[base + i] * mesh.sky_layer_sh[i].xyz;
+    }
+    return s;
+}
+
+// Σ_i T_i L_i(now) over the first `count` terms (the relighting ratio's numerator).
+fn transfer_dot_now(base: u32, count: u32) -> vec3<f32> {
+    var s = vec3<f32>(0.0);
+    for (var i = 0u; i < count; i++) {
+        s += transfer[base + i] * frame.sh[i].xyz;
     }
     return s;
 }
@@ -144,6 +172,34 @@ fn vs_main(v: VertexIn, @builtin(vertex_index) index: u32) -> VertexOut {
     }
     out.sky = max(out.sky, vec3<f32>(0.0));
     out.sky_back = out.sky;
+    // The sky layer's relighting ratio (receivers with lightmap UVs, solid parts). Where the
+    // baked sky reaches a vertex hardly at all, the sky's own change (its mean radiance).
+    out.sky_relight = vec3<f32>(1.0);
+    if ((mesh.lightmap_layers & 4u) != 0u && (v.flags & 6u) == 2u) {
+        let c = min(count, mesh.sky_layer_coefficients);
+        var now: vec3<f32>;
+        var baked: vec3<f32>;
+        if (channels == 1u) {
+            now = transfer_dot_now(base, c);
+            baked = transfer_dot_baked(base, c);
+        } else {
+            let n = mesh.transfer_coefficients;
+            now = vec3<f32>(
+                transfer_dot_now(base, c).x,
+                transfer_dot_now(base + n, c).y,
+                transfer_dot_now(base + 2u * n, c).z,
+            );
+            baked = vec3<f32>(
+                transfer_dot_baked(base, c).x,
+                transfer_dot_baked(base + n, c).y,
+                transfer_dot_baked(base + 2u * n, c).z,
+            );
+        }
+        let mean_baked = max(mesh.sky_layer_sh[0].xyz, vec3<f32>(1e-30));
+        let global = max(frame.sh[0].xyz, vec3<f32>(0.0)) / mean_baked;
+        let open = baked > 1e-4 * mean_baked;
+        out.sky_relight = select(global, max(now, vec3<f32>(0.0)) / max(baked, vec3<f32>(1e-30)), open);
+    }
     if ((v.flags & 4u) != 0u) {
         if (channels == 1u) {
             out.sky_back = transfer_dot_mirrored(base, count);
@@ -267,12 +323,15 @@ fn fs_main(in: VertexOut, @builtin(front_facing) front_facing: bool) -> @locatio
     // A thin part seen from behind is shaded as its back face.
     let back = thin && dot(n_surface, frame.eye.xyz - in.world) < 0.0;
     let n = select(n_surface, -n_surface, back);
-    let sky_near = select(in.sky, in.sky_back, back);
+    let sky_transfer = select(in.sky, in.sky_back, back);
     let has_uv1 = (in.flags & 2u) != 0u && !thin;
     let sun_layer = (mesh.lightmap_layers & 1u) != 0u && has_uv1;
     let bounce_layer = (mesh.lightmap_layers & 2u) != 0u && has_uv1;
+    let sky_layer = (mesh.lightmap_layers & 4u) != 0u && has_uv1;
     let lm_sun = textureSampleLevel(lightmap_sun, lightmap_sampler, in.uv1, 0.0).rgb * mesh.lightmap_scale;
     let lm_bounce = textureSampleLevel(lightmap_bounce, lightmap_sampler, in.uv1, 0.0).rgb * mesh.lightmap_scale;
+    let lm_sky = textureSampleLevel(lightmap_sky, lightmap_sampler, in.uv1, 0.0).rgb * mesh.lightmap_scale;
+    let sky_near = select(sky_transfer, lm_sky / PI * in.sky_relight, sky_layer);
     let visibility = sun_visibility(in.world, n);
     let e_sun_live = frame.sun_irradiance * (max(dot(n, s), 0.0) * visibility * frame.sun_above_horizon);
     let e_sun = select(e_sun_live, lm_sun, sun_layer);

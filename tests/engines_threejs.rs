@@ -7,18 +7,15 @@
 //! operator, region by region (4 × 3), and, at two points, with the truth: three.js' picture
 //! of the same view with albedo 1 (E / π) against `velum illuminance` (the baker's rays at
 //! the point) within 1 % in sun and 6 % in shade — measured +0.3 % on the sunlit orchestra,
-//! −4.4 % in the stage hall's shade (−1.5 % a pixel lower). A wrong decode (sRGB curve, a lost
-//! RGBM multiplier or range, a factor of π) is off by
-//! 2× or more; three.js' default specular lobe taking its share out of the lightmapped
+//! −4.4 % in the stage hall's shade (−1.5 % a pixel lower; −2.8 % on 2026-12-22 after the
+//! integration). A wrong decode (sRGB curve, a lost RGBM multiplier or range, a factor of π) is
+//! off by 2× or more; three.js' default specular lobe taking its share out of the lightmapped
 //! diffuse (the loader sets specularIntensity 0) cost 1.7 %. Against `velum render` the regions
-//! are held one-sided, three.js / Velum in [0.75, 1.05] and their mean in [0.85, 1.05]
-//! (measured 0.82–0.97, mean 0.905): the studio's render, not three.js, is the one off — in
-//! the stage hall's shade it reads 3,965 lux where `velum illuminance` gives 2,981 and three.js
-//! 2,937 (sunlit points agree within 1 %), so regions with more shade read darker in three.js.
-//! The studio takes the sky term from per-vertex PRT (DUO on occluders) and bakes its own
-//! bounce: there its PRT sky (`--layer prt`) gives 3,254 lux against the illuminance's sky
-//! 2,147 (its bounce 711 against 834) — the per-vertex sky overshoots, not yet fixed. The
-//! LightProbe's up irradiance (`getIrradianceAt(+Y)`) equals the probe's `E_sky_lux` within 2 %
+//! are held to three.js / Velum in [0.85, 1.15] and their mean to [0.95, 1.05] (measured
+//! 0.88–1.01, mean 0.971). Before the studio took its receivers' sky from the bake's sky
+//! layer they were 0.82–0.97, mean 0.905: its per-vertex 3-band PRT sky read 3,254 lux in the
+//! stage hall's shade against `velum illuminance`'s 2,147 (docs/ARCHITECTURE.md, "Lighting
+//! terms"). The LightProbe's up irradiance (`getIrradianceAt(+Y)`) equals the probe's `E_sky_lux` within 2 %
 //! (three bands of a disc-free sky). Skipped loudly without node, `tests/js/node_modules` or
 //! Chromium, or without a GPU adapter for `velum render`; under `CI=true` those fail instead.
 
@@ -335,16 +332,15 @@ fn threejs_renders_the_lightmapped_theatre_like_velum_and_reads_the_sh() {
         ratios.push(t / v);
     }
     assert!(ratios.len() >= 6, "{} regions all geometry", ratios.len());
-    // One-sided: Velum's render is the brighter where shade dominates (see the top).
     for (k, r) in ratios.iter().enumerate() {
         assert!(
-            (0.75..1.05).contains(r),
+            (0.85..1.15).contains(r),
             "region {k}: three.js / velum = {r:.3}"
         );
     }
     let mean = ratios.iter().sum::<f64>() / ratios.len() as f64;
     assert!(
-        (0.85..1.05).contains(&mean),
+        (0.95..1.05).contains(&mean),
         "mean three.js / velum = {mean:.3}"
     );
 }

@@ -1,6 +1,6 @@
 //! What a picture shows against the physics: the theatre rendered headless with the default
-//! lighting (`velum render`'s own pipeline: shadowed PRT sky, shadow-mapped sun, the bounce of
-//! the default coarse bake) at a fixed EV100 with the linear operator, and each pixel's radiance
+//! lighting (`velum render`'s own pipeline: on receivers the coarse bake's sky layer relit by
+//! the shadowed PRT, shadow-mapped sun, the bounce of the default coarse bake) at a fixed EV100 with the linear operator, and each pixel's radiance
 //! (the HDR target divided by the exposure scale) held to `albedo · E / π` with `E` from
 //! `velum illuminance`'s own function (`bake::irradiance_at_points`: the sun and sky traced from
 //! the point itself, the bounce gathered there) at points found by casting the pixel's ray.
@@ -11,9 +11,10 @@
 //! transfer mirrored made it about twice that. At least 20 points, and at least two of each kind
 //! (sunlit, shaded, bounce-dominated, on the velum's sunlit top, on its underside; one under
 //! the velum), agree within 10 %; at least 80 % of all points found do, and every one
-//! within 25 % (the rest is the 3-band SH sky's error where the sky is seen through the velum's
-//! ring, and the first seat rows: measured 14 of 79 outside 10 %, a known departure of
-//! docs/ARCHITECTURE.md that issue 20 still has to close).
+//! within 25 %; the stage hall's shaded floor (a fourth view), where the 3-band transfer's sky
+//! overshot by half, holds its mean within 5 % and every point within 15 %. Measured
+//! 2026-12-22 with the sky layer: orchestra 9 of 58 outside 10 % (0.91–1.25), above the velum
+//! 0 of 47, the top row under the velum 9 of 122 (0.86–1.15).
 //! The albedo is the one the picture used at that pixel: the stone textures vary it across a
 //! part (their mean is the part's albedo, `scene::stone`'s tests), so it is read from the same
 //! view rendered as the albedo layer (the same texture sampling), and each textured point's
@@ -308,6 +309,21 @@ fn pixels_show_albedo_times_illuminance_over_pi() {
         Camera::looking(Vec3::new(-44.5, 18.5, 6.0), Vec3::new(-34.0, 11.5, 0.0)),
         &mut offscreen,
     ));
+    // Down the stage hall, in the stage building's shade: a 7 m wide slot between 20 m walls.
+    // Three SH bands of transfer read its floor's sky ≈ 1.5× the traced sky even at the point
+    // itself (examples/sky_term_vs_illuminance.rs); the render's sky is the bake's sky layer,
+    // so its floor holds to the truth. Its floor only: of the walls' points 2 of 196 are over
+    // 25 % (1.28, 1.81) low on the outer wall's inner face beside its windows, the 1 texel/m
+    // bake's texels there (measured 2026-12-22; not yet looked into).
+    samples.extend(
+        samples_of(
+            "stage hall",
+            Camera::looking(Vec3::new(13.0, 8.0, -44.0), Vec3::new(13.0, 1.0, 20.0)),
+            &mut offscreen,
+        )
+        .into_iter()
+        .filter(|s| s.part == "stage_hall"),
+    );
     // Most points are on stone (the theatre's textured parts); their albedo, part by part.
     let textured = samples.iter().filter(|s| s.textured).count();
     assert!(textured >= 10, "{textured} textured points");
@@ -330,6 +346,14 @@ fn pixels_show_albedo_times_illuminance_over_pi() {
         );
         eprintln!("{part}: {} points, albedo Y {lo:.3}–{hi:.3}", y.len());
     }
+    // The stage hall's floor in shade, where the transfer's sky overshot by half: its mean
+    // within 5 %, every point within 15 % and two in three within 10 % (measured 21 points,
+    // mean 0.989, 0.868–1.116, 15 within 10 %: the 1 texel/m bake's sky and bounce across a
+    // 7 m floor whose bounce varies 200–1,200 lx from wall to wall).
+    let hall: Vec<&Sample> = samples
+        .iter()
+        .filter(|s| s.part == "stage_hall" && s.sun_lux == 0.0)
+        .collect();
     let mut bad = Vec::new();
     for s in &samples {
         let ratio = s.pixel_cdm2 / s.expected_cdm2;
@@ -402,6 +426,34 @@ fn pixels_show_albedo_times_illuminance_over_pi() {
         "{} of {} points outside 10 %: {bad:#?}",
         bad.len(),
         samples.len()
+    );
+    assert!(
+        hall.len() >= 10,
+        "{} shaded stage-hall floor points",
+        hall.len()
+    );
+    let ratio = |s: &Sample| s.pixel_cdm2 / s.expected_cdm2;
+    let hall_mean = hall.iter().map(|s| ratio(s)).sum::<f64>() / hall.len() as f64;
+    assert!(
+        (0.95..=1.05).contains(&hall_mean),
+        "stage-hall floor: mean pixel / expected {hall_mean:.3}"
+    );
+    let hall_far: Vec<_> = hall
+        .iter()
+        .filter(|s| !(0.85..=1.15).contains(&ratio(s)))
+        .collect();
+    assert!(
+        hall_far.is_empty(),
+        "stage-hall floor points outside 15 %: {hall_far:#?}"
+    );
+    let hall_within = hall
+        .iter()
+        .filter(|s| (0.9..=1.1).contains(&ratio(s)))
+        .count();
+    assert!(
+        3 * hall_within >= 2 * hall.len(),
+        "{hall_within} of {} stage-hall floor points within 10 %",
+        hall.len()
     );
     let far: Vec<_> = bad
         .iter()

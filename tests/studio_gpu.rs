@@ -449,3 +449,81 @@ fn false_colour_layer_shows_the_keys_colours() {
         );
     }
 }
+
+#[test]
+fn receivers_show_the_baked_sky_layer_relit_by_the_transfer() {
+    // A receiver square open to a uniform sky of radiance L: the bake's sky layer there is
+    // π L exactly (every ray escapes), so the sky term the shader shows is L · albedo under the
+    // baked sky, whatever the transfer says, and 2 L · albedo under a sky twice as bright (the
+    // relighting ratio Σ T L(now) / Σ T L(baked) of the vertex's own transfer). The synthetic
+    // transfer alone (`SkyTerm::Transfer`) reads something else.
+    use std::sync::Arc;
+    use velum::bake::{BakeOptions, SkyLight};
+    use velum::panorama::Panorama;
+    use velum::sky::SunLight;
+    use velum::studio::jobs::{Job, bake_layers};
+    let Some(mut off) = offscreen() else { return };
+    let albedo = [0.6f32, 0.5, 0.4];
+    let radiance = [1000.0f32, 1100.0, 1300.0];
+    let mesh = Arc::new(ground(10.0, albedo, Role::Receiver));
+    let light = SkyLight {
+        panorama: Panorama::from_fn(64, |_| radiance).unwrap(),
+        sun: SunLight::new(Vec3::new(0.0, -1.0, 0.0), 1.0, [0.0; 3]),
+    };
+    let options = BakeOptions {
+        sun_samples: 1,
+        sky_samples: 16,
+        bounces: 0,
+        ..BakeOptions::default()
+    };
+    let baked = Job::spawn("bake", {
+        let mesh = mesh.clone();
+        move |p| bake_layers(&mesh, &light, 1.0, &options, None, p)
+    })
+    .wait()
+    .unwrap();
+    let baked_sh = baked.sky_sh.clone().expect("the bake traced the sky");
+    let transfer = synthetic_transfer(mesh.positions.len());
+    let render = RenderMesh::new(&mesh, &transfer, Some(&baked.scene.atlas));
+    let mut scene =
+        off.renderer
+            .upload_with_lightmaps(&off.gpu.device, &off.gpu.queue, &render, Some(&baked));
+    assert!(scene.sky_from_lightmap());
+    let (w, h) = (96u32, 64u32);
+    let eye = Vec3::new(0.3, 12.0, 0.2);
+    let camera = velum::studio::camera::Camera::looking(eye, Vec3::new(0.3, 0.0, 0.21));
+    let vp = camera.view_proj(w as f32 / h as f32);
+    let pixels = [(20u32, 20u32), (48, 32), (70, 44), (30, 45)];
+    let shoot = |off: &mut Offscreen, scene: &_, scale: f32| {
+        let frame = FrameInputs {
+            sky_sh: baked_sh.iter().map(|c| c.map(|v| v * scale)).collect(),
+            ..inputs(vp, eye, Layer::Prt, None, render.bounds)
+        };
+        let exposure = frame.exposure_scale;
+        let shot = off.shoot(scene, frame, w, h, 0).unwrap();
+        pixels.map(|(x, y)| {
+            let p = shot.hdr[(y * w + x) as usize];
+            [0, 1, 2].map(|c| p[c] / exposure)
+        })
+    };
+    for scale in [1.0f32, 2.0] {
+        for (k, got) in shoot(&mut off, &scene, scale).iter().enumerate() {
+            for c in 0..3 {
+                let expected = albedo[c] * radiance[c] * scale;
+                assert!(
+                    (got[c] / expected - 1.0).abs() < 0.01,
+                    "sky × {scale}, pixel {:?}, channel {c}: {} cd/m² vs albedo · L = {expected}",
+                    pixels[k],
+                    got[c]
+                );
+            }
+        }
+    }
+    scene.drop_sky_lightmap();
+    let transfer_only = shoot(&mut off, &scene, 1.0);
+    let off_by = (transfer_only[1][1] / (albedo[1] * radiance[1]) - 1.0).abs();
+    assert!(
+        off_by > 0.1,
+        "the synthetic transfer alone reads within {off_by} of the sky layer: the test cannot tell them apart"
+    );
+}

@@ -38,6 +38,7 @@ value_enum!(
     crate::time::Fold,
     crate::frame::EngineFrame,
     crate::studio::daylapse::LapseExposure,
+    crate::studio::settings::SkyTerm,
 );
 
 /// `velum tradeoff --stage`: one of the library's [`crate::tradeoff::Stage`]s, or all of them.

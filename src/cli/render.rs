@@ -92,6 +92,10 @@ pub struct ViewArgs {
     /// Bounces of the lightmap bake.
     #[arg(long)]
     pub bounces: Option<usize>,
+    /// The receivers' sky term: the bake's sky layer relit by the transfer (default), or the
+    /// per-vertex transfer alone.
+    #[arg(long = "sky-term", value_enum)]
+    pub sky_term: Option<crate::studio::settings::SkyTerm>,
 }
 
 fn parse_vec3(flag: &str, text: &str) -> Result<[f32; 3]> {
@@ -204,6 +208,9 @@ impl ViewArgs {
         }
         if let Some(b) = self.bounces {
             s.bounces = b;
+        }
+        if let Some(t) = self.sky_term {
+            s.sky_term = t;
         }
         if let Some(name) = self.camera.as_deref().filter(|n| *n != "list") {
             s.camera = Some(camera_preset(&s, name)?);

@@ -236,7 +236,7 @@ pub fn render_day(
                 sun: sky.sun,
             };
             for (v, g) in variants.iter_mut().zip(&mut gpu_scenes) {
-                let previous = v.baked.take().map(|b: Baked| (b.scene, b.maps));
+                let previous: Option<Baked> = v.baked.take();
                 let baked = bake_layers(
                     &v.mesh,
                     &light,

@@ -72,7 +72,7 @@ impl Offscreen {
             &self.gpu.device,
             &self.gpu.queue,
             &variant.render,
-            variant.baked.as_ref().map(|b| &b.maps),
+            variant.baked.as_ref(),
         );
         if let Some(b) = &variant.baked
             && !b.sun_layer_for(Some(b.sun_direction))
@@ -191,8 +191,11 @@ pub fn render(request: &RenderRequest) -> anyhow::Result<Shot> {
     let (variant, sky, camera) = prepare(request)?;
     let mut offscreen = Offscreen::new()?;
     offscreen.set_sky(&sky);
-    let scene = offscreen.upload(&variant);
+    let mut scene = offscreen.upload(&variant);
     let s = &request.settings;
+    if s.sky_term == super::settings::SkyTerm::Transfer {
+        scene.drop_sky_lightmap();
+    }
     let inputs_at = |ev: f64| {
         frame_inputs(
             s,

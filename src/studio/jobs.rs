@@ -160,6 +160,7 @@ pub fn progressive_dsr(
 }
 
 /// A finished bake with the scene it was made on (kept for sun-only re-bakes).
+#[derive(Clone)]
 pub struct Baked {
     /// The atlas, texels and caster.
     pub scene: Arc<BakeScene>,
@@ -170,6 +171,25 @@ pub struct Baked {
     /// Per mesh vertex of a thin part, `E / π` of sky and bounce on the face its normal points
     /// out of and on the other ([`thin_light`]); `None` elsewhere.
     pub thin_light: Vec<Option<[[f32; 3]; 2]>>,
+    /// Radiance SH (RGB cd/m², [`SKY_LAYER_BANDS`] bands) of the sky the sky layer was baked
+    /// under (a sun-only re-bake keeps the old sky layer, and its SH); `None` when the bake
+    /// traced no sky. The renderer takes the receivers' sky term from that layer, relit by the
+    /// transfer as the sky changes (docs/ARCHITECTURE.md, "Lighting terms").
+    pub sky_sh: Option<Vec<[f32; 3]>>,
+}
+
+/// SH bands of [`Baked::sky_sh`]: the studio's and `velum render`'s (the same projection of the
+/// same panorama gives the frame's coefficients bit for bit, so the relighting ratio is 1).
+pub const SKY_LAYER_BANDS: usize = 3;
+
+/// The SH of `light`'s sky (disc-free panorama) as [`Baked::sky_sh`] holds it; `None` when the
+/// bake traces no sky (`options.sky_samples` 0) or the panorama does not project.
+pub fn sky_layer_sh(light: &SkyLight, options: &BakeOptions) -> Option<Vec<[f32; 3]>> {
+    if options.sky_samples == 0 {
+        return None;
+    }
+    let sh = crate::sh::project::project_panorama(&light.panorama, SKY_LAYER_BANDS).ok()?;
+    Some(sh.rgb.iter().map(|c| c.map(|v| v as f32)).collect())
 }
 
 /// Coarsest lightmap whose sun layer replaces the shadow map, texels per metre: below it the
@@ -187,13 +207,14 @@ impl Baked {
 }
 
 /// Bakes every layer of `mesh` under `light`, or — given the `previous` bake of the same
-/// scene — only the sun layer (the bounce layer keeps the old sun's indirect light).
+/// scene — only the sun layer (the bounce layer keeps the old sun's indirect light, the sky
+/// layer the old sky, relit by the transfer in the renderer).
 pub fn bake_layers(
     mesh: &Mesh,
     light: &SkyLight,
     texels_per_m: f32,
     options: &BakeOptions,
-    previous: Option<(Arc<BakeScene>, Lightmaps)>,
+    previous: Option<Baked>,
     progress: &Progress,
 ) -> Result<Baked, String> {
     let sun_direction = light.sun.direction;
@@ -201,7 +222,13 @@ pub fn bake_layers(
         BakeError::Cancelled => "cancelled".to_string(),
         e => e.to_string(),
     };
-    if let Some((scene, mut maps)) = previous {
+    if let Some(Baked {
+        scene,
+        mut maps,
+        sky_sh,
+        ..
+    }) = previous
+    {
         let report = |f: f32| progress.set(0.1 + 0.9 * f, "re-baking the sun layer");
         let control = Control {
             cancel: Some(progress.cancel_flag()),
@@ -216,6 +243,7 @@ pub fn bake_layers(
             maps,
             sun_direction,
             thin_light,
+            sky_sh,
         });
     }
     progress.set(0.02, "atlas and texels");
@@ -249,6 +277,7 @@ pub fn bake_layers(
         maps,
         sun_direction,
         thin_light,
+        sky_sh: sky_layer_sh(light, options),
     })
 }
 
@@ -295,6 +324,7 @@ pub fn derive_layers(
         maps,
         sun_direction: light.sun.direction,
         thin_light,
+        sky_sh: sky_layer_sh(light, options),
     })
 }
 

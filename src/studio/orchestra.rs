@@ -137,10 +137,7 @@ impl StudioState {
                 sun: sky.sun,
             };
             let previous = if sun_only {
-                s.variant
-                    .baked
-                    .as_ref()
-                    .map(|b| (b.scene.clone(), b.maps.clone()))
+                s.variant.baked.clone()
             } else {
                 None
             };

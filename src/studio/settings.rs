@@ -74,7 +74,27 @@ pub struct StudioSettings {
     pub texels_per_m: f32,
     /// Bounces of the background bake.
     pub bounces: usize,
+    /// Where the receivers' sky term comes from once a bake is in.
+    pub sky_term: SkyTerm,
 }
+
+/// Where the receivers' sky term comes from (docs/ARCHITECTURE.md, "Lighting terms").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SkyTerm {
+    /// The bake's sky layer (traced per texel, no SH band limit), relit by the per-vertex
+    /// transfer's ratio `Σ T_i L_i(now) / Σ T_i L_i(baked)` as the sky changes; the transfer
+    /// alone until a bake is in.
+    #[default]
+    Baked,
+    /// The per-vertex transfer alone, `Σ T_i L_i` (three SH bands: too bright in narrow shade).
+    Transfer,
+}
+
+crate::named_enum!(SkyTerm {
+    Baked => "baked", "The bake's sky layer, relit by the per-vertex transfer as the sky changes";
+    Transfer => "transfer", "The per-vertex transfer alone (3-band SH: too bright in narrow shade)";
+});
 
 impl Default for StudioSettings {
     fn default() -> Self {
@@ -100,6 +120,7 @@ impl Default for StudioSettings {
             prt_rays: 128,
             texels_per_m: DEFAULT_TEXELS_PER_M,
             bounces: 1,
+            sky_term: SkyTerm::Baked,
         }
     }
 }

@@ -86,16 +86,15 @@ impl Views {
         for s in &mut state.scenes {
             if s.upload || s.gpu.is_none() {
                 let baked = s.variant.baked.as_ref();
-                let mut gpu = renderer.upload_with_lightmaps(
-                    device,
-                    queue,
-                    &s.variant.render,
-                    baked.map(|b| &b.maps),
-                );
+                let mut gpu =
+                    renderer.upload_with_lightmaps(device, queue, &s.variant.render, baked);
                 if let Some(b) = baked
                     && !b.sun_layer_for(state.sky.as_ref().map(|k| k.sun.direction))
                 {
                     gpu.invalidate_sun_lightmap();
+                }
+                if state.settings.sky_term == crate::studio::settings::SkyTerm::Transfer {
+                    gpu.drop_sky_lightmap();
                 }
                 s.gpu = Some(gpu);
                 s.upload = false;

@@ -72,22 +72,30 @@ pub struct MeshUniform {
     /// SH coefficients per channel of the transfer.
     pub transfer_coefficients: u32,
     /// Lightmap layers bound: bit 0 ([`LIGHTMAP_SUN`]) the sun layer, valid for the current sun;
-    /// bit 1 ([`LIGHTMAP_BOUNCE`]) the bounce layer.
+    /// bit 1 ([`LIGHTMAP_BOUNCE`]) the bounce layer; bit 2 ([`LIGHTMAP_SKY`]) the sky layer,
+    /// baked under the sky of `sky_layer_sh`.
     pub lightmap_layers: u32,
     /// Scale of the lightmap textures: texel × this = lux (`1 / TEXTURE_SCALE`).
     pub lightmap_scale: f32,
-    /// Padding (to 16-byte blocks).
-    pub _pad0: f32,
+    /// SH coefficients in `sky_layer_sh` (bands²), at most [`MAX_SH_COEFFICIENTS`].
+    pub sky_layer_coefficients: u32,
     /// Padding.
     pub _pad1: f32,
     /// Padding.
     pub _pad2: f32,
+    /// Radiance SH (RGB cd/m² in xyz, w unused) of the sky the sky layer was baked under: the
+    /// shader relights that layer by the transfer's ratio `Σ T_i L_i(now) / Σ T_i L_i(baked)`
+    /// (exactly 1 while the sky is the baked one).
+    pub sky_layer_sh: [[f32; 4]; MAX_SH_COEFFICIENTS],
 }
 
 /// `MeshUniform::lightmap_layers` bit: the sun layer is bound and valid for the current sun.
 pub const LIGHTMAP_SUN: u32 = 1;
 /// `MeshUniform::lightmap_layers` bit: the bounce layer is bound.
 pub const LIGHTMAP_BOUNCE: u32 = 2;
+/// `MeshUniform::lightmap_layers` bit: the sky layer is bound (the receivers' sky term, relit
+/// by the transfer when the sky changes).
+pub const LIGHTMAP_SKY: u32 = 4;
 
 /// Per frame (`@group(0) @binding(0)` of the tone-mapping pipeline).
 #[repr(C)]
@@ -106,7 +114,8 @@ const _: () = assert!(
     std::mem::size_of::<FrameUniform>()
         == 224 + 16 * MAX_SH_COEFFICIENTS + 64 * SHADOW_CASCADES + 2 * 4 * SHADOW_CASCADES
 );
-const _: () = assert!(std::mem::size_of::<MeshUniform>() == 32);
+const _: () = assert!(std::mem::size_of::<MeshUniform>() == 32 + 16 * MAX_SH_COEFFICIENTS);
+const _: () = assert!(std::mem::offset_of!(MeshUniform, sky_layer_sh) == 32);
 const _: () = assert!(std::mem::size_of::<PostUniform>() == 16);
 const _: () = assert!(std::mem::offset_of!(FrameUniform, eye) == 128);
 const _: () = assert!(std::mem::offset_of!(FrameUniform, exposure_scale) == 192);

@@ -8,10 +8,10 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use eframe::wgpu;
 use glam::Vec3;
 
-use super::gpu_data::{LIGHTMAP_BOUNCE, LIGHTMAP_SUN, MeshUniform};
+use super::gpu_data::{LIGHTMAP_BOUNCE, LIGHTMAP_SKY, LIGHTMAP_SUN, MeshUniform};
 use super::resources::{albedo_array, half_texture};
-use super::{Renderer, TEXTURE_SCALE};
-use crate::bake::Lightmaps;
+use super::{MAX_SH_COEFFICIENTS, Renderer, TEXTURE_SCALE};
+use crate::studio::jobs::Baked;
 use crate::studio::render_mesh::RenderMesh;
 
 /// Lightmap layers to upload (irradiance RGB, lux).
@@ -25,19 +25,34 @@ pub struct LightmapLayers<'a> {
     pub sun: Option<&'a [[f32; 3]]>,
     /// Bounced light, if baked.
     pub bounce: Option<&'a [[f32; 3]]>,
+    /// Direct sky, if baked, with the radiance SH of the sky it was baked under.
+    pub sky: Option<SkyLayer<'a>>,
 }
 
+/// A sky layer (irradiance RGB, lux, per texel) and the radiance SH of the sky it was baked
+/// under (RGB cd/m², Velum's order).
+pub type SkyLayer<'a> = (&'a [[f32; 3]], &'a [[f32; 3]]);
+
 impl<'a> LightmapLayers<'a> {
-    /// The sun and bounce layers of a bake.
-    pub fn of(maps: &'a Lightmaps) -> LightmapLayers<'a> {
+    /// The sun, sky and bounce layers of a bake (the sky layer where it traced the sky).
+    pub fn of(baked: &'a Baked) -> LightmapLayers<'a> {
+        let maps = &baked.maps;
         LightmapLayers {
             width: maps.width as u32,
             height: maps.height as u32,
             sun: Some(&maps.sun),
             bounce: Some(&maps.bounce),
+            sky: baked
+                .sky_sh
+                .as_deref()
+                .filter(|_| maps.sky.len() == maps.sun.len())
+                .map(|sh| (maps.sky.as_slice(), sh)),
         }
     }
 }
+
+/// A scene's lightmap textures: sun, bounce, sky.
+type LightmapViews = [Option<wgpu::TextureView>; 3];
 
 /// A scene on the GPU.
 pub struct GpuScene {
@@ -48,7 +63,7 @@ pub struct GpuScene {
     pub(super) mesh_buffer: wgpu::Buffer,
     pub(super) bind_group: Option<wgpu::BindGroup>,
     pub(super) uniform: MeshUniform,
-    lightmap_views: Option<(Option<wgpu::TextureView>, Option<wgpu::TextureView>)>,
+    lightmap_views: Option<LightmapViews>,
     /// The stone textures (a layer each), if the scene has any.
     albedo_view: Option<wgpu::TextureView>,
     /// Bounds, metres.
@@ -73,6 +88,17 @@ impl GpuScene {
     /// Marks the sun lightmap as stale (the sun moved): the shadow map takes over.
     pub fn invalidate_sun_lightmap(&mut self) {
         self.uniform.lightmap_layers &= !LIGHTMAP_SUN;
+    }
+
+    /// Whether the receivers' sky term is the sky layer's (relit by the transfer).
+    pub fn sky_from_lightmap(&self) -> bool {
+        self.uniform.lightmap_layers & LIGHTMAP_SKY != 0
+    }
+
+    /// Leaves the sky layer out: the receivers' sky term is the per-vertex transfer alone
+    /// (`SkyTerm::Transfer`).
+    pub fn drop_sky_lightmap(&mut self) {
+        self.uniform.lightmap_layers &= !LIGHTMAP_SKY;
     }
 }
 
@@ -124,9 +150,10 @@ impl Renderer {
                 transfer_coefficients: mesh.coefficients as u32,
                 lightmap_layers: 0,
                 lightmap_scale: 1.0 / TEXTURE_SCALE,
-                _pad0: 0.0,
+                sky_layer_coefficients: 0,
                 _pad1: 0.0,
                 _pad2: 0.0,
+                sky_layer_sh: [[0.0; 4]; MAX_SH_COEFFICIENTS],
             },
             lightmap_views: None,
             albedo_view: (!mesh.textures.is_empty()).then(|| {
@@ -144,23 +171,24 @@ impl Renderer {
         scene
     }
 
-    /// Uploads a scene with the sun and bounce layers of `lightmaps`, if baked.
+    /// Uploads a scene with the sun, sky and bounce layers of `baked`, if baked.
     pub fn upload_with_lightmaps(
         &self,
         device: &wgpu::Device,
         queue: &wgpu::Queue,
         mesh: &RenderMesh,
-        lightmaps: Option<&Lightmaps>,
+        baked: Option<&Baked>,
     ) -> GpuScene {
         let mut scene = self.upload(device, queue, mesh);
-        if let Some(maps) = lightmaps {
-            self.set_lightmaps(device, queue, &mut scene, Some(LightmapLayers::of(maps)));
+        if let Some(b) = baked {
+            self.set_lightmaps(device, queue, &mut scene, Some(LightmapLayers::of(b)));
         }
         scene
     }
 
-    /// Sets (or clears) a scene's lightmap layers: sun (valid for the current sun only) and
-    /// bounce, RGB irradiance in lux, `width` × `height` texels each.
+    /// Sets (or clears) a scene's lightmap layers: sun (valid for the current sun only),
+    /// bounce and sky (with the SH of the sky it was baked under), RGB irradiance in lux,
+    /// `width` × `height` texels each.
     pub fn set_lightmaps(
         &self,
         device: &wgpu::Device,
@@ -175,25 +203,39 @@ impl Renderer {
             };
             let sun = l.sun.map(|s| make("GpuScene::lightmap_sun", s));
             let bounce = l.bounce.map(|b| make("GpuScene::lightmap_bounce", b));
-            (sun, bounce)
+            let sky = l.sky.map(|(k, _)| make("GpuScene::lightmap_sky", k));
+            [sun, bounce, sky]
         });
-        let (has_sun, has_bounce) = match &scene.lightmap_views {
-            Some((s, b)) => (s.is_some(), b.is_some()),
-            None => (false, false),
+        let sky_sh = layers.and_then(|l| l.sky).map(|(_, sh)| sh).unwrap_or(&[]);
+        let n = sky_sh.len().min(MAX_SH_COEFFICIENTS);
+        scene.uniform.sky_layer_coefficients = n as u32;
+        scene.uniform.sky_layer_sh = [[0.0; 4]; MAX_SH_COEFFICIENTS];
+        for (slot, c) in scene.uniform.sky_layer_sh.iter_mut().zip(&sky_sh[..n]) {
+            *slot = [c[0], c[1], c[2], 0.0];
+        }
+        let has = |k: usize| {
+            scene
+                .lightmap_views
+                .as_ref()
+                .is_some_and(|v| v[k].is_some())
         };
-        scene.uniform.lightmap_layers =
-            if has_sun { LIGHTMAP_SUN } else { 0 } | if has_bounce { LIGHTMAP_BOUNCE } else { 0 };
+        scene.uniform.lightmap_layers = [LIGHTMAP_SUN, LIGHTMAP_BOUNCE, LIGHTMAP_SKY]
+            .iter()
+            .enumerate()
+            .filter(|&(k, _)| has(k) && (k != 2 || n > 0))
+            .fold(0, |bits, (_, b)| bits | b);
         self.bind_scene(device, scene);
     }
 
     fn bind_scene(&self, device: &wgpu::Device, scene: &mut GpuScene) {
-        let (sun, bounce) = match &scene.lightmap_views {
-            Some((s, b)) => (
-                s.as_ref().unwrap_or(&self.black_view),
-                b.as_ref().unwrap_or(&self.black_view),
-            ),
-            None => (&self.black_view, &self.black_view),
+        let view = |k: usize| {
+            scene
+                .lightmap_views
+                .as_ref()
+                .and_then(|v| v[k].as_ref())
+                .unwrap_or(&self.black_view)
         };
+        let (sun, bounce, sky) = (view(0), view(1), view(2));
         scene.bind_group = Some(
             device.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some("GpuScene::bind_group"),
@@ -231,6 +273,10 @@ impl Renderer {
                     wgpu::BindGroupEntry {
                         binding: 6,
                         resource: wgpu::BindingResource::Sampler(&self.albedo_sampler),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 7,
+                        resource: wgpu::BindingResource::TextureView(sky),
                     },
                 ],
             }),

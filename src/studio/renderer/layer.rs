@@ -13,7 +13,8 @@ pub enum Layer {
     Combined,
     /// The albedo alone (display values).
     Albedo,
-    /// albedo · Σ T_i L_i: PRT sky light only.
+    /// albedo · the sky term alone: the bake's sky layer relit by the transfer on receivers
+    /// where a bake is in, else Σ T_i L_i (PRT).
     Prt,
     /// albedo · E_sun/π: the sun alone.
     Sun,
@@ -28,7 +29,7 @@ pub enum Layer {
 crate::named_enum!(Layer {
     Combined => "combined", "albedo · (sky + (E_sun + E_bounce)/π)";
     Albedo => "albedo", "The albedo alone (display values)";
-    Prt => "prt", "albedo · Σ T_i L_i: PRT sky light only";
+    Prt => "prt", "albedo · sky: the sky light alone (baked sky layer relit by PRT, else Σ T_i L_i)";
     Sun => "sun", "albedo · E_sun/π: the sun alone";
     Bounce => "bounce", "albedo · E_bounce/π: the bounce lightmap alone";
     FalseColour => "false-colour", "Illuminance on the surface, lux, false colour on a log scale";
@@ -54,7 +55,7 @@ impl Layer {
         match self {
             Layer::Combined => "combined",
             Layer::Albedo => "albedo",
-            Layer::Prt => "PRT sky only",
+            Layer::Prt => "sky only",
             Layer::Sun => "sun only",
             Layer::Bounce => "bounce only",
             Layer::FalseColour => "illuminance (lux)",

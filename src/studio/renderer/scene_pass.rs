@@ -69,6 +69,7 @@ impl ScenePass {
                 sampler_entry(4, wgpu::SamplerBindingType::Filtering),
                 texture_array_entry(5),
                 sampler_entry(6, wgpu::SamplerBindingType::Filtering),
+                texture_entry(7, true),
             ],
         });
         let layout = pipeline_layout(
