@@ -209,13 +209,14 @@ fn march_agrees_with_the_path_tracer_on_a_cumulus_probe() {
     );
     eprintln!("{what}");
     assert!(cloud_pixels > 100, "{what}");
-    // The energy: mean luminance over the cloud pixels (measured 1.05) and the diffuse
-    // horizontal illuminance (measured +1 %).
+    // The energy: mean luminance over the cloud pixels (measured 1.046) and the diffuse
+    // horizontal illuminance (measured +0.3 %).
     assert!((sum_march / sum_ref - 1.0).abs() < 0.08, "{what}");
     assert!((e_march / e_ref - 1.0).abs() < 0.03, "{what}");
     // The model's own error: the reference's Monte-Carlo noise (≈ 29 % at 96 paths a pixel)
-    // removed in quadrature. BENCHMARKS.md (1024 paths): 24.7 %; the light march's midpoint
-    // rule (flat terraces, before the density level was interpolated) gave 30 %, here 29.9 %.
+    // removed in quadrature (measured 19.4 %; BENCHMARKS.md, 1024 paths: 23.3 %). The light
+    // march's midpoint rule (flat terraces, before the density level was interpolated) gave
+    // 30 % on this probe.
     let model = (rel_rmse.powi(2) - noise.powi(2)).max(0.0).sqrt();
     assert!(model < 0.27, "model error {:.1} %: {what}", 100.0 * model);
 }

@@ -43,8 +43,10 @@ pub const MS_B: f32 = 0.5;
 /// Octave phase factor `c` (asymmetry × cⁱ).
 pub const MS_C: f32 = 0.8;
 /// Diffuse high orders: strength of the source, × E☉·(base + slope·sin h☉)/(4π) (the sun's
-/// elevation h☉ sets how much flux the deck intercepts).
-pub const MS_STRENGTH: f32 = 2.8;
+/// elevation h☉ sets how much flux the deck intercepts). 2.8 as first fitted; 2.55 since the
+/// light march interpolates the density level (its optical depths came out lower on cloud
+/// edges, the 35° probe 7 % too bright; BENCHMARKS.md).
+pub const MS_STRENGTH: f32 = 2.55;
 /// Diffuse high orders: see [`MS_STRENGTH`].
 pub const MS_STRENGTH_BASE: f32 = 0.7;
 /// Diffuse high orders: see [`MS_STRENGTH`].
@@ -103,10 +105,20 @@ fn diffuse_transmission(tau: f32) -> f32 {
     1.0 / (1.0 + 0.75 * (1.0 - MEAN_COSINE as f32) * tau)
 }
 
-/// The mean of `clamp(x, 0, 1)` over the straight line from `a` to `b`: exact for a density
-/// level that is linear between two nodes.
+/// How far outside [0, 1] a node's density level counts when it is interpolated: deep inside a
+/// cloud or far outside one the level is tens of units and far from linear (domes of √coverage,
+/// eroded), and a long light-march segment from such a node would put the cloud's edge where
+/// the far node's magnitude says rather than about where it is. Bounded, a segment between a
+/// node well inside and one well outside counts about half of it in cloud, as the midpoint
+/// rule would, while the optical depth still moves continuously with the nodes.
+const LEVEL_SPAN: f32 = 1.0;
+
+/// The mean of `clamp(x, 0, 1)` over the straight line from `a` to `b` (each first bounded to
+/// [−LEVEL_SPAN, 1 + LEVEL_SPAN]): exact for a density level that is linear between two nodes.
 #[inline]
 fn mean_clamped(a: f32, b: f32) -> f32 {
+    let a = a.clamp(-LEVEL_SPAN, 1.0 + LEVEL_SPAN);
+    let b = b.clamp(-LEVEL_SPAN, 1.0 + LEVEL_SPAN);
     // An antiderivative of clamp(x, 0, 1).
     let antiderivative = |x: f32| {
         if x <= 0.0 {
@@ -370,14 +382,14 @@ mod tests {
         );
         eprintln!("{what}");
         assert!(n > 500, "{what}");
-        // Measured: 0.0147 and 0.0244 interpolated, 0.0332 and 0.0360 midpoint.
+        // Measured: 0.0137 and 0.0206 interpolated, 0.0332 and 0.0360 midpoint.
         assert!(rms(err_new[0]) < 0.02 && rms(err_new[1]) < 0.03, "{what}");
         assert!(
             rms(err_old[0]) > 1.4 * rms(err_new[0]) && rms(err_old[1]) > 1.4 * rms(err_new[1]),
             "{what}"
         );
         // No terraces: about as many distinct values as the fine quadrature; the midpoint
-        // rule's few values, which the measure sees (measured: 0.282, 0.270, 0.421).
+        // rule's few values, which the measure sees (measured: 0.282, 0.274, 0.421).
         assert!(share[1] < 1.2 * share[0] + 0.03, "{what}");
         assert!(share[2] > 1.4 * share[1], "{what}");
     }
