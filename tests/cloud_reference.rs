@@ -134,7 +134,7 @@ fn slab_base_radiance_and_transmittance() {
         assert!((reference[1] / diffusion - 1.0).abs() < 0.3, "{what}");
         eprintln!("{what}");
         // The march's diffuse orders are fitted to cumulus probes (BENCHMARKS.md); on a thick
-        // homogeneous deck they come out 10–30 % low.
+        // homogeneous deck they come out 10–35 % low (measured 11 % at τ 20, 33 % at τ 50).
         assert!((march / reference[1] - 1.0).abs() < 0.35, "{what}");
     }
 }
