@@ -446,7 +446,7 @@ fn cli_bake_and_illuminance_on_the_theatre() {
     assert!(sun[0] == 0.0 && sun[1] > 1e4, "{text}");
     // The standard error column (and the batches) come after the old columns, and the default
     // target (1 % of the total, planned from a pilot of 16 batches) is about met unless the
-    // cap was reached (32768 / 256 = 128).
+    // cap was reached (131072 / 256 = 512 batches, a discarded pilot of 16 among them).
     let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
     assert_eq!(header[10], "E_total_lux", "{text}");
     assert_eq!(
@@ -462,7 +462,7 @@ fn cli_bake_and_illuminance_on_the_theatre() {
             .collect();
         let (total, se, batches) = (f[9], f[10], f[11]);
         assert!(
-            se >= 0.0 && (se <= 0.015 * total + 1e-3 || batches == 128.0),
+            se >= 0.0 && (se <= 0.015 * total + 1e-3 || batches >= 496.0),
             "{line}"
         );
     }

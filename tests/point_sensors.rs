@@ -142,7 +142,7 @@ fn points_under_a_disc_have_the_view_factor_answer_within_their_stated_error() {
         }
         assert!(
             e.std_error_lux <= 1.5 * sampling.target_rel_error * e.total_lux()
-                || e.batches >= sampling.max_batches - sampling.min_batches,
+                || e.batches + e.discarded_batches >= sampling.max_batches,
             "{e:?}"
         );
     }
@@ -322,4 +322,63 @@ fn a_bright_cap_seen_past_an_occluder_has_the_analytic_answer_and_honest_errors(
         (1.0 / 1.6..=1.6).contains(&ratio),
         "spread / stated {ratio}"
     );
+}
+
+/// The awning's sliver (`bake::sky_guide::NEAR_CELLS`): under a wide opaque disc 0.6 m up, a
+/// point sees only a band of sky a few degrees above the horizon (E = πL(1 − F), 1 − F ≈ 1 %
+/// under the centre), which cosine and brightness rays hit at a few places along its length.
+/// At the defaults every point is within 4 stated standard errors of the view-factor answer
+/// and its standard error within the 1 % target (`velum illuminance`'s promise) unless it ran
+/// to the cap. The open table must not be used here: built from the pilot's few band rays it
+/// covered only parts of the band, and three points stopped after 16 batches 14–26 % low
+/// with a stated error under 1 % (z = −18 to −45), until `bake::points` checked that each
+/// half of the pilot's open light lies in the table the other half builds. The errors' RMS
+/// in stated errors is held within 2 (measured 1.39 at the 512-batch cap, 1.60 at 256: the
+/// band's rare rays leave the stated error a little short, or the estimate a little low —
+/// most points are below the answer).
+#[test]
+fn a_thin_band_of_sky_under_a_wide_low_disc_meets_the_target_with_honest_errors() {
+    let (r, h) = (6.0f32, 0.6f32);
+    let mut mesh = plane(16.0, 8);
+    add_disc(&mut mesh, r, h);
+    mesh.finish("disc").unwrap();
+    let scene = BakeScene::new(&mesh, density(2.0)).unwrap();
+    let o = BakeOptions {
+        sun_samples: 0,
+        bounces: 0,
+        ..BakeOptions::default()
+    };
+    let sampling = PointSampling::default();
+    let points: Vec<Point> = (0..12)
+        .map(|k| {
+            let a = 3.0 * k as f32 / 11.0;
+            let phi = 2.4 * k as f32;
+            up(a * phi.cos(), a * phi.sin())
+        })
+        .collect();
+    let got = sample_points(&scene, &uniform(), &o, &sampling, &points, None);
+    let (mut z2, mut bad) = (0.0, Vec::new());
+    for (p, e) in points.iter().zip(&got) {
+        let a = f64::from(p.position.x.hypot(p.position.z));
+        let want = PI * f64::from(L) * (1.0 - disc_blocked(a, f64::from(h), f64::from(r)));
+        let z = (e.total_lux() - want) / e.std_error_lux;
+        z2 += z * z;
+        eprintln!(
+            "a = {a:.2} m: {:.2} ± {:.2} lux ({} batches, {} discarded) vs {want:.2} (z = {z:+.2})",
+            e.total_lux(),
+            e.std_error_lux,
+            e.batches,
+            e.discarded_batches
+        );
+        let capped = e.batches + e.discarded_batches >= sampling.max_batches;
+        if z.abs() >= 4.0
+            || !(e.std_error_lux <= sampling.target_rel_error * e.total_lux() || capped)
+        {
+            bad.push(format!("a = {a:.2} m: {e:?} vs {want:.2} lux (z = {z:.2})"));
+        }
+    }
+    let rms = (z2 / points.len() as f64).sqrt();
+    eprintln!("thin band: RMS error / stated standard error = {rms:.3}");
+    assert!(bad.is_empty(), "{bad:#?}");
+    assert!((1.0 / 2.0..=2.0).contains(&rms), "RMS z {rms}");
 }

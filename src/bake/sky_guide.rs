@@ -11,12 +11,16 @@
 //!   per light.
 //! * [`NormalGuide`]: per surface normal, the cells' `L · max(cos θ, 0)` at their centres as a
 //!   cumulative table, built once per point.
-//! * [`guided_sky_irradiance`]: a quarter of the rays cosine-weighted (`sampling`), the rest
-//!   drawn from the table (stratified along its cumulative sum, uniform in solid angle inside
-//!   the cell), combined by the balance heuristic over both strategies' sample counts (Veach
-//!   1997, §9.2: `E = Σ f(ω) / (n_cos p_cos(ω) + n_guide p_guide(ω))` over every ray): unbiased
-//!   for any sky and normal, since the cosine rays cover what the coarse table misses (cells
-//!   the surface's horizon cuts, a black cell with a bright pixel).
+//! * [`guided_sky_irradiance`] ([`guided_sky_directions`], then [`guided_sky_sum`]): a quarter
+//!   of the rays cosine-weighted (`sampling`), the rest drawn from the table (stratified along
+//!   its cumulative sum, uniform in solid angle inside the cell), combined by the balance
+//!   heuristic over both strategies' sample counts (Veach 1997, §9.2: `E = Σ f(ω) / (n_cos
+//!   p_cos(ω) + n_guide p_guide(ω))` over every ray): unbiased for any sky and normal, since
+//!   the cosine rays cover what the coarse table misses (cells the surface's horizon cuts, a
+//!   black cell with a bright pixel).
+//! * The open table ([`NormalGuide::restrict_to`]): for a point whose pilot missed its
+//!   target, the brightness table restricted to the cells the pilot's open rays reached and
+//!   those within [`NEAR_CELLS`] of them; it then draws most rays ([`strategy_counts`]).
 
 use glam::Vec3;
 
@@ -31,6 +35,40 @@ const ROWS: usize = 64;
 const COLS: usize = 128;
 /// Sub-directions per cell side whose luminance is averaged into the cell's.
 const SUB: usize = 4;
+
+/// How far (in cells, each way) the open table reaches beyond the cells a pilot's open rays
+/// reached. One cell left U20 of `cavea300.csv` (BENCHMARKS.md) at ≈ 15 % per batch: its
+/// light comes partly through slivers between the masts seen edge-on, which the pilot hits at
+/// a few places along their length, and the rest of each sliver, outside the table, was found
+/// only by the few cosine and brightness rays, each then carrying a large share of a batch.
+pub const NEAR_CELLS: usize = 2;
+
+/// Each flagged cell of the guide's grid and its eight neighbours (azimuth wrapping).
+fn dilate(flags: &[bool]) -> Vec<bool> {
+    let mut near = vec![false; ROWS * COLS];
+    for (c, _) in flags.iter().enumerate().filter(|(_, o)| **o) {
+        let (row, col) = ((c / COLS) as i64, (c % COLS) as i64);
+        for dr in -1..=1i64 {
+            let r = row + dr;
+            if (0..ROWS as i64).contains(&r) {
+                for dc in -1..=1i64 {
+                    let k = (col + dc).rem_euclid(COLS as i64);
+                    near[(r * COLS as i64 + k) as usize] = true;
+                }
+            }
+        }
+    }
+    near
+}
+
+/// The cells within [`NEAR_CELLS`] of a flagged one (the open table's cells).
+pub fn near_cells(flags: &[bool]) -> Vec<bool> {
+    let mut near = flags.to_vec();
+    for _ in 0..NEAR_CELLS {
+        near = dilate(&near);
+    }
+    near
+}
 
 /// The sky's luminance on the guide's grid (cell means, cd/m²).
 #[derive(Debug, Clone)]
@@ -162,23 +200,12 @@ impl NormalGuide {
         vec![false; ROWS * COLS]
     }
 
-    /// Adds the table over the cells flagged in `open` and their eight neighbours (the gaps a
-    /// pilot's rays found, widened by a cell), weighted as the brightness table is. Returns
-    /// whether it was added (some flagged cell has weight).
+    /// Adds the table over the cells flagged in `open` and those within [`NEAR_CELLS`] cells of
+    /// them (the gaps a pilot's rays found, widened: a gap seen edge-on is a sliver the pilot
+    /// hits only here and there along its length), weighted as the brightness table is.
+    /// Returns whether it was added (some flagged cell has weight).
     pub fn restrict_to(&mut self, open: &[bool]) -> bool {
-        let mut near = vec![false; ROWS * COLS];
-        for (c, _) in open.iter().enumerate().filter(|(_, o)| **o) {
-            let (row, col) = ((c / COLS) as i64, (c % COLS) as i64);
-            for dr in -1..=1i64 {
-                for dc in -1..=1i64 {
-                    let r = row + dr;
-                    if (0..ROWS as i64).contains(&r) {
-                        let k = (col + dc).rem_euclid(COLS as i64);
-                        near[(r * COLS as i64 + k) as usize] = true;
-                    }
-                }
-            }
-        }
+        let near = near_cells(open);
         let mut cdf = Vec::with_capacity(ROWS * COLS);
         let mut total = 0.0f64;
         for (c, n) in near.iter().enumerate() {
@@ -196,27 +223,12 @@ impl NormalGuide {
     }
 }
 
-/// Direct sky irradiance (linear RGB; Y in lux) at `origin` with unit normal `normal` under the
-/// disc-less `sky`, `samples` rays drawn by the strategies (module doc) with jitter from
-/// (seed, id): a quarter cosine-weighted and the rest from the brightness table; with an open
-/// table, an eighth cosine, an eighth brightness and the rest from the open cells. `guide`:
-/// `normal`'s tables of `sky`'s [`SkyGuide`]. `open_cells`, when given, gets the cells its open
-/// rays reach flagged.
-#[allow(clippy::too_many_arguments)]
-pub fn guided_sky_irradiance(
-    caster: &dyn RayCaster,
-    origin: Vec3,
-    normal: Vec3,
-    sky: &Panorama,
-    guide: &NormalGuide,
-    samples: usize,
-    seed: u64,
-    id: u64,
-    open_cells: Option<&mut Vec<bool>>,
-) -> [f32; 3] {
-    if samples == 0 {
-        return [0.0; 3];
-    }
+/// How many of a batch's `samples` rays each strategy draws: (cosine, brightness, open).
+/// Without an open table a quarter cosine-weighted and the rest from the brightness table;
+/// with one, a sixteenth each cosine and brightness and the rest from the open cells (the
+/// cosine and brightness rays are there for what the tables miss; each one that hits the
+/// cloth is wasted, and an eighth each cost U20 twice the variance).
+pub fn strategy_counts(guide: &NormalGuide, samples: usize) -> (usize, usize, usize) {
     let (n_cos, n_bright) = match (&guide.open, guide.usable) {
         (_, false) => (samples, 0),
         (None, true) => {
@@ -224,12 +236,23 @@ pub fn guided_sky_irradiance(
             (c, samples - c)
         }
         (Some(_), true) => {
-            let c = samples.div_ceil(8);
+            let c = samples.div_ceil(16);
             (c, c.min(samples - c))
         }
     };
-    let n_open = samples - n_cos - n_bright;
-    let mut dirs = vec![Vec3::ZERO; samples];
+    (n_cos, n_bright, samples - n_cos - n_bright)
+}
+
+/// The rays of one batch of [`guided_sky_irradiance`] into `dirs` (its length: the batch's
+/// sample count), in the order of [`strategy_counts`], with jitter from (seed, id).
+pub fn guided_sky_directions(
+    normal: Vec3,
+    guide: &NormalGuide,
+    seed: u64,
+    id: u64,
+    dirs: &mut [Vec3],
+) {
+    let (n_cos, n_bright, n_open) = strategy_counts(guide, dirs.len());
     cosine_directions(normal, seed, id, &mut dirs[..n_cos]);
     for (k, d) in dirs[n_cos..n_cos + n_bright].iter_mut().enumerate() {
         let (a, b) = jitter(seed ^ 0x6b_5d, id, k as u64);
@@ -241,20 +264,29 @@ pub fn guided_sky_irradiance(
             *d = draw_from(open, (k as f64 + f64::from(a)) / n_open as f64, b);
         }
     }
-    let mut hit = vec![false; samples];
-    caster.occluded_from(origin, &dirs, f32::INFINITY, &mut hit);
+}
+
+/// The estimate of one batch from its rays `dirs` ([`guided_sky_directions`]) and which of
+/// them are blocked: the balance heuristic over the strategies' counts. `open_cells`, when
+/// given, gets each open ray's share of the estimate (luminance, lux; a little more than
+/// nothing for a black one) added to its cell.
+pub fn guided_sky_sum(
+    normal: Vec3,
+    sky: &Panorama,
+    guide: &NormalGuide,
+    dirs: &[Vec3],
+    hit: &[bool],
+    mut open_cells: Option<&mut [f32]>,
+) -> [f32; 3] {
+    let (n_cos, n_bright, n_open) = strategy_counts(guide, dirs.len());
     let inv_pi = std::f64::consts::FRAC_1_PI;
     let mut sum = [0.0f64; 3];
-    let mut open_cells = open_cells;
-    for (d, h) in dirs.iter().zip(&hit) {
+    for (d, h) in dirs.iter().zip(hit) {
         let cos = f64::from(normal.dot(*d));
         if *h || cos <= 0.0 {
             continue;
         }
         let c = cell_of(*d);
-        if let Some(flags) = open_cells.as_deref_mut() {
-            flags[c] = true;
-        }
         let mut density = n_cos as f64 * cos * inv_pi;
         if n_bright > 0 {
             density += n_bright as f64 * guide.pdf(*d);
@@ -266,8 +298,39 @@ pub fn guided_sky_irradiance(
         for c in 0..3 {
             sum[c] += f64::from(l[c]) * cos / density;
         }
+        if let Some(cells) = open_cells.as_deref_mut() {
+            cells[c] += (f64::from(luminance(l)) * cos / density) as f32 + f32::MIN_POSITIVE;
+        }
     }
     sum.map(|s| s as f32)
+}
+
+/// Direct sky irradiance (linear RGB; Y in lux) at `origin` with unit normal `normal` under the
+/// disc-less `sky`, `samples` rays drawn by the strategies (module doc; [`strategy_counts`])
+/// with jitter from (seed, id). `guide`: `normal`'s tables of `sky`'s [`SkyGuide`].
+/// `open_cells` as for [`guided_sky_sum`]. One batch of
+/// [`guided_sky_directions`] traced and summed by [`guided_sky_sum`] (`bake::sample_points`
+/// traces many batches' rays at once, with the same answers).
+#[allow(clippy::too_many_arguments)]
+pub fn guided_sky_irradiance(
+    caster: &dyn RayCaster,
+    origin: Vec3,
+    normal: Vec3,
+    sky: &Panorama,
+    guide: &NormalGuide,
+    samples: usize,
+    seed: u64,
+    id: u64,
+    open_cells: Option<&mut [f32]>,
+) -> [f32; 3] {
+    if samples == 0 {
+        return [0.0; 3];
+    }
+    let mut dirs = vec![Vec3::ZERO; samples];
+    guided_sky_directions(normal, guide, seed, id, &mut dirs);
+    let mut hit = vec![false; samples];
+    caster.occluded_from(origin, &dirs, f32::INFINITY, &mut hit);
+    guided_sky_sum(normal, sky, guide, &dirs, &hit, open_cells)
 }
 
 #[cfg(test)]

@@ -40,10 +40,21 @@ pub struct IlluminanceArgs {
     /// many as the pilot's spread says this needs (0: always `--max-samples`).
     #[arg(long = "target-error", default_value_t = PointSampling::default().target_rel_error)]
     pub target_error: f64,
-    /// Most sky rays per point (batches of `--sky-samples`; the sun and gather samples grow
-    /// with the batches).
-    #[arg(long = "max-samples", default_value_t = 32768)]
+    /// Most sky rays per point (batches of `--sky-samples`, a discarded pilot's included; the
+    /// sun and gather samples grow with the batches).
+    #[arg(long = "max-samples", default_value_t = 131_072)]
     pub max_samples: usize,
+}
+
+/// CPU seconds this process has used (user + system, all threads), where the system says
+/// (Linux's `/proc/self/stat`, in its fixed 100 ticks a second); `None` elsewhere.
+fn process_cpu_s() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    // Fields after the command's closing parenthesis: state is field 3, utime 14, stime 15.
+    let rest = &stat[stat.rfind(')')? + 2..];
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    let ticks = f.get(11)?.parse::<f64>().ok()? + f.get(12)?.parse::<f64>().ok()?;
+    Some(ticks / 100.0)
 }
 
 /// Reads `point_id,x,y,z,nx,ny,nz`.
@@ -176,9 +187,10 @@ pub fn run_illuminance(args: &IlluminanceArgs) -> Result<()> {
         None
     };
     let pts: Vec<Point> = points.iter().map(|p| p.1).collect();
-    let started = std::time::Instant::now();
+    let (started, cpu0) = (std::time::Instant::now(), process_cpu_s());
     let e = sample_points(&scene, &light, &options, &sampling, &pts, maps.as_ref());
     let points_s = started.elapsed().as_secs_f64();
+    let points_cpu = process_cpu_s().zip(cpu0).map(|(b, a)| b - a);
     let mut text = String::from(
         "point_id,x,y,z,nx,ny,nz,E_sun_lux,E_sky_lux,E_bounce_lux,E_total_lux,E_total_std_error_lux,batches\n",
     );
@@ -199,15 +211,19 @@ pub fn run_illuminance(args: &IlluminanceArgs) -> Result<()> {
         ));
     }
     let batches: usize = e.iter().map(|p| p.batches).sum();
+    let discarded: usize = e.iter().map(|p| p.discarded_batches).sum();
+    let restarted = e.iter().filter(|p| p.discarded_batches > 0).count();
     let worst = e
         .iter()
         .map(|p| p.std_error_lux / p.total_lux().max(1e-30))
         .fold(0.0f64, f64::max);
     // With -o, a summary on stderr (on standard output the CSV is all there is).
     if args.output.is_some() {
+        let cpu = points_cpu.map_or(String::new(), |c| format!(" ({c:.3} CPU-s)"));
         eprintln!(
-            "{} points in {points_s:.3} s: {batches} batches of {} sun, {} sky, {} gather samples; \
-         largest standard error {:.2} % of the point's total",
+            "{} points in {points_s:.3} s{cpu}: {batches} batches of {} sun, {} sky, {} gather samples \
+             (and {discarded} pilot batches discarded at the {restarted} points given an open \
+             table); largest standard error {:.2} % of the point's total",
             e.len(),
             options.sun_samples,
             options.sky_samples,
