@@ -148,6 +148,15 @@ pub fn theatre_cameras(preset: &TheatrePreset) -> Vec<CameraPreset> {
             camera: Camera::looking(at(frons + 60.0, 70.0, 45.0), at(-top_r * 0.4, 5.0, 0.0)),
         },
         CameraPreset {
+            // Above and behind the cavea's top, looking down over the seats at the scaenae
+            // frons (the stage view from the air; "over the stage" sees the outer façade).
+            name: "aerial, over the cavea".into(),
+            camera: Camera::looking(
+                at(-top_r - 25.0, top_y + 45.0, -30.0),
+                at(frons, 8.0, 0.0),
+            ),
+        },
+        CameraPreset {
             name: "from the diazoma, side".into(),
             // Standing on the diazoma's walkway, 50° round from the axis (the old eye, at
             // 0.81 of the top row's radius and half its height, was inside the cavea).
