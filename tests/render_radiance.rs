@@ -73,6 +73,7 @@ fn samples_of(view: &'static str, camera: Camera, offscreen: &mut Offscreen) -> 
         height: HEIGHT,
         bands: 3,
         timed_frames: 0,
+        supersample: 1,
     };
     let (variant, sky, camera) = prepare(&request).unwrap();
     offscreen.set_sky(&sky);

@@ -38,6 +38,7 @@ fn shoot(site: &str, date: &str, minutes: f64, exposure: Exposure) -> Shot {
         height: 90,
         bands: 3,
         timed_frames: 0,
+        supersample: 1,
     })
     .expect("render")
 }

@@ -215,6 +215,7 @@ fn studio_and_render_expose_the_same_view_alike() {
         height: h_px,
         bands: velum::studio::state::STUDIO_BANDS,
         timed_frames: 0,
+        supersample: 1,
     })
     .expect("render");
     let cli_ev = shot.ev100.expect("metered");

@@ -1,7 +1,8 @@
 //! The layer passes of a bake: a value per texel (sparsely, [`super::sparse`]) followed and
 //! cancelled through the tracker ([`crate::control::Tracker`]), dilated into the atlas image;
 //! the sun layer, the sky layer (keeping which rays were blocked), and the bounce iterations on
-//! the coarser bounce layout ([`super::bounce_grid`]). Each may take a texel's value from a
+//! the coarser bounce layout ([`super::bounce_grid`]) or through the irradiance cache
+//! ([`super::bounce_cache`]). Each may take a texel's value from a
 //! base's bake instead of tracing it ([`super::incremental`]).
 
 use std::sync::Arc;
@@ -11,13 +12,14 @@ use glam::Vec3;
 use rayon::prelude::*;
 
 use super::atlas::Atlas;
+use super::bounce_cache::BounceCache;
 use super::bounce_grid::{self, BounceLayout};
 use super::error::BakeError;
 use super::irradiance::{self, SkyLight};
 use super::options::BakeOptions;
 use super::scene::BakeScene;
 use super::sparse::{self, Sparsity};
-use super::texels::{Texel, TexelSetup};
+use super::texels::{Texel, TexelSetup, footprint_origins};
 use super::{bounce, dilate};
 use crate::color::luminance;
 use crate::control::Tracker;
@@ -123,12 +125,16 @@ pub(super) fn per_texel(
 fn bounce_layer(
     scene: &BakeScene,
     coarse: Option<&BounceLayout>,
+    cache: Option<&BounceCache>,
     sparsity: Sparsity,
     tracker: &Tracker,
     samples: usize,
     gather: impl Fn(Vec3, Vec3, usize, u64) -> [f32; 3] + Sync,
 ) -> Result<(Vec<[f32; 3]>, usize), BakeError> {
     let units = samples as u64;
+    if let (None, Some(cache)) = (coarse, cache) {
+        return cached_bounce_layer(scene, cache, tracker, samples, gather);
+    }
     let Some(BounceLayout {
         layout,
         taps,
@@ -189,6 +195,71 @@ fn bounce_layer(
     ))
 }
 
+/// [`bounce_layer`] through the irradiance cache: gathered at the records, each texel the
+/// weighted mean of its taps (a texel without taps gathers for itself; an invalid one is filled
+/// afterwards, [`to_image`]).
+fn cached_bounce_layer(
+    scene: &BakeScene,
+    cache: &BounceCache,
+    tracker: &Tracker,
+    samples: usize,
+    gather: impl Fn(Vec3, Vec3, usize, u64) -> [f32; 3] + Sync,
+) -> Result<(Vec<[f32; 3]>, usize), BakeError> {
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    let units = samples as u64;
+    let fine = &scene.texels.texels;
+    if tracker.cancelled() {
+        return Err(BakeError::Cancelled);
+    }
+    let values: Vec<[f32; 3]> = cache
+        .records
+        .par_iter()
+        .map(|&k| {
+            if tracker.cancelled() {
+                return [0.0; 3];
+            }
+            let t = &fine[k as usize];
+            let v = gather(t.origin, t.normal, samples, u64::from(k));
+            tracker.add(units);
+            v
+        })
+        .collect();
+    let extra = AtomicUsize::new(0);
+    let image_values: Vec<[f32; 3]> = fine
+        .par_iter()
+        .enumerate()
+        .map(|(k, t)| {
+            if !scene.texel_valid[k] {
+                return [0.0; 3];
+            }
+            cache.sample(k, &values).unwrap_or_else(|| {
+                extra.fetch_add(1, Ordering::Relaxed);
+                gather(t.origin, t.normal, samples, k as u64)
+            })
+        })
+        .collect();
+    if tracker.cancelled() {
+        return Err(BakeError::Cancelled);
+    }
+    tracker.phase_done(units * cache.records.len() as u64);
+    Ok((
+        to_image(scene, &image_values),
+        cache.records.len() + extra.into_inner(),
+    ))
+}
+
+/// The irradiance cache a bake's bounce gathers through: where it gathers at every lightmap
+/// texel (no coarse layout) and the options ask for records.
+pub(super) fn bounce_cache_of(
+    scene: &BakeScene,
+    options: &BakeOptions,
+) -> Option<Arc<BounceCache>> {
+    if options.bounces == 0 || options.bounce_samples == 0 || options.bounce_resolution < 1.0 {
+        return None;
+    }
+    scene.bounce_cache(options.bounce_record_spacing)
+}
+
 /// Planned rays of a bake (the tracker's units): sun, sky and each bounce iteration (on
 /// `bounce_texels` texels).
 pub(super) fn planned_units(scene: &BakeScene, options: &BakeOptions, bounce_texels: usize) -> u64 {
@@ -212,9 +283,11 @@ pub(super) fn bounce_layout_of(
     } else {
         scene.bounce_layout(options.bounce_resolution)?
     };
-    let n = layout
-        .as_ref()
-        .map_or(scene.texels.texels.len(), |l| l.layout.texels.texels.len());
+    let n = match (&layout, bounce_cache_of(scene, options)) {
+        (Some(l), _) => l.layout.texels.texels.len(),
+        (None, Some(c)) => c.records.len(),
+        (None, None) => scene.texels.texels.len(),
+    };
     Ok((layout, n))
 }
 
@@ -259,15 +332,38 @@ pub(super) fn sun_layer(
         tracker,
         units,
         or_reused(reuse, &reused, |t, k| {
-            irradiance::sun_irradiance(
-                scene.caster.as_ref(),
-                t.origin,
-                t.normal,
-                &light.sun,
-                options.sun_samples,
-                options.seed,
-                k,
-            )
+            let n = options.sun_footprint.max(1);
+            if n == 1 {
+                return irradiance::sun_irradiance(
+                    scene.caster.as_ref(),
+                    t.origin,
+                    t.normal,
+                    &light.sun,
+                    options.sun_samples,
+                    options.seed,
+                    k,
+                );
+            }
+            let g = &scene.geometry;
+            let origins =
+                footprint_origins(t, &scene.atlas, &g.positions, &g.triangles, g.epsilon_m, n);
+            let per = options.sun_samples.div_ceil(origins.len()).max(1);
+            let mut sum = [0.0f32; 3];
+            for (i, o) in origins.iter().enumerate() {
+                let e = irradiance::sun_irradiance(
+                    scene.caster.as_ref(),
+                    *o,
+                    t.normal,
+                    &light.sun,
+                    per,
+                    options.seed,
+                    k * origins.len() as u64 + i as u64,
+                );
+                for c in 0..3 {
+                    sum[c] += e[c];
+                }
+            }
+            sum.map(|s| s / origins.len() as f32)
         }),
     )?;
     Ok((image, reused.into_inner()))
@@ -365,6 +461,7 @@ pub(super) fn bounce_layers(
     let e_sky_up = light
         .map(|l| l.panorama.irradiance_on(Vec3::Y).map(|c| c as f32))
         .unwrap_or([0.0; 3]);
+    let cache = bounce_cache_of(scene, options);
     let mut previous = direct.to_vec();
     for it in 0..options.bounces {
         let start = Instant::now();
@@ -380,6 +477,7 @@ pub(super) fn bounce_layers(
         let (next, traced) = bounce_layer(
             scene,
             layout,
+            cache.as_deref(),
             options.bounce_sparsity,
             tracker,
             options.bounce_samples,

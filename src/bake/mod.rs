@@ -1,6 +1,6 @@
 //! Lightmaps: the UV atlas of the receivers ([`atlas`]), the texel setup ([`texels`]), direct
 //! sun and sky irradiance ([`irradiance`]), diffuse bounces by gathering ([`bounce`]) on a
-//! coarser texel layout ([`bounce_grid`]), dilation ([`dilate`]), the files ([`output`]) and the
+//! coarser texel layout ([`bounce_grid`]) or through an irradiance cache ([`bounce_cache`]), dilation ([`dilate`]), the files ([`output`]) and the
 //! `.glb` ([`glb`]) with the re-indexed mesh's lightmap UVs ([`lightmap_mesh`]) and its RGBM
 //! lightmap ([`rgbm`]). Layers are
 //! irradiance (linear RGB, Y in lux): direct sun, direct sky, bounced, and their sum
@@ -20,6 +20,7 @@
 
 pub mod atlas;
 pub mod bounce;
+pub mod bounce_cache;
 pub mod bounce_grid;
 pub mod dilate;
 pub mod entry;

@@ -9,6 +9,11 @@ use super::sparse::Sparsity;
 pub struct BakeOptions {
     /// Stratified samples over the solar disc per texel.
     pub sun_samples: usize,
+    /// The sun layer's sub-points a side over each texel's footprint
+    /// ([`super::texels::footprint_origins`]; 1: the texel's centre alone), the disc's samples
+    /// shared out among them: a coarse bake's sun is then each texel's mean over its area, as
+    /// the bounce it lights needs (the studio's coarse bake takes 2).
+    pub sun_footprint: usize,
     /// Cosine-weighted sky rays per texel.
     pub sky_samples: usize,
     /// Gather rays per texel per bounce iteration.
@@ -27,12 +32,21 @@ pub struct BakeOptions {
     /// ([`super::bounce_grid`]; 1: at every lightmap texel; 1/3, the default: a third of the density,
     /// 1/9 of the gathers, transferred to the lightmap bilinearly within each chart).
     pub bounce_resolution: f32,
+    /// Where the bounce is gathered at every lightmap texel (`bounce_resolution` ≥ 1): the
+    /// spacing of the irradiance cache's records ([`super::bounce_cache`]), in texels (1.5: a
+    /// record every 1.5 texels on a plane, each texel a fit over the nearest records it sees);
+    /// 0, the default, gathers at every texel for itself. Off by default: on the theatre's
+    /// seat rows at 1 texel/m every texel of a riser lies on one of its edges, and a record
+    /// taken at the concave edge stands for the whole riser, 25 % darker than its middle
+    /// (`tests/render_radiance.rs`; BENCHMARKS, "The default picture's artefacts").
+    pub bounce_record_spacing: f32,
 }
 
 impl Default for BakeOptions {
     fn default() -> Self {
         BakeOptions {
             sun_samples: 64,
+            sun_footprint: 1,
             sky_samples: 256,
             bounce_samples: 256,
             bounces: 1,
@@ -55,6 +69,7 @@ impl Default for BakeOptions {
             },
             // A third of the density: 1/9 of the gathers (BENCHMARKS, 2026-12-13).
             bounce_resolution: 1.0 / 3.0,
+            bounce_record_spacing: 0.0,
         }
     }
 }
@@ -126,6 +141,20 @@ impl BakeOptions {
             return Err(BakeError::Options(format!(
                 "bounce resolution {}: expected a positive fraction of the texel density",
                 self.bounce_resolution
+            )));
+        }
+        if !(1..=8).contains(&self.sun_footprint) {
+            return Err(BakeError::Options(format!(
+                "sun footprint {}: expected 1 (the texel's centre) to 8 sub-points a side",
+                self.sun_footprint
+            )));
+        }
+        if !(self.bounce_record_spacing.is_finite()
+            && (0.0..=16.0).contains(&self.bounce_record_spacing))
+        {
+            return Err(BakeError::Options(format!(
+                "bounce record spacing {}: expected 0 (every texel gathers) to 16 texels",
+                self.bounce_record_spacing
             )));
         }
         Ok(())

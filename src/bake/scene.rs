@@ -7,6 +7,7 @@ use std::sync::{Arc, Mutex};
 use glam::Vec3;
 
 use super::atlas::{self, Atlas, AtlasOptions};
+use super::bounce_cache::BounceCache;
 use super::bounce_grid::{BounceLayout, SceneGeometry, TexelLayout};
 use super::dilate;
 use super::error::BakeError;
@@ -64,6 +65,8 @@ pub struct BakeScene {
     pub geometry: SceneGeometry,
     /// Bounce layouts made so far, by density fraction (built on first use, then reused).
     bounce_layouts: Mutex<Vec<(f32, Arc<BounceLayout>)>>,
+    /// Bounce caches made so far, by record spacing in texels (built on first use).
+    bounce_caches: Mutex<Vec<(f32, Arc<BounceCache>)>>,
 }
 
 impl BakeScene {
@@ -145,6 +148,7 @@ impl BakeScene {
             chart_of_triangle,
             geometry,
             bounce_layouts: Mutex::new(Vec::new()),
+            bounce_caches: Mutex::new(Vec::new()),
             caster,
             atlas,
             texels,
@@ -191,6 +195,27 @@ impl BakeScene {
         });
         cache.push((resolution, layout.clone()));
         Ok(Some(layout))
+    }
+
+    /// The irradiance cache of the bounce gather with records `spacing` texels apart
+    /// ([`super::bounce_cache`]): `None` for a spacing of 0 (every texel gathers). Made on first
+    /// use and kept.
+    pub fn bounce_cache(&self, spacing: f32) -> Option<Arc<BounceCache>> {
+        if !(spacing > 0.0 && spacing.is_finite()) {
+            return None;
+        }
+        let mut cache = self.bounce_caches.lock().unwrap_or_else(|e| e.into_inner());
+        if let Some((_, c)) = cache.iter().find(|(s, _)| *s == spacing) {
+            return Some(c.clone());
+        }
+        let built = Arc::new(BounceCache::new(
+            &self.texels,
+            &self.texel_valid,
+            self.caster.as_ref(),
+            spacing / self.atlas.options.texels_per_m,
+        ));
+        cache.push((spacing, built.clone()));
+        Some(built)
     }
 
     /// Atlas pixels covered by a texel (the rest, the gutter, are filled by dilation, chart by

@@ -169,3 +169,54 @@ pub fn append(base: &TexelSetup, base_width: usize, added: TexelSetup, width: us
         epsilon_m: base.epsilon_m,
     }
 }
+
+/// Ray origins spread over texel `t`'s footprint, `n × n` of them: the centres of an `n × n`
+/// grid over its atlas pixel, each mapped onto its triangle (a sub-point off the triangle takes
+/// the triangle's nearest point), pulled into the triangle and pushed off it as the texel's own
+/// origin is. A texel's light is then the mean over the surface it stands for, not the value at
+/// one point: at 1 texel/m a seat's tread is two texels deep and the sunlit strip along its
+/// front edge, 0.2 m, is either missed or taken whole by a point sample.
+pub fn footprint_origins(
+    t: &Texel,
+    atlas: &Atlas,
+    positions: &[Vec3],
+    triangles: &[[u32; 3]],
+    epsilon_m: f32,
+    n: usize,
+) -> Vec<Vec3> {
+    let Some(uv) = atlas
+        .triangle_uv
+        .get(t.triangle as usize)
+        .copied()
+        .flatten()
+    else {
+        return vec![t.origin];
+    };
+    let (x, y) = (
+        (t.pixel as usize % atlas.width) as f32,
+        (t.pixel as usize / atlas.width) as f32,
+    );
+    let [a, b, c] = triangles[t.triangle as usize].map(|v| positions[v as usize]);
+    let centre = (a + b + c) / 3.0;
+    let inset = 2.0 * epsilon_m;
+    let mut out = Vec::with_capacity(n * n);
+    for j in 0..n {
+        for i in 0..n {
+            let q = Vec2::new(
+                x + (i as f32 + 0.5) / n as f32,
+                y + (j as f32 + 0.5) / n as f32,
+            );
+            let (w, _) = closest_barycentric(q, uv);
+            let p = a * w[0] + b * w[1] + c * w[2];
+            let to_centre = centre - p;
+            let d = to_centre.length();
+            let p_in = if d > 0.0 {
+                p + to_centre * (inset.min(0.5 * d) / d)
+            } else {
+                p
+            };
+            out.push(p_in + t.normal * epsilon_m);
+        }
+    }
+    out
+}

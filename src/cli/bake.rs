@@ -396,7 +396,11 @@ fn write_bake(
         .number("sun_samples", options.sun_samples as f64)
         .number("sky_samples", options.sky_samples as f64)
         .number("bounces", options.bounces as f64)
-        .number("bounce_resolution", f64::from(options.bounce_resolution));
+        .number("bounce_resolution", f64::from(options.bounce_resolution))
+        .number(
+            "bounce_record_spacing",
+            f64::from(options.bounce_record_spacing),
+        );
     let receivers = mesh
         .parts
         .iter()

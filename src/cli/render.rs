@@ -260,6 +260,11 @@ pub struct RenderArgs {
     /// Also time this many frames after the first and print the mean frame time.
     #[arg(long, default_value_t = 0)]
     pub bench: usize,
+    /// Supersampling: draw the picture at N times the width and height and box-filter it down
+    /// (N² samples a pixel; 1: one). The seat rows are finer than a pixel from afar and alias
+    /// with one sample.
+    #[arg(long, default_value_t = crate::studio::supersample::DEFAULT_FACTOR)]
+    pub supersample: u32,
     /// Output PNG (needed unless `--camera list`); with `--from`, the day-lapse's directory.
     #[arg(short = 'o', long)]
     pub output: Option<PathBuf>,
@@ -306,6 +311,7 @@ pub fn run_render(args: &RenderArgs) -> Result<()> {
         height: args.height,
         bands: args.bands,
         timed_frames: args.bench,
+        supersample: args.supersample,
     })?;
     finish_render(args, output, &shot, layer)
 }
@@ -314,6 +320,13 @@ pub fn run_render(args: &RenderArgs) -> Result<()> {
 pub fn check_size(args: &RenderArgs) -> Result<()> {
     if !(1..=8).contains(&args.bands) {
         bail!("--bands {}: expected 1 to 8", args.bands);
+    }
+    let most = crate::studio::supersample::MAX_FACTOR;
+    if !(1..=most).contains(&args.supersample) {
+        bail!(
+            "--supersample {}: expected 1 (one sample a pixel) to {most}",
+            args.supersample
+        );
     }
     if args.width == 0 || args.height == 0 || args.width > 8192 || args.height > 8192 {
         bail!(

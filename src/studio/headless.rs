@@ -12,6 +12,7 @@ use super::renderer::{FrameInputs, GpuScene, Renderer, Targets};
 use super::session::{SceneVariant, default_camera, ev100, frame_inputs, joint_bounds};
 use super::settings::StudioSettings;
 use super::sky_light::{LiveSky, PREVIEW_WIDTH};
+use super::supersample;
 use crate::bake::SkyLight;
 use crate::panorama::Panorama;
 
@@ -156,6 +157,9 @@ pub struct RenderRequest {
     pub bands: usize,
     /// Frames to time after the first (0: none).
     pub timed_frames: usize,
+    /// The final view drawn at this many times the width and height and box-filtered down
+    /// ([`super::supersample`]; 1: one sample a pixel). The exposure is metered at 1.
+    pub supersample: u32,
 }
 
 /// The scene and sky of `request`, prepared as the window prepares them (DSR and bake run to
@@ -217,14 +221,32 @@ pub fn render(request: &RenderRequest) -> anyhow::Result<Shot> {
             .map_err(anyhow::Error::msg)?;
         (guess, shot)
     };
+    let factor = supersample::fitting_factor(request.supersample, w, h, MAX_TARGET_SIDE);
     if request.timed_frames > 0 {
+        // The studio's frame time: timed at one sample a pixel.
         shot = offscreen
             .shoot(&scene, inputs_at(ev), w, h, request.timed_frames)
             .map_err(anyhow::Error::msg)?;
     }
+    if factor > 1 {
+        let frame_ms = shot.frame_ms;
+        shot = offscreen
+            .shoot(&scene, inputs_at(ev), w * factor, h * factor, 0)
+            .map_err(anyhow::Error::msg)?;
+        shot.frame_ms = frame_ms;
+        let f = factor as usize;
+        shot.rgba8 = supersample::downsample_rgba8(&shot.rgba8, w as usize, h as usize, f);
+        shot.hdr = supersample::downsample_hdr(&shot.hdr, w as usize, h as usize, f);
+        shot.width = w;
+        shot.height = h;
+    }
     shot.ev100 = Some(ev);
     Ok(shot)
 }
+
+/// The largest render target side a supersampled view is drawn at, pixels (wgpu's default
+/// limit on a 2-D texture).
+pub const MAX_TARGET_SIDE: u32 = 8192;
 
 /// The auto-exposure of a view ([`super::metering`]): drawn at `guess` EV100, metered, drawn
 /// again at the metered EV100 until the two agree (at most `metering::MAX_DRAWS` draws). Returns

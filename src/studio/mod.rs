@@ -38,4 +38,5 @@ pub mod session;
 pub mod settings;
 pub mod sky_light;
 pub mod state;
+pub mod supersample;
 pub mod views;

@@ -8,6 +8,7 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 use super::camera::Camera;
+use super::jobs::SUN_LAYER_MIN_TEXELS_PER_M;
 use super::renderer::Layer;
 use crate::hdr::tonemap::Operator;
 use crate::site::PlaceRequest;
@@ -131,6 +132,10 @@ impl Default for StudioSettings {
 /// lighting"); the studio then refines to [`REFINED_TEXELS_PER_M`] in the background.
 pub const DEFAULT_TEXELS_PER_M: f32 = 1.0;
 
+/// The coarse bake's sun sub-points a side over each texel (`bake::BakeOptions::sun_footprint`;
+/// 1: the texel's centre).
+pub const FOOTPRINT: usize = 1;
+
 /// The density the studio refines a default bake to, texels per metre.
 pub const REFINED_TEXELS_PER_M: f32 = 4.0;
 
@@ -179,6 +184,15 @@ impl StudioSettings {
                 1.0
             } else {
                 defaults.bounce_resolution
+            },
+            // Each texel's sun the mean over its footprint (2 × 2 sub-points) would spare the
+            // bounce the row-by-row blotches of a point-sampled source, but with it the render
+            // moved from `velum illuminance` (tests/render_radiance.rs: 47 of 227 points
+            // outside 10 %): the texel's centre until that is understood ([`FOOTPRINT`]).
+            sun_footprint: if self.texels_per_m < SUN_LAYER_MIN_TEXELS_PER_M {
+                FOOTPRINT
+            } else {
+                1
             },
             ..defaults
         }
