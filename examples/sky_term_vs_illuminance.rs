@@ -33,6 +33,7 @@ fn main() -> anyhow::Result<()> {
         height: 64,
         bands: 3,
         timed_frames: 0,
+        supersample: 1,
     };
     let t0 = std::time::Instant::now();
     let (variant, sky, _) = prepare(&request)?;

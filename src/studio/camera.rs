@@ -151,10 +151,7 @@ pub fn theatre_cameras(preset: &TheatrePreset) -> Vec<CameraPreset> {
             // Above and behind the cavea's top, looking down over the seats at the scaenae
             // frons (the stage view from the air; "over the stage" sees the outer façade).
             name: "aerial, over the cavea".into(),
-            camera: Camera::looking(
-                at(-top_r - 25.0, top_y + 45.0, -30.0),
-                at(frons, 8.0, 0.0),
-            ),
+            camera: Camera::looking(at(-top_r - 25.0, top_y + 45.0, -30.0), at(frons, 8.0, 0.0)),
         },
         CameraPreset {
             name: "from the diazoma, side".into(),
