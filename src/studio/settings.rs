@@ -133,8 +133,8 @@ impl Default for StudioSettings {
 pub const DEFAULT_TEXELS_PER_M: f32 = 1.0;
 
 /// The coarse bake's sun sub-points a side over each texel (`bake::BakeOptions::sun_footprint`;
-/// 1: the texel's centre).
-pub const FOOTPRINT: usize = 1;
+/// 1: the texel's centre; 2, the default: the mean of 2 × 2 over its footprint).
+pub const FOOTPRINT: usize = 2;
 
 /// The density the studio refines a default bake to, texels per metre.
 pub const REFINED_TEXELS_PER_M: f32 = 4.0;
@@ -185,10 +185,11 @@ impl StudioSettings {
             } else {
                 defaults.bounce_resolution
             },
-            // Each texel's sun the mean over its footprint (2 × 2 sub-points) would spare the
-            // bounce the row-by-row blotches of a point-sampled source, but with it the render
-            // moved from `velum illuminance` (tests/render_radiance.rs: 47 of 227 points
-            // outside 10 %): the texel's centre until that is understood ([`FOOTPRINT`]).
+            // Each texel's sun the mean over its footprint (2 × 2 sub-points): a point sample
+            // takes or misses a tread's sunlit strip whole, and the gather copied those rows into
+            // blotches on the risers above. With the receivers' sky from the sky layer the render
+            // holds to `velum illuminance` with it (tests/render_radiance.rs: 29 of 248 points
+            // outside 10 %, against 23 at the texel's centre; BENCHMARKS.md).
             sun_footprint: if self.texels_per_m < SUN_LAYER_MIN_TEXELS_PER_M {
                 FOOTPRINT
             } else {
