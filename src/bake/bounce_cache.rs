@@ -72,6 +72,17 @@ fn cell_of(p: Vec3, size: f32) -> Cell {
     (c.x as i32, c.y as i32, c.z as i32)
 }
 
+/// The records in the cells within `reach` cells of `cell` (a cube of them), cell by cell.
+fn near(grid: &HashMap<Cell, Vec<u32>>, cell: Cell, reach: i32) -> impl Iterator<Item = u32> + '_ {
+    let (cx, cy, cz) = cell;
+    (-reach..=reach)
+        .flat_map(move |dx| {
+            (-reach..=reach).flat_map(move |dy| (-reach..=reach).map(move |dz| (dx, dy, dz)))
+        })
+        .filter_map(move |(dx, dy, dz)| grid.get(&(cx + dx, cy + dy, cz + dz)))
+        .flat_map(|list| list.iter().copied())
+}
+
 /// Whether a record at `(rp, rn)` may stand for a texel at `(p, n)` within `radius`
 /// (visibility apart).
 fn compatible(rp: Vec3, rn: Vec3, p: Vec3, n: Vec3, radius: f32, plane_tol: f32) -> bool {
@@ -101,30 +112,17 @@ impl BounceCache {
                 continue;
             }
             let (cx, cy, cz) = cell_of(tx.position, spacing_m);
-            let mut covered = false;
-            'search: for dx in -1..=1 {
-                for dy in -1..=1 {
-                    for dz in -1..=1 {
-                        let Some(list) = grid.get(&(cx + dx, cy + dy, cz + dz)) else {
-                            continue;
-                        };
-                        for &r in list {
-                            let rt = &t[records[r as usize] as usize];
-                            if compatible(
-                                rt.position,
-                                rt.normal,
-                                tx.position,
-                                tx.normal,
-                                spacing_m,
-                                plane_tol,
-                            ) {
-                                covered = true;
-                                break 'search;
-                            }
-                        }
-                    }
-                }
-            }
+            let covered = near(&grid, (cx, cy, cz), 1).any(|r| {
+                let rt = &t[records[r as usize] as usize];
+                compatible(
+                    rt.position,
+                    rt.normal,
+                    tx.position,
+                    tx.normal,
+                    spacing_m,
+                    plane_tol,
+                )
+            });
             if !covered {
                 grid.entry((cx, cy, cz))
                     .or_default()
@@ -143,30 +141,21 @@ impl BounceCache {
                 if !valid.get(k).copied().unwrap_or(true) {
                     return out;
                 }
-                let (cx, cy, cz) = cell_of(tx.position, spacing_m);
-                let mut found: Vec<(f32, u32)> = Vec::new();
-                for dx in -reach..=reach {
-                    for dy in -reach..=reach {
-                        for dz in -reach..=reach {
-                            let Some(list) = grid.get(&(cx + dx, cy + dy, cz + dz)) else {
-                                continue;
-                            };
-                            for &r in list {
-                                let rt = &t[records[r as usize] as usize];
-                                if compatible(
-                                    rt.position,
-                                    rt.normal,
-                                    tx.position,
-                                    tx.normal,
-                                    radius,
-                                    plane_tol,
-                                ) {
-                                    found.push(((rt.position - tx.position).length(), r));
-                                }
-                            }
-                        }
-                    }
-                }
+                let cell = cell_of(tx.position, spacing_m);
+                let mut found: Vec<(f32, u32)> = near(&grid, cell, reach)
+                    .filter_map(|r| {
+                        let rt = &t[records[r as usize] as usize];
+                        compatible(
+                            rt.position,
+                            rt.normal,
+                            tx.position,
+                            tx.normal,
+                            radius,
+                            plane_tol,
+                        )
+                        .then(|| ((rt.position - tx.position).length(), r))
+                    })
+                    .collect();
                 found.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
                 let mut j = 0;
                 for &(d, r) in &found {

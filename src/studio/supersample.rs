@@ -26,30 +26,29 @@ pub fn fitting_factor(factor: u32, width: u32, height: u32, max_side: u32) -> u3
 /// light; alpha averaged as it is.
 pub fn downsample_rgba8(rgba8: &[u8], width: usize, height: usize, factor: usize) -> Vec<u8> {
     let lut: Vec<f32> = (0..256).map(|v| srgb_decode(v as f32 / 255.0)).collect();
-    let big_w = width * factor;
-    let n = (factor * factor) as f32;
-    let mut out = vec![0u8; width * height * 4];
-    for y in 0..height {
-        for x in 0..width {
-            let mut sum = [0.0f32; 4];
-            for dy in 0..factor {
-                let row = (y * factor + dy) * big_w;
-                for dx in 0..factor {
-                    let i = (row + x * factor + dx) * 4;
-                    for c in 0..3 {
-                        sum[c] += lut[rgba8[i + c] as usize];
-                    }
-                    sum[3] += f32::from(rgba8[i + 3]);
-                }
-            }
-            let o = (y * width + x) * 4;
-            for c in 0..3 {
-                out[o + c] = (srgb_encode(sum[c] / n) * 255.0).round().clamp(0.0, 255.0) as u8;
-            }
-            out[o + 3] = (sum[3] / n).round().clamp(0.0, 255.0) as u8;
-        }
-    }
-    out
+    let linear: Vec<[f32; 4]> = rgba8
+        .chunks_exact(4)
+        .map(|p| {
+            [
+                lut[p[0] as usize],
+                lut[p[1] as usize],
+                lut[p[2] as usize],
+                f32::from(p[3]),
+            ]
+        })
+        .collect();
+    let code = |v: f32| v.round().clamp(0.0, 255.0) as u8;
+    downsample_hdr(&linear, width, height, factor)
+        .into_iter()
+        .flat_map(|p| {
+            [
+                code(srgb_encode(p[0]) * 255.0),
+                code(srgb_encode(p[1]) * 255.0),
+                code(srgb_encode(p[2]) * 255.0),
+                code(p[3]),
+            ]
+        })
+        .collect()
 }
 
 /// `hdr` (`factor·width` × `factor·height`) box-filtered to `width` × `height`.
